@@ -112,7 +112,7 @@ def simulator_for(exp: ExperimentSpec) -> Simulator:
         inputs = InputSchedule(frames, pop.name, fields, inp["every"], inp["start"],
                                stacked=stacked)
     try:
-        model = build(net, retina, cfg["limits"]["max_bytes"])
+        model = build(net, retina, cfg["limits"]["max_bytes"], cfg["run"]["kernels"])
     except NetsimError as exc:
         raise exc.located(file=exp.file) from None
     if inputs is not None:

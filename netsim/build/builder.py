@@ -70,11 +70,13 @@ class Model:
 
 
 def build(spec: NetworkSpec, retina: tuple[int, int] | None = None,
-          max_bytes: float = DEFAULT_MAX_BYTES) -> Model:
+          max_bytes: float = DEFAULT_MAX_BYTES, kernels: str = "auto") -> Model:
     """Allocate and wire the network.
 
     ``retina`` is the (H, W) of retinotopic populations when the network says
-    ``retina: input`` (the simulator passes the stimulus's frame shape).
+    ``retina: input`` (the simulator passes the stimulus's frame shape).  ``kernels``
+    says how heavy loops run (:mod:`netsim.kernels`: ``auto``, ``numpy`` or ``numba``);
+    the numbers are the same whichever runs.
 
     Examples
     --------
@@ -85,6 +87,9 @@ def build(spec: NetworkSpec, retina: tuple[int, int] | None = None,
     (1, 3, 3)
     """
     _ensure_builtins()
+    from netsim.kernels import resolve
+
+    kernels = resolve(kernels)
     retina = tuple(retina) if retina is not None else spec.retina
     needs_retina = any(p.kind == "retinotopic" and p.shape is None
                        for p in spec.populations.values())
@@ -122,7 +127,7 @@ def build(spec: NetworkSpec, retina: tuple[int, int] | None = None,
                                        f"{list(tgt.shape)}"), spec, ("links", name))
         kwargs = {"network_file": spec.file} if ls.kind == "weights" else {}
         if ls.kind == "constraint":
-            kwargs = {"readouts": readouts}
+            kwargs = {"readouts": readouts, "kernels": kernels}
         try:
             family = cls(ls, src, tgt, **kwargs)
         except NetsimError as exc:

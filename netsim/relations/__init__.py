@@ -181,15 +181,64 @@ class Sources:
         return list(self.readouts.values())[i]
 
 
+class Outer:
+    """A lazy ``(N, K)`` coordinate: ``p[i, k] = sum_j a[j][i] * b[j][k]``.
+
+    Many consistent sets are linear in per-source values and per-sample constants: the
+    line transform's r = x cos(theta) + y sin(theta) (Section 2), the FOE lines of
+    Section 3.  A relation that returns its points as an ``Outer`` lets the compiled
+    kernels (:mod:`netsim.kernels.scatter`) compute each point as they vote, as
+    ``skimage.transform.hough_line`` does, instead of holding N x K numbers; the numpy
+    path materialises it (``numpy.asarray``), the terms added left to right in both.
+
+    Parameters
+    ----------
+    terms : sequence of (ndarray, ndarray)
+        Pairs ``(a_j, b_j)``: ``a_j`` per source ``(N,)``, ``b_j`` per sample ``(K,)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x, y = np.array([1.0, 2.0]), np.array([0.0, 3.0])
+    >>> theta = np.array([0.0, np.pi / 2])
+    >>> r = Outer([(x, np.cos(theta)), (y, np.sin(theta))])
+    >>> r.shape
+    (2, 2)
+    >>> np.round(np.asarray(r), 12).tolist()
+    [[1.0, 0.0], [2.0, 3.0]]
+    """
+
+    def __init__(self, terms) -> None:
+        terms = [(np.asarray(a, np.float64), np.asarray(b, np.float64)) for a, b in terms]
+        if not terms or any(a.ndim != 1 or b.ndim != 1 for a, b in terms):
+            raise ValueError("Outer needs at least one (a, b) pair of 1-d arrays")
+        n, k = terms[0][0].size, terms[0][1].size
+        if any(a.size != n or b.size != k for a, b in terms):
+            raise ValueError("every a of an Outer has N values and every b K values")
+        self.terms = tuple(terms)
+        self.shape = (n, k)
+
+    def __array__(self, dtype=None, copy=None) -> np.ndarray:
+        # (K, N) in memory, returned as its (N, K) transpose: long inner loops for numpy.
+        (a, b), rest = self.terms[0], self.terms[1:]
+        out = np.multiply.outer(b, a)
+        for a, b in rest:
+            out += np.multiply.outer(b, a)
+        out = out.T
+        return out if dtype is None else out.astype(dtype, copy=False)
+
+
 @dataclass
 class Votes:
     """What a relation returns.
 
     Parameters
     ----------
-    points : tuple of ndarray
+    points : tuple of ndarray or Outer
         One array per target axis, in the axis's units, all broadcastable to ``(N, K)``:
         K points of the consistent set per source.  NaN marks a point that does not exist.
+        An :class:`Outer` gives an ``(N, K)`` coordinate as a sum of outer products
+        without materialising it.
     spread : tuple of bool or ndarray, optional
         Per axis, whether the tolerance delta widens the vote along it (a bool, or a
         boolean array broadcastable to ``(N, K)``).  An axis the relation enumerates bin by
@@ -222,5 +271,5 @@ def _register_builtins() -> None:
 
 _register_builtins()
 
-__all__ = ["RELATIONS", "Axis", "ReadoutValue", "RelationInfo", "Sources", "Space", "Votes",
-           "relation", "relation_names"]
+__all__ = ["RELATIONS", "Axis", "Outer", "ReadoutValue", "RelationInfo", "Sources", "Space",
+           "Votes", "relation", "relation_names"]

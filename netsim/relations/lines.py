@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from netsim.relations import Axis, Sources, Space, Votes, relation
+from netsim.relations import Axis, Outer, Sources, Space, Votes, relation
 from netsim.spec.schema import List, Scalar
 
 ORIGIN = List(Scalar("float"), default=[0.0, 0.0], min_items=2, max_items=2,
@@ -85,12 +85,11 @@ def line_through_point(src: Sources, space: Space, params: dict) -> Votes:
         if over > 1:
             theta = t_axis.lo + t_axis.step * (np.arange(t_axis.bins * over) / over
                                                - (over - 1) / (2 * over))
-    c, s = np.cos(theta), np.sin(theta)
-    # (K, N) in memory, returned as its (N, K) transpose: long inner loops for numpy.
-    r = np.multiply.outer(c, x)
-    r += np.multiply.outer(s, y)
+    # r[i, k] = x_i cos(theta_k) + y_i sin(theta_k), never held as an (N, K) array by
+    # the compiled kernels (the products and their sum as hough_line forms them).
+    r = Outer([(x, np.cos(theta)), (y, np.sin(theta))])
     dense = theta.size != t_axis.bins
-    return Votes((r.T, theta[None, :]), spread=(True, False), distinct=not dense,
+    return Votes((r, theta[None, :]), spread=(True, False), distinct=not dense,
                  finite=True)
 
 
@@ -108,15 +107,13 @@ def _line_points(nx: np.ndarray, ny: np.ndarray, c: np.ndarray, space: Space) ->
         by_x = np.abs(nx) * ax.step <= np.abs(ny) * ay.step  # |dY/dX| <= 1 bin per bin
         by_y = ~by_x & np.isfinite(nx) & np.isfinite(ny)
     rx, ry = np.flatnonzero(by_x), np.flatnonzero(by_y)
-    # Solved coordinates in (K, N) memory order, handed over as (N, K) transposes.
-    y_solved = np.multiply.outer(-xs, nx[rx])
-    y_solved += c[rx]
-    y_solved /= ny[rx]
-    x_solved = np.multiply.outer(-ys, ny[ry])
-    x_solved += c[ry]
-    x_solved /= nx[ry]
-    return [Votes((xs[None, :], y_solved.T), spread=(False, True), distinct=True, rows=rx),
-            Votes((x_solved.T, ys[None, :]), spread=(True, False), distinct=True, rows=ry)]
+    # Solved coordinates Y = c/ny - (nx/ny) X and X = c/nx - (ny/nx) Y as lazy sums of
+    # outer products (per source, per bin centre).
+    with np.errstate(divide="ignore", invalid="ignore"):
+        y_solved = Outer([(c[rx] / ny[rx], np.ones(xs.size)), (-nx[rx] / ny[rx], xs)])
+        x_solved = Outer([(c[ry] / nx[ry], np.ones(ys.size)), (-ny[ry] / nx[ry], ys)])
+    return [Votes((xs[None, :], y_solved), spread=(False, True), distinct=True, rows=rx),
+            Votes((x_solved, ys[None, :]), spread=(True, False), distinct=True, rows=ry)]
 
 
 @relation("flow_line", inputs=("u", "v"), params={"origin": ORIGIN, "min_speed": MIN_SPEED})

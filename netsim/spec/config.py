@@ -90,6 +90,11 @@ CONFIG = Obj(
                                            doc="Write checkpoint.npz every n steps (0: at "
                                                "the end only)."),
                 "progress": Scalar("bool", default=True, doc="Show a progress bar."),
+                "kernels": Scalar("str", default="auto", choices=("auto", "numpy", "numba"),
+                                  doc="How heavy loops run (netsim.kernels): numpy (the "
+                                      "reference), numba (compiled; pip install "
+                                      "'netsim[fast]') or auto (numba when installed). "
+                                      "The numbers are the same."),
             },
             default={}, doc="The schedule.",
         ),

@@ -33,7 +33,7 @@ import numpy as np
 from netsim.build.links.base import FIELDS_PARAM, IncomingLink, LinkFamily
 from netsim.errors import NetsimError, closest
 from netsim.registry import link_kind
-from netsim.relations import RELATIONS, Axis, Sources, Space, Votes, relation_names
+from netsim.relations import RELATIONS, Axis, Outer, Sources, Space, Votes, relation_names
 from netsim.spec.schema import List, Obj, Scalar, check
 
 PARAMS = {
@@ -59,7 +59,7 @@ PARAMS = {
                          "(decomposition: <(a, b1*), b2, f2>)."),
     "params": Obj({}, open=True, default={},
                   doc="Parameters of the relation (see its docstring)."),
-    "chunk": Scalar("int", default=250_000, exclusive_minimum=0,
+    "chunk": Scalar("int", default=1_000_000, exclusive_minimum=0,
                     doc="Upper bound on points x bins held in memory at once; sources are "
                         "processed in chunks."),
 }
@@ -182,8 +182,9 @@ class ConstraintLinks(LinkFamily):
                         f"readout(s); found {len(readouts)}")
         relation_params(info, p.get("params") or {}, error)
 
-    def __init__(self, spec, source, target, readouts=None):
+    def __init__(self, spec, source, target, readouts=None, kernels: str = "numpy"):
         p = spec.params
+        self.kernels = kernels  # resolved: "numpy" (reference) or "numba" (same numbers)
         info = RELATIONS[p["relation"]]
         read = tuple(p.get("fields") or info.inputs)
         self.read_fields = read
@@ -193,7 +194,7 @@ class ConstraintLinks(LinkFamily):
         self.params = relation_params(info, p.get("params") or {})
         self.delta = float(p.get("delta", 0.5))
         self.rounding = p.get("rounding", "half_away")
-        self.chunk = int(p.get("chunk", 250_000))
+        self.chunk = int(p.get("chunk", 1_000_000))
         self.min_weight = float(p.get("min_weight", 0.0))
         w = p.get("weight", 1.0)
         self.weight_field = source.index[w] if isinstance(w, str) else None
@@ -282,16 +283,29 @@ class ConstraintLinks(LinkFamily):
                        w[idx], idx, self._readout_values())
 
     def votes(self, src: Sources | None = None) -> np.ndarray:
-        """H contributed by this family: the scattered weights, target-shaped."""
+        """H contributed by this family: the scattered weights, target-shaped.
+
+        Sources are taken in chunks of at most ``chunk`` points x bins; each chunk's
+        votes for each group a relation returns are added with one ``numpy.bincount``
+        into an accumulator per flat-index order (the reference), or by the compiled
+        kernel of :mod:`netsim.kernels.scatter` in the same order (``kernels: numba``).
+        """
         src = self.sources() if src is None else src
         shape = self.space.shape
         size = int(np.prod(shape))
+        compiled = self.kernels == "numba"
         totals: dict[tuple[int, ...], np.ndarray] = {}
         count = 0
         if src.n:
             step = max(1, self.chunk // max(1, self.n_links // max(1, self.source.size)))
+            scatter = _Scatter(self, size) if compiled else None
             for start in range(0, src.n, step):
-                for flat, weight, order in self.bins(_take(src, slice(start, start + step))):
+                sub = _take(src, slice(start, start + step))
+                if compiled:
+                    for n_src, weight, votes in self._groups(sub):
+                        count += scatter.add(totals, n_src, weight, votes)
+                    continue
+                for flat, weight, order in self.bins(sub):
                     count += flat.size
                     acc = totals.setdefault(order, np.zeros(size, np.float64))
                     if weight is None:
@@ -299,34 +313,68 @@ class ConstraintLinks(LinkFamily):
                     else:
                         acc += np.bincount(flat, weights=weight, minlength=size)
         self.last_votes = count
+        if compiled:  # accumulators in C order already
+            if len(totals) == 1:
+                return next(iter(totals.values())).reshape(shape)
+            out = np.zeros(shape, np.float64)
+            for acc in totals.values():
+                out += acc.reshape(shape)
+            return out
         out = np.zeros(shape, np.float64)
         for order, acc in totals.items():
             # ``order``: the axes of the flat index space, slowest first.
             out += np.transpose(acc.reshape([shape[d] for d in order]), np.argsort(order))
         return out
 
-    def bins(self, src: Sources) -> list[tuple[np.ndarray, np.ndarray | None, tuple]]:
-        """For each group of votes the relation returns: the flat bin indices of every
-        vote of ``src``, their weights (None: all 1) and the axis order of the flat index
-        (slowest axis first; a permutation of the axes)."""
+    def _groups(self, src: Sources):
+        """The relation's votes for ``src``: (number of sources, their weights, Votes) for
+        each group it returns, in order."""
         out = self.info.fn(src, self.space, self.params)
-        groups = out if isinstance(out, (list, tuple)) else [out]
-        result = []
-        for votes in groups:
+        for votes in out if isinstance(out, (list, tuple)) else [out]:
             if votes.rows is None:
-                result.append(self._bins(src.n, src.weight, votes))
+                yield src.n, src.weight, votes
             elif len(votes.rows):
-                result.append(self._bins(len(votes.rows), src.weight[votes.rows], votes))
-        return result
+                yield len(votes.rows), src.weight[votes.rows], votes
 
-    def _bins(self, n_src: int, src_weight: np.ndarray, votes: Votes):
+    def _check_votes(self, votes: Votes, materialise: bool = True) -> list:
+        """The relation's points per axis as float64 arrays (``Outer`` kept lazy unless
+        ``materialise``)."""
         ndim = len(self.space.axes)
         if len(votes.points) != ndim:
             raise NetsimError(f"relation '{self.info.name}' returned {len(votes.points)} "
                               f"coordinates for a {ndim}-axis space", key=f"links.{self.name}")
-        points = [np.asarray(p, np.float64) for p in votes.points]
+        return [p if isinstance(p, Outer) and not materialise else np.asarray(p, np.float64)
+                for p in votes.points]
+
+    def _widened(self, sp: np.ndarray) -> bool:
+        """Whether delta widens votes along an axis with spread flags ``sp``."""
+        return self.delta != 0.5 and bool(sp.any())
+
+    def _order(self, points, spreads, shape) -> tuple[int, ...]:
+        """The flat-index axis order of the reference path (slowest axis first): an axis
+        whose indices fill the whole (N, K) shape goes last (stride 1), so the others add
+        a small broadcast offset to it in place."""
+        big = []
+        for d, (p, sp) in enumerate(zip(points, spreads)):
+            s = p.shape
+            if self._widened(sp) and not sp.all():
+                s = np.broadcast_shapes(sp.shape, s)
+            if s == shape:
+                big.append(d)
+        return tuple([d for d in range(len(points)) if d not in big[-1:]] + big[-1:])
+
+    def bins(self, src: Sources) -> list[tuple[np.ndarray, np.ndarray | None, tuple]]:
+        """For each group of votes the relation returns: the flat bin indices of every
+        vote of ``src``, their weights (None: all 1) and the axis order of the flat index
+        (slowest axis first; a permutation of the axes).  The numpy reference path."""
+        return [self._bins(n_src, weight, votes) for n_src, weight, votes in self._groups(src)]
+
+    def _bins(self, n_src: int, src_weight: np.ndarray, votes: Votes):
+        ndim = len(self.space.axes)
+        points = self._check_votes(votes)
         shape = np.broadcast_shapes((n_src, 1), *(p.shape for p in points))
         spread = votes.spread or (True,) * ndim
+        spreads = [np.asarray(sp) for sp in spread]
         width = self._width()
         # Per axis, at the points' own (broadcastable) shape: the lowest bin index, the
         # highest where delta spreads the vote (else None), and a validity mask or None.
@@ -342,8 +390,8 @@ class ConstraintLinks(LinkFamily):
             q = p - c0 if c0 != 0.0 else p
             if axis.step != 1.0:
                 q = q / axis.step
-            sp = np.asarray(spread[d])
-            if self.delta != 0.5 and sp.any():
+            sp = spreads[d]
+            if self._widened(sp):
                 half = self.delta - 0.5
                 lo = _round_int(q - half, self.rounding)
                 hi = _round_int(q + half, self.rounding)
@@ -353,10 +401,7 @@ class ConstraintLinks(LinkFamily):
                 axes.append((lo, hi, width, bad, i0))  # bin indices less i0 (the anchor)
             else:
                 axes.append((_round_int(q, self.rounding), None, 1, bad, i0))
-        # Flat index order: an axis whose indices fill the whole (N, K) shape goes last
-        # (stride 1), so the others add a small broadcast offset to it in place.
-        big = [d for d, ax in enumerate(axes) if ax[0].shape == shape]
-        order = tuple([d for d in range(ndim) if d not in big[-1:]] + big[-1:])
+        order = self._order(points, spreads, shape)
         dims = [self.space.axes[d].bins for d in order]
         stride = {d: int(np.prod(dims[i + 1:])) for i, d in enumerate(order)}
         flats, masks = [], []
@@ -475,3 +520,81 @@ def _with_fields(spec, fields):
     params = dict(spec.params)
     params["fields"] = tuple(fields)
     return replace(spec, params=MappingProxyType(params))
+
+
+class _Scatter:
+    """The compiled path of :meth:`ConstraintLinks.votes`: per group of votes, one call
+    of the kernel of :mod:`netsim.kernels.scatter`, accumulating exactly as the
+    reference does (one accumulator per flat-index order; a group's votes summed from
+    zero before they join an accumulator holding non-integer sums, as
+    ``acc += bincount(...)``)."""
+
+    def __init__(self, family: ConstraintLinks, size: int) -> None:
+        from netsim.kernels import scatter
+
+        self.mod = scatter
+        self.family = family
+        self.size = size
+        axes = family.space.axes
+        self.c0 = np.array([c for _, c in family._anchor], np.float64)
+        self.i0 = np.array([i for i, _ in family._anchor], np.int64)
+        self.step = np.array([a.step for a in axes], np.float64)
+        self.bins = np.array([a.bins for a in axes], np.int64)
+        self.cstride = np.array([int(np.prod(self.bins[d + 1:])) for d in range(len(axes))],
+                                np.int64)
+        self.stamp = None
+        self.base = 0
+        self.integral: dict[tuple[int, ...], bool] = {}
+        self.none = np.zeros((1, 1))  # placeholder for arrays an axis does not use
+        self.no_stamp = np.empty(0, np.int64)
+
+    def add(self, totals: dict, n_src: int, src_weight: np.ndarray, votes: Votes) -> int:
+        fam, mod = self.family, self.mod
+        ndim = len(fam.space.axes)
+        points = fam._check_votes(votes, materialise=False)
+        shape = np.broadcast_shapes((n_src, 1), *(p.shape for p in points))
+        spreads = [np.asarray(sp) for sp in (votes.spread or (True,) * ndim)]
+        order = fam._order(points, spreads, shape)
+        widen = tuple(fam._widened(sp) for sp in spreads)
+        spread_full = tuple(w and not bool(sp.all()) for w, sp in zip(widen, spreads))
+        kinds, terms, args = [], [], []
+        for d, p in enumerate(points):
+            sp = np.broadcast_to(spreads[d].astype(bool), shape)
+            if isinstance(p, Outer):
+                kinds.append(mod.OUTER)
+                terms.append(len(p.terms))
+                args += [self.none, np.stack([a for a, _ in p.terms]),
+                         np.stack([b for _, b in p.terms]), sp]
+                continue
+            eff = np.broadcast_shapes(p.shape, (1, 1))
+            if spread_full[d]:
+                eff = np.broadcast_shapes(eff, spreads[d].shape)
+            kinds.append(mod.ROW if eff[0] == 1 else mod.COL if eff[1] == 1 else mod.FULL)
+            terms.append(0)
+            args += [np.broadcast_to(p, shape), self.none, self.none, sp]
+        weighted = votes.weight is not None or not bool(np.all(src_weight == 1.0))
+        vote_weight = np.broadcast_to(
+            np.asarray(votes.weight if votes.weight is not None else 1.0, np.float64), shape)
+        distinct = bool(votes.distinct) or shape[1] <= 1
+        if not distinct and self.stamp is None:
+            self.stamp = np.full(self.size, -1, np.int64)
+        layout = mod.Layout(tuple(kinds), tuple(terms), widen, spread_full,
+                            tuple(bool(c != 0.0) for c in self.c0),
+                            tuple(bool(st != 1.0) for st in self.step), weighted, distinct,
+                            fam.rounding == "half_away", not votes.finite)
+        acc = totals.get(order)
+        direct = acc is None or (self.integral[order] and not weighted)
+        if acc is None:
+            acc = totals[order] = np.zeros(self.size, np.float64)
+            self.integral[order] = True
+        target = acc if direct else np.zeros(self.size, np.float64)
+        count = mod.kernel(layout)(
+            target, self.stamp if self.stamp is not None else self.no_stamp, self.base,
+            shape[0], shape[1], *args, np.ascontiguousarray(src_weight, np.float64),
+            vote_weight, self.c0, self.step, self.i0, self.bins, self.cstride,
+            fam.delta - 0.5, fam._width())
+        self.base += n_src
+        if not direct:
+            acc += target
+        self.integral[order] = self.integral[order] and not weighted
+        return int(count)

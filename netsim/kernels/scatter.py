@@ -1,0 +1,278 @@
+"""Compiled scatter-add of constraint votes (numba), the fast twin of the numpy path.
+
+:class:`netsim.build.links.constraint.ConstraintLinks` turns a relation's points into
+bin indices and adds the votes with ``numpy.bincount`` (the reference path).  This module
+does the same in one compiled, fused loop per group of votes, as
+``skimage.transform.hough_line`` does for lines: each point is computed (from a lazy
+:class:`netsim.relations.Outer` without ever holding the ``(N, K)`` array), quantised
+with the family's rounding, tolerance delta and anchors, dropped when outside the axes or
+not finite, and its weight added into the accumulator in C order.  A source's repeated
+bins count once (the first, as the reference's stable sort keeps).  Every bin receives
+its votes in the reference's order, so the accumulators are identical bit for bit
+(``tests/test_kernels.py``).
+
+As Brian2 generates code for its targets, the loop is generated for each
+:class:`Layout` (number of axes, how each axis's points vary, which axes delta widens,
+weights, repeated bins, rounding) so that every test that does not change from point to
+point is decided once, when the kernel is written.  Generated sources are kept in the
+user's cache directory (``$NETSIM_CACHE_DIR``, else ``~/.cache/netsim/kernels``) so that
+numba's own cache keeps their machine code between sessions.
+
+Imported only when numba is installed (``pip install 'netsim[fast]'``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import sys
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numba  # noqa: F401  - the fast extra; the import fails cleanly without it
+
+FULL, ROW, COL, OUTER = "full", "row", "col", "outer"  # points (N, K), (1, K), (N, 1), lazy
+
+
+@dataclass(frozen=True)
+class Layout:
+    """What a generated kernel is specialised for.
+
+    ``kinds[d]``: how axis d's points vary (``FULL``, ``ROW``: the same for every
+    source, ``COL``: the same for every sample, ``OUTER``: an :class:`~netsim.relations.Outer`
+    of ``terms[d]`` products); ``widen[d]``: delta (!= 1/2) widens votes along axis d;
+    ``spread_full[d]``: whether the spread flags of a widened axis vary point to point
+    (else they are all true); ``shift[d]``/``scale[d]``: the anchor centre is not 0 /
+    the step is not 1 (so the point is shifted / divided, as in the reference).
+    """
+
+    kinds: tuple[str, ...]
+    terms: tuple[int, ...]
+    widen: tuple[bool, ...]
+    spread_full: tuple[bool, ...]
+    shift: tuple[bool, ...]
+    scale: tuple[bool, ...]
+    weighted: bool
+    distinct: bool
+    half_away: bool
+    check_finite: bool
+
+
+def _quantise(d: int, lay: Layout, p: str, ind: str, i: str, k: str) -> list[str]:
+    """Lines computing lo{d}, hi{d} (bin offsets from the anchor) and ok{d} from ``p``."""
+    out = [f"{ind}ok{d} = True"]
+    if lay.check_finite:
+        out += [f"{ind}if not np.isfinite({p}):", f"{ind}    ok{d} = False",
+                f"{ind}    {p} = 0.0"]
+    q = p
+    if lay.shift[d]:
+        out.append(f"{ind}q{d} = {p} - c0_{d}")
+        q = f"q{d}"
+    if lay.scale[d]:
+        out.append(f"{ind}q{d} = {q} / step_{d}")
+        q = f"q{d}"
+
+    def rnd(name: str, expr: str) -> list[str]:
+        if lay.half_away:  # copysign(0.5, x) + x, truncated: the reference's operations
+            return [f"{ind}t = {expr}", f"{ind}{name} = int(t + 0.5) if t >= 0.0 "
+                    f"else int(t - 0.5)"]
+        return [f"{ind}{name} = int(np.rint({expr}))"]
+
+    if lay.widen[d]:
+        if lay.spread_full[d]:
+            out.append(f"{ind}if S{d}[{i}, {k}]:")
+            out += ["    " + s for s in rnd(f"lo{d}", f"{q} - half") + rnd(f"hi{d}", f"{q} + half")]
+            out.append(f"{ind}else:")
+            out += ["    " + s for s in rnd(f"lo{d}", q)] + [f"{ind}    hi{d} = lo{d}"]
+        else:
+            out += rnd(f"lo{d}", f"{q} - half") + rnd(f"hi{d}", f"{q} + half")
+    else:
+        out += rnd(f"lo{d}", q) + [f"{ind}hi{d} = lo{d}"]
+    return out
+
+
+def _point(d: int, lay: Layout, i: str, k: str) -> str:
+    if lay.kinds[d] == OUTER:
+        return " + ".join(f"a{d}_{j} * B{d}[{j}, {k}]" for j in range(lay.terms[d]))
+    return f"P{d}[{i}, {k}]"
+
+
+def _modes(lay: Layout) -> list[str]:
+    """Per axis, how the kernel handles it: ``rowflat``/``colflat`` (one bin per point,
+    the same for every source / sample: its flat-index term, or -1 outside, is computed
+    once), ``row``/``col`` (widened, bounds computed once) or ``point`` (per point)."""
+    out = []
+    for kind, wide in zip(lay.kinds, lay.widen):
+        if kind == ROW:
+            out.append("row" if wide else "rowflat")
+        elif kind == COL:
+            out.append("col" if wide else "colflat")
+        else:
+            out.append("point")
+    return out
+
+
+def _flat_term(d: int, ind: str, name: str) -> list[str]:
+    """``name`` = axis d's term of the flat index for bin offset lo{d}, or -1 outside."""
+    return [f"{ind}b{d} = lo{d} + i0_{d}",
+            f"{ind}{name} = b{d} * cs_{d} if ok{d} and 0 <= b{d} < bins_{d} else -1"]
+
+
+def source(lay: Layout) -> str:
+    """The Python source of the kernel for ``lay`` (compiled by numba)."""
+    nd = len(lay.kinds)
+    modes = _modes(lay)
+    args = ", ".join(f"P{d}, A{d}, B{d}, S{d}" for d in range(nd))
+    L = ["import numba", "import numpy as np", "",
+         "@numba.njit(cache=True, nogil=True, error_model='numpy')",
+         f"def kernel(acc, stamp, stamp_base, n, k_pts, {args}, src_weight, vote_weight, "
+         "c0, step, i0, bins, cstride, half, width):", "    count = 0"]
+    # Per-axis constants as locals: the accumulator's stores cannot then be feared to
+    # change them, and they stay in registers.
+    for d in range(nd):
+        L.append(f"    c0_{d}, step_{d}, i0_{d}, bins_{d}, cs_{d} = c0[{d}], step[{d}], "
+                 f"i0[{d}], bins[{d}], cstride[{d}]")
+    # Axes that are the same for every source are quantised once.
+    for d in range(nd):
+        if modes[d] not in ("row", "rowflat"):
+            continue
+        if modes[d] == "rowflat":
+            L.append(f"    rf{d} = np.empty(k_pts, np.int64)")
+        else:
+            L += [f"    lor{d} = np.empty(k_pts, np.int64)",
+                  f"    hir{d} = np.empty(k_pts, np.int64)",
+                  f"    okr{d} = np.empty(k_pts, np.bool_)"]
+        L += ["    for k in range(k_pts):", f"        p{d} = P{d}[0, k]"]
+        L += _quantise(d, lay, f"p{d}", "        ", "0", "k")
+        if modes[d] == "rowflat":
+            L += _flat_term(d, "        ", f"rf{d}[k]")
+        else:
+            L += [f"        lor{d}[k] = lo{d}", f"        hir{d}[k] = hi{d}",
+                  f"        okr{d}[k] = ok{d}"]
+    lohi = [d for d in range(nd) if modes[d] in ("row", "col", "point")]
+    if not lay.distinct:
+        L += [f"    lo_k = np.empty((k_pts, {max(1, nd)}), np.int64)",
+              f"    hi_k = np.empty((k_pts, {max(1, nd)}), np.int64)",
+              "    fx_k = np.empty(k_pts, np.int64)"]
+    L += ["    for i in range(n):"]
+    if not lay.distinct:
+        L.append("        tag = stamp_base + i")
+    if lay.weighted:
+        L.append("        ws = src_weight[i]")
+    fixed = []  # names of flat-index terms fixed before the offsets loops
+    for d in range(nd):
+        if modes[d] in ("col", "colflat"):
+            L.append(f"        p{d} = P{d}[i, 0]")
+            L += _quantise(d, lay, f"p{d}", "        ", "i", "0")
+            if modes[d] == "colflat":
+                L += _flat_term(d, "        ", f"cf{d}")
+                L += [f"        if cf{d} < 0:", "            continue"]
+                fixed.append(f"cf{d}")
+            else:
+                L += [f"        if not ok{d}:", "            continue"]
+        elif modes[d] == "point" and lay.kinds[d] == OUTER:
+            L += [f"        a{d}_{j} = A{d}[{j}, i]" for j in range(lay.terms[d])]
+    L.append("        for k in range(k_pts):")
+    ind = "            "
+    if not lay.distinct:
+        L.append(f"{ind}fx_k[k] = -1")
+    for d in range(nd):  # the cheap tests first
+        if modes[d] == "rowflat":
+            L += [f"{ind}f{d} = rf{d}[k]", f"{ind}if f{d} < 0:", f"{ind}    continue"]
+            fixed.append(f"f{d}")
+        elif modes[d] == "row":
+            L += [f"{ind}if not okr{d}[k]:", f"{ind}    continue",
+                  f"{ind}lo{d} = lor{d}[k]", f"{ind}hi{d} = hir{d}[k]"]
+    for d in range(nd):
+        if modes[d] == "point":
+            L.append(f"{ind}p{d} = {_point(d, lay, 'i', 'k')}")
+            L += _quantise(d, lay, f"p{d}", ind, "i", "k")
+            L += [f"{ind}if not ok{d}:", f"{ind}    continue"]
+    base = " + ".join(fixed) if fixed else "0"
+    if lay.distinct:
+        L.append(f"{ind}fx = {base}")
+        L += _votes(lay, lohi, ind, store=False)
+    else:
+        L.append(f"{ind}fx_k[k] = {base}")
+        L += [f"{ind}lo_k[k, {d}] = lo{d}\n{ind}hi_k[k, {d}] = hi{d}" for d in lohi]
+        # The reference's sequence, combinations slowest, so the first of a source's
+        # repeated bins is the one kept.
+        L += _votes(lay, lohi, "        ", store=True)
+    L.append("    return count")
+    return "\n".join(L) + "\n"
+
+
+def _votes(lay: Layout, lohi: list[int], ind: str, store: bool) -> list[str]:
+    """Loops over the offsets of widened axes (the last fastest) around one vote."""
+    L = []
+    lo = (lambda d: f"lo_k[k, {d}]") if store else (lambda d: f"lo{d}")
+    hi = (lambda d: f"hi_k[k, {d}]") if store else (lambda d: f"hi{d}")
+    for d in lohi:
+        if lay.widen[d]:
+            L += [f"{ind}for o{d} in range(width):"]
+            ind += "    "
+    if store:
+        L += [f"{ind}for k in range(k_pts):", f"{ind}    fx = fx_k[k]",
+              f"{ind}    if fx < 0:", f"{ind}        continue"]
+        ind += "    "
+    L.append(f"{ind}flat = fx")
+    for d in lohi:
+        idx = f"{lo(d)} + o{d}" if lay.widen[d] else lo(d)
+        L += [f"{ind}b{d} = {idx}"]
+        if lay.widen[d]:
+            L += [f"{ind}if b{d} > {hi(d)}:", f"{ind}    continue"]
+        L += [f"{ind}b{d} += i0_{d}", f"{ind}if b{d} < 0 or b{d} >= bins_{d}:",
+              f"{ind}    continue", f"{ind}flat += b{d} * cs_{d}"]
+    if not lay.distinct:
+        L += [f"{ind}if stamp[flat] == tag:", f"{ind}    continue", f"{ind}stamp[flat] = tag"]
+    L.append(f"{ind}acc[flat] += ws * vote_weight[i, k]" if lay.weighted
+             else f"{ind}acc[flat] += 1.0")
+    L.append(f"{ind}count += 1")
+    return L
+
+
+_KERNELS: dict[Layout, object] = {}
+
+
+def cache_dir() -> Path:
+    """Where generated kernel sources (and numba's cache of them) are kept."""
+    env = os.environ.get("NETSIM_CACHE_DIR")
+    base = Path(env) if env else Path(os.environ.get("XDG_CACHE_HOME") or
+                                      Path.home() / ".cache") / "netsim"
+    return base / "kernels"
+
+
+def kernel(lay: Layout):
+    """The compiled kernel for ``lay``, generated and compiled on first use."""
+    fn = _KERNELS.get(lay)
+    if fn is not None:
+        return fn
+    text = source(lay)
+    name = "scatter_" + hashlib.sha1(text.encode()).hexdigest()[:16]
+    path = None
+    for folder in (cache_dir(), Path(tempfile.gettempdir()) / "netsim-kernels"):
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            path = folder / f"{name}.py"
+            if not path.exists() or path.read_text() != text:
+                tmp = folder / f".{name}.{os.getpid()}.tmp"
+                tmp.write_text(text)
+                os.replace(tmp, path)  # whole or absent, whichever process wins
+            break
+        except OSError:
+            path = None
+    if path is None:  # nowhere to write: compile from memory, without numba's cache
+        ns: dict = {}
+        exec(compile(text.replace("cache=True, ", ""), f"<{name}>", "exec"), ns)  # noqa: S102
+        fn = ns["kernel"]
+    else:
+        modname = f"netsim_kernels_{name}"
+        spec = importlib.util.spec_from_file_location(modname, path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[modname] = module  # numba's cache re-imports it by name
+        spec.loader.exec_module(module)
+        fn = module.kernel
+    _KERNELS[lay] = fn
+    return fn
