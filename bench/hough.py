@@ -2,14 +2,16 @@
 
 1. The line transform through the generic ``line_through_point`` relation against
    ``skimage.transform.hough_line`` on the same 2,000 edge pixels (256 x 256 image, 180
-   angles): both accumulators are checked equal, then timed; the ratio is printed
-   (the issue's goal: <= 2x).
+   angles), with both kernels (``numba``, compiled, and ``numpy``, the reference;
+   :mod:`netsim.kernels`): the accumulators are checked identical to hough_line's, then
+   timed, alternating between the contenders so that a slow spell of a shared machine
+   hits all alike; the ratios are printed (the issue's goal: <= 2x).
 2. Votes per second for 10^6 flow vectors (a 1000 x 1000 radial flow field) into a
    256 x 256 focus-of-expansion space: the direct transform ``foe_from_flow`` (each
    vector votes along its line, 256 samples) and level 1 of ``networks/foe.yaml``
-   (``flow_line``, one (r, theta) vote per vector).
+   (``flow_line``, one (r, theta) vote per vector), with each kernel.
 
-Run: python bench/hough.py [--repeat 20]
+Run: python bench/hough.py [--repeat 20]   (pip install '.[bench]' for numba)
 """
 
 from __future__ import annotations
@@ -25,7 +27,11 @@ from netsim.build.builder import build
 from netsim.spec.network import network_from_data
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import best_of, machine, print_machine  # noqa: E402
+from _common import best_of, interleaved, machine, print_machine  # noqa: E402
+
+from netsim.kernels import numba_available  # noqa: E402
+
+KERNELS = ("numba", "numpy") if numba_available() else ("numpy",)
 
 
 def line_bench(repeat: int) -> None:
@@ -44,27 +50,31 @@ def line_bench(repeat: int) -> None:
         "links": {"votes": {"kind": "constraint", "from": "edges", "to": "lines.votes",
                             "relation": "line_through_point", "weight": "edge",
                             "params": {"sampling": "bins"}}}})
-    model = build(spec)
-    model.populations["edges"].state[0] = image
-    family = model.links["votes"]
-    ours = family.votes()
     ref, _, _ = hough_line(image, theta)
-    assert np.array_equal(ours, ref), "accumulators differ"
-    t_net = best_of(family.votes, repeat)
-    t_sk = best_of(lambda: hough_line(image, theta), repeat)
-    votes = 2000 * 180
-    print(f"line transform, 2,000 edge pixels x 180 angles ({votes:,} votes), identical "
-          f"accumulators:")
-    print(f"  constraint link   {1e3 * t_net:8.3f} ms  ({votes / t_net / 1e6:6.1f} M votes/s)")
-    print(f"  skimage hough_line{1e3 * t_sk:8.3f} ms  ({votes / t_sk / 1e6:6.1f} M votes/s)")
+    fns = {"hough_line": lambda: hough_line(image, theta)}
+    for k in KERNELS:
+        model = build(spec, kernels=k)
+        model.populations["edges"].state[0] = image
+        family = model.links["votes"]
+        assert np.array_equal(family.votes(), ref), f"accumulators differ ({k})"
+        fns[k] = family.votes
     floor = numpy_line_hough(image, theta, d)
     assert np.array_equal(floor(), ref), "hand-written numpy accumulator differs"
-    t_np = best_of(floor, repeat)
-    print(f"  hand-written numpy{1e3 * t_np:8.3f} ms  ({votes / t_np / 1e6:6.1f} M votes/s)"
-          "  (outer products, rounding, one bincount: the floor for pure numpy)")
-    print(f"  ratio constraint / hough_line: {t_net / t_sk:.2f}x (goal <= 2x); "
-          f"hand-written numpy / hough_line: {t_np / t_sk:.2f}x; "
-          f"constraint / hand-written numpy: {t_net / t_np:.2f}x")
+    fns["hand-written numpy"] = floor
+    t = interleaved(fns, repeat, rounds=3)
+    votes = 2000 * 180
+    print(f"line transform, 2,000 edge pixels x 180 angles ({votes:,} votes), identical "
+          f"accumulators (best of {repeat} x 3, interleaved):")
+    labels = {"numba": "constraint link, kernels: numba", "numpy":
+              "constraint link, kernels: numpy", "hough_line": "skimage hough_line",
+              "hand-written numpy": "hand-written numpy (fewest passes)"}
+    for k, sec in t.items():
+        print(f"  {labels[k]:<36}{1e3 * sec:8.3f} ms  ({votes / sec / 1e6:6.1f} M votes/s)"
+              f"  {sec / t['hough_line']:5.2f}x hough_line")
+    best = min(KERNELS, key=lambda k: t[k])
+    print(f"  ratio constraint link ({best}) / hough_line: {t[best] / t['hough_line']:.2f}x "
+          f"(goal <= 2x)" + ("" if "numba" in KERNELS else
+                             "  [numba not installed: pip install '.[bench]']"))
 
 
 def numpy_line_hough(image: np.ndarray, theta: np.ndarray, d: int):
@@ -108,25 +118,28 @@ def foe_bench(repeat: int) -> None:
                         "to": "foe.votes", "relation": "foe_from_flow"},
              "level1": {"kind": "constraint", "from": "flow", "fields": ["u", "v"],
                         "to": "lines.votes", "relation": "flow_line"}}
-    model = build(network_from_data({"name": "foe_bench", "retina": [n, n],
-                                     "populations": pops, "links": links}))
-    fl = model.populations["flow"]
-    fl.state[0], fl.state[1] = u, v
-    for name, label in (("direct", "foe_from_flow into 256 x 256 (FOE space)"),
-                        ("level1", "flow_line into 2831 x 256 (r, theta)")):
-        family = model.links[name]
-        h = family.votes()
-        t = best_of(family.votes, max(1, repeat // 10))
-        count = family.last_votes
-        peak = np.unravel_index(int(np.argmax(h)), h.shape)
-        print(f"10^6 flow vectors, {label}: {count:,} votes in {t:.3f} s = "
-              f"{count / t / 1e6:.1f} M votes/s ({n * n / t / 1e6:.2f} M vectors/s); "
-              f"peak bin {tuple(int(i) for i in peak)}")
-    cx = model.populations["foe"].axis_centres()
-    h = model.links["direct"].votes()
-    i, j = np.unravel_index(int(np.argmax(h)), h.shape)
-    print(f"  (direct FOE peak at ({cx[0][i]:.1f}, {cx[1][j]:.1f}) px; true {foe}; bin "
-          f"{cx[0][1] - cx[0][0]:.2f} px)")
+    for kernels in KERNELS:
+        model = build(network_from_data({"name": "foe_bench", "retina": [n, n],
+                                         "populations": pops, "links": links}),
+                      kernels=kernels)
+        fl = model.populations["flow"]
+        fl.state[0], fl.state[1] = u, v
+        for name, label in (("direct", "foe_from_flow into 256 x 256 (FOE space)"),
+                            ("level1", "flow_line into 2831 x 256 (r, theta)")):
+            family = model.links[name]
+            h = family.votes()
+            t = best_of(family.votes, max(1, repeat // 10))
+            count = family.last_votes
+            peak = np.unravel_index(int(np.argmax(h)), h.shape)
+            print(f"10^6 flow vectors, {label}, kernels: {kernels}: {count:,} votes in "
+                  f"{t:.3f} s = {count / t / 1e6:.1f} M votes/s "
+                  f"({n * n / t / 1e6:.2f} M vectors/s); peak bin "
+                  f"{tuple(int(i) for i in peak)}")
+        cx = model.populations["foe"].axis_centres()
+        h = model.links["direct"].votes()
+        i, j = np.unravel_index(int(np.argmax(h)), h.shape)
+        print(f"  (direct FOE peak at ({cx[0][i]:.1f}, {cx[1][j]:.1f}) px; true {foe}; bin "
+              f"{cx[0][1] - cx[0][0]:.2f} px)")
 
 
 def main(argv=None) -> None:

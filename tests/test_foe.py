@@ -156,3 +156,39 @@ def test_foe_from_horn_schunck_flow_on_the_motorcycle_within_two_pixels():
     best = sim.model.readouts["foe_star"].read().best
     truth = sim.stimulus.meta["truth"]
     assert np.hypot(best[0] - truth["foe_x"], best[1] - truth["foe_y"]) <= 2.0
+
+
+@pytest.mark.parametrize("theta_bins", [64, 90])
+def test_widened_flow_line_votes_wrap_around_the_theta_period(theta_bins):
+    """delta 1.5 gives every vector a 3 x 3 box of (r, theta) votes; at theta = -pi/2 the
+    box continues at the other end of the period with r negated (the same line), so an
+    edge vector casts as many votes as a vector in the middle, mirrored in r."""
+    from netsim.build.builder import build
+    from netsim.spec.network import network_from_data
+
+    def votes(u, v):
+        spec = network_from_data({"name": "wrap", "retina": [5, 5], "populations": {
+            "flow": {"kind": "retinotopic", "fields": ["u", "v"]},
+            "lines": {"kind": "parameter", "axes": [
+                {"name": "r", "range": [-10, 10], "bins": 41},
+                {"name": "theta", "range": [-np.pi / 2, np.pi / 2 - np.pi / theta_bins],
+                 "bins": theta_bins}],
+                "unit": {"function": "accumulator", "normalise": False},
+                "sites": {"votes": {"function": "sum"}}}},
+            "links": {"l": {"kind": "constraint", "from": "flow", "fields": ["u", "v"],
+                            "to": "lines.votes", "relation": "flow_line", "delta": 1.5}}})
+        model = build(spec, kernels="numpy")
+        flow = model.populations["flow"]
+        flow.state[:] = 0.0
+        flow.state[0, 2, 3], flow.state[1, 2, 3] = u, v  # pixel (x, y) = (3, 2)
+        return model.links["l"].votes()
+
+    edge = votes(1.0, 0.0)  # theta = atan2(-1, 0) = -pi/2: the first theta bin
+    middle = votes(0.0, 1.0)  # theta = 0
+    assert edge.sum() == middle.sum() == 9
+    cols = np.flatnonzero(edge.sum(axis=0))
+    assert sorted(cols.tolist()) == [0, 1, theta_bins - 1]
+    # r = x cos + y sin = -2 at theta = -pi/2 (bin 16 of -10..10 step 0.5); wrapped: +2
+    r_bins = {c: np.flatnonzero(edge[:, c]).tolist() for c in cols}
+    assert r_bins[0] == [15, 16, 17]
+    assert r_bins[theta_bins - 1] == [23, 24, 25]  # around r = +2 (bin 24), mirrored

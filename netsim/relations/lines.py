@@ -124,7 +124,9 @@ def flow_line(src: Sources, space: Space, params: dict) -> Votes:
     the line through (x, y) along (u, v), one point of (r, theta) space per vector.  The
     paper's tan(theta) = u/v is corrected to tan(theta) = -u/v so that (cos, sin) of theta
     is the line's normal (module docstring).  Radial flow from a focus of expansion F puts
-    these points on a circle through the origin with diameter OF (Figure 4b).
+    these points on a circle through the origin with diameter OF (Figure 4b).  When the
+    theta axis spans a whole period, a vote widened by delta past one end of it continues
+    at the other with r negated (the same line).
 
     Example network: ``networks/foe.yaml``.
     """
@@ -136,6 +138,14 @@ def flow_line(src: Sources, space: Space, params: dict) -> Votes:
     r = (src.coords[0] - x0) * np.cos(theta) + (src.coords[1] - y0) * np.sin(theta)
     theta, r = fold_lines(theta, r, t_axis)
     r = np.where(ok, r, np.nan)
+    if abs(t_axis.bins * t_axis.step - np.pi) < 1e-9:
+        # A whole period: delta may widen a vote past either end of theta, where the same
+        # line is (-r, theta -+ pi), so the vote is cast there too (the family drops what
+        # falls outside the axes).  The copies are pi apart: distinct unless delta spans
+        # half the theta bins.
+        return Votes((np.stack([r, -r, -r], axis=1),
+                      np.stack([theta, theta + np.pi, theta - np.pi], axis=1)),
+                     distinct=True)
     return Votes((r[:, None], theta[:, None]), distinct=True)
 
 

@@ -110,6 +110,16 @@ def source_coords(pop) -> np.ndarray:
     return np.stack([g.ravel() for g in grids])
 
 
+def coords_of(pop, idx: np.ndarray) -> tuple[np.ndarray, ...]:
+    """:func:`source_coords` of the units with flat indices ``idx`` only (the same
+    numbers, without building every unit's position)."""
+    if pop.kind == "retinotopic":
+        rows, cols = np.divmod(idx, pop.shape[1])
+        return cols.astype(np.float64), rows.astype(np.float64)
+    sub = np.unravel_index(idx, pop.shape)
+    return tuple(c[i] for c, i in zip(pop.axis_centres(), sub))
+
+
 def _round_int(q: np.ndarray, mode: str) -> np.ndarray:
     """Nearest integer as int64: ties away from zero (C ``round``) or to even."""
     if mode == "half_away":
@@ -202,7 +212,7 @@ class ConstraintLinks(LinkFamily):
         self.readout_names = tuple(p.get("readouts") or ())
         self.readouts = {n: readouts[n] for n in self.readout_names} if readouts else {}
         self.space = space_of(target)
-        self.coords = source_coords(source)
+        self._coords = None  # every unit's position, built only for the n_links probe
         self._value_rows = [source.index[f] for f in read]
         self._anchor = []
         for a in self.space.axes:
@@ -232,8 +242,10 @@ class ConstraintLinks(LinkFamily):
         return int(self.source.size * self._per_source)
 
     def _probe_size(self) -> int:
-        k = int(np.argmax(np.sum(self.coords ** 2, axis=0)))
-        src = Sources(tuple(np.ones(1) for _ in self._value_rows), tuple(self.coords[:, [k]]),
+        if self._coords is None:
+            self._coords = source_coords(self.source)
+        k = int(np.argmax(np.sum(self._coords ** 2, axis=0)))
+        src = Sources(tuple(np.ones(1) for _ in self._value_rows), tuple(self._coords[:, [k]]),
                       np.ones(1), np.array([k]), self._readout_values(probe=True))
         try:
             out = self.info.fn(src, self.space, self.params)
@@ -279,7 +291,7 @@ class ConstraintLinks(LinkFamily):
         for v in values:
             active &= np.isfinite(v)
         idx = np.flatnonzero(active)
-        return Sources(tuple(v[idx] for v in values), tuple(self.coords[:, idx]),
+        return Sources(tuple(v[idx] for v in values), coords_of(self.source, idx),
                        w[idx], idx, self._readout_values())
 
     def votes(self, src: Sources | None = None) -> np.ndarray:
