@@ -41,6 +41,16 @@ def make_stimulus(exp: ExperimentSpec):
         if exc.file is not None:
             raise
         raise exp.error(path, exc.message) from None
+    except MemoryError as exc:
+        # Generated before the network exists, so limits.max_bytes has not seen it yet.
+        raise exp.error(("stimulus",), f"stimulus '{st['kind']}' does not fit in memory "
+                        f"({exc}); reduce its size, shape, n_frames or n_points") from None
+    except ValueError as exc:
+        if "maximum possible size" not in str(exc) and "too big" not in str(exc):
+            raise
+        raise exp.error(("stimulus",), f"stimulus '{st['kind']}' is too large for an "
+                        f"array ({exc}); reduce its size, shape, n_frames or n_points") \
+            from None
     return seq
 
 

@@ -112,3 +112,19 @@ def test_exponent_without_a_dot_is_a_number(tmp_path):
                       ["run.settle_tol=1e-6"])
     assert exp.config["run"]["settle_tol"] == 1e-6
     assert exp.network.populations["flow"].unit.params["lambda"] == 0.5
+
+
+@pytest.mark.parametrize("override, word", [
+    ("stimulus.shape=[1000000, 1000000]", "does not fit in memory"),     # MemoryError
+    ("stimulus.shape=[100000000000, 100000000000]", "too large"),       # numpy ValueError
+])
+def test_a_stimulus_too_large_for_memory_is_a_one_line_user_error(cli, tmp_path, override,
+                                                                   word):
+    from conftest import ROOT
+
+    out = tmp_path / "run"
+    rc, _, err = cli("run", ROOT / "configs" / "hs_sinusoid1.yaml", "--set", override,
+                     "--out", out, "--no-progress")
+    assert rc == 2 and not out.exists()
+    line = err.strip()
+    assert "\n" not in line and "stimulus" in line and word in line

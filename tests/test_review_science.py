@@ -49,3 +49,18 @@ def test_seeds_still_give_numpys_streams():
     p = random_points(n_points=10, size=16, foe=(4.0, 5.0), seed=np.int64(2))
     q = random_points(n_points=10, size=16, foe=(4.0, 5.0), seed=2)
     assert np.array_equal(p.flow, q.flow)
+
+
+def test_netsim_run_refuses_more_records_than_members_bins(cli, tmp_path):
+    # Caught when the network is built (the relation's check), before anything is written:
+    # records past the members axis were silently never tested.
+    from conftest import ROOT
+
+    out = tmp_path / "run"
+    rc, _, err = cli("run", ROOT / "configs" / "experiment1.yaml", "--set",
+                     "stimulus.n_points=300", "--out", out, "--no-progress")
+    assert rc == 2 and not out.exists()
+    line = err.strip()
+    assert "\n" not in line and "populations.members.axis" in line
+    assert "200 record bins" in line and "300 records" in line
+    assert "{bins: 300, range: [0, 299]}" in line

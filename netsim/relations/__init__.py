@@ -62,7 +62,10 @@ class RelationInfo:
 
     ``inputs``: the roles of the source fields it reads, in order (the link's ``fields``
     must name as many); ``readouts``: how many readout families it needs (``None``: any
-    number, including none); ``params``: schema of its parameters (YAML ``params:``).
+    number, including none); ``params``: schema of its parameters (YAML ``params:``);
+    ``check``: optional ``check(source_shape, space, params) -> str | None``, called when
+    the network is built, returning what is wrong with the target's axes for this source
+    (e.g. one bin per source unit), or None.
     """
 
     name: str
@@ -71,21 +74,24 @@ class RelationInfo:
     readouts: int | None = 0
     params: Mapping[str, Node] = field(default_factory=dict)
     doc: str = ""
+    check: Callable | None = None
 
 
 RELATIONS: dict[str, RelationInfo] = {}
 
 
 def relation(name: str, *, inputs: tuple[str, ...] = (), readouts: int | None = 0,
-             params: Mapping[str, Node] | None = None) -> Callable:
+             params: Mapping[str, Node] | None = None, check: Callable | None = None
+             ) -> Callable:
     """Decorator: register ``fn(src, space, params) -> Votes`` as relation ``name``.
 
-    See the module docstring for the contract and an example.
+    See the module docstring for the contract and an example; ``check`` as
+    :class:`RelationInfo`'s.
     """
 
     def deco(fn: Callable) -> Callable:
         RELATIONS[name] = RelationInfo(name, fn, tuple(inputs), readouts, dict(params or {}),
-                                       (fn.__doc__ or "").strip())
+                                       (fn.__doc__ or "").strip(), check)
         return fn
 
     return deco

@@ -512,7 +512,19 @@ def rigid_translation_component(src: Sources, space: Space, params: dict
     return _line_points(slope, -np.ones(n), c, space)
 
 
-@relation("rigid_membership", inputs=RECORD_FIELDS, readouts=None, params={
+def _one_bin_per_record(source_shape, space: Space, params: dict) -> str | None:
+    """rigid_membership votes each record's own index: the target needs one bin each."""
+    n = int(np.prod(source_shape))
+    axis = space.axes[0]
+    if len(space.axes) != 1 or axis.bins != n or axis.lo != 0 or axis.hi != max(n - 1, 1):
+        return (f"the members axis has {axis.bins} record bins from {axis.lo:g} to "
+                f"{axis.hi:g} but the source has {n} records; expected "
+                f"{{bins: {n}, range: [0, {max(n - 1, 1)}]}}")
+    return None
+
+
+@relation("rigid_membership", inputs=RECORD_FIELDS, readouts=None, check=_one_bin_per_record,
+          params={
     "omega": OMEGA,
     "translation": TRANSLATION,
     "translation_fine": TRANSLATION_FINE,

@@ -212,6 +212,13 @@ class ConstraintLinks(LinkFamily):
         self.readout_names = tuple(p.get("readouts") or ())
         self.readouts = {n: readouts[n] for n in self.readout_names} if readouts else {}
         self.space = space_of(target)
+        if info.check is not None:
+            problem = info.check(tuple(source.shape), self.space, self.params)
+            if problem:
+                raise NetsimError(f"relation '{info.name}' from '{source.name}': {problem}",
+                                  key=f"populations.{target.name}.axis"
+                                  if len(self.space.axes) == 1 else
+                                  f"populations.{target.name}.axes")
         self._coords = None  # every unit's position, built only for the n_links probe
         self._value_rows = [source.index[f] for f in read]
         self._anchor = []
