@@ -394,6 +394,8 @@ class ConstraintLinks(LinkFamily):
         shape = np.broadcast_shapes((n_src, 1), *(p.shape for p in points))
         spread = votes.spread or (True,) * ndim
         spreads = [np.asarray(sp) for sp in spread]
+        if 0 in shape:  # an empty consistent set (K = 0) casts no vote
+            return np.empty(0, np.int64), None, self._order(points, spreads, shape)
         width = self._width()
         # Per axis, at the points' own (broadcastable) shape: the lowest bin index, the
         # highest where delta spreads the vote (else None), and a validity mask or None.
@@ -470,7 +472,9 @@ class ConstraintLinks(LinkFamily):
         if votes.weight is not None or not bool(np.all(src_weight == 1.0)):
             weight = np.broadcast_to(src_weight[:, None], shape)
             if votes.weight is not None:
-                weight = weight * np.broadcast_to(votes.weight, shape)
+                # In float64 whatever the network's dtype: the votes are summed in float64,
+                # and the compiled kernels multiply there too.
+                weight = weight * np.broadcast_to(np.asarray(votes.weight, np.float64), shape)
             if len(flats) > 1:
                 weight = np.concatenate([weight] * len(flats), axis=1)
         if not votes.distinct and flat.shape[1] > 1:
