@@ -11,8 +11,8 @@ unknowns (:func:`netsim.rigid.baselines.least_squares_motion`, ``numpy.linalg.ls
 over the same frame's records, best of ``--repeats``.  Both use the same data; the
 network's estimate is checked against the truth so that a fast wrong answer is seen.
 
-    python bench/rigid.py                  # 10^5 records
-    python bench/rigid.py --records 20000 --json /tmp/rigid.json
+    python bench/rigid.py                  # 10^5 records, numba and numpy kernels
+    python bench/rigid.py --records 20000 --kernels numpy --json /tmp/rigid.json
 """
 
 from __future__ import annotations
@@ -28,25 +28,14 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import REPO, best_of, machine, print_machine, table, write_json  # noqa: E402
 
 
-def main(argv=None) -> int:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--records", type=int, default=100_000)
-    p.add_argument("--repeats", type=int, default=5)
-    p.add_argument("--json", default=None)
-    args = p.parse_args(argv)
+def run_network(overrides: list[str], kernels: str) -> dict:
+    """Step experiment 2 frame by frame under ``kernels``; time and score it."""
     import netsim
     from netsim.paper.experiments import Frame, _estimate, motion_errors
-    from netsim.rigid.baselines import least_squares_motion
 
-    info = machine()
-    print_machine(info)
-    n_body = args.records // 2
-    n = 2 * n_body
-    overrides = [f"stimulus.n_points={n_body}", "stimulus.noise_ratio=1.0",
-                 f"populations.members.axis.bins={n}",
-                 f"populations.members.axis.range=[0, {n - 1}]"]
     t0 = time.perf_counter()
-    sim = netsim.load(REPO / "configs" / "experiment2.yaml", overrides)
+    sim = netsim.load(REPO / "configs" / "experiment2.yaml",
+                      [*overrides, f"run.kernels={kernels}"])
     build = time.perf_counter() - t0
     every = int(sim.experiment.config["input"]["every"])
     times = []
@@ -54,9 +43,7 @@ def main(argv=None) -> int:
         t0 = time.perf_counter()
         sim.step(every)
         times.append(time.perf_counter() - t0)
-    per_frame = float(np.median(times[2:]))  # frames 3..9: every stage votes
     x, v = sim.stimulus.positions[-1], sim.stimulus.velocities[-1]
-    lstsq = best_of(lambda: least_squares_motion(x, v), args.repeats)
     # Score the network's answer (as netsim.paper.experiments.run_rigid does).
     readouts = {name: r.read() for name, r in sim.model.readouts.items()}
     t = float(sim.stimulus.meta["dt"]) * (sim.stimulus.n_frames - 1)
@@ -65,22 +52,54 @@ def main(argv=None) -> int:
     frame = Frame(sim.stimulus.n_frames - 1, t, {}, members.state[members.index["potential"]],
                   est, v_b, x_b, None, None)
     err = motion_errors(frame, sim.stimulus)
-    rows = [{"what": "network, one frame", "records": n, "seconds": per_frame,
-             "ratio": per_frame / lstsq},
-            {"what": "lstsq (4.6), one frame", "records": n, "seconds": lstsq, "ratio": 1.0}]
+    return {"kernels": kernels, "build_s": build, "frames_s": times,
+            "s_per_frame": float(np.median(times[2:])),  # frames 3..9: every stage votes
+            "x": x, "v": v,
+            "errors": {k: err[k] for k in ("omega_deg", "magnitude_rel", "v_T_rel",
+                                           "precision", "recall")}}
+
+
+def main(argv=None) -> int:
+    from netsim.kernels import numba_available
+    from netsim.rigid.baselines import least_squares_motion
+
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--records", type=int, default=100_000)
+    p.add_argument("--repeats", type=int, default=5, help="best of this many lstsq runs")
+    p.add_argument("--kernels", default="numba,numpy" if numba_available() else "numpy",
+                   help="comma-separated kernels to time the network with (default: numba "
+                        "and numpy when numba is installed)")
+    p.add_argument("--json", default=None)
+    args = p.parse_args(argv)
+
+    info = machine()
+    print_machine(info)
+    n_body = args.records // 2
+    n = 2 * n_body
+    overrides = [f"stimulus.n_points={n_body}", "stimulus.noise_ratio=1.0",
+                 f"populations.members.axis.bins={n}",
+                 f"populations.members.axis.range=[0, {n - 1}]"]
+    runs = [run_network(overrides, k.strip()) for k in args.kernels.split(",") if k.strip()]
+    x, v = runs[0]["x"], runs[0]["v"]
+    lstsq = best_of(lambda: least_squares_motion(x, v), args.repeats)
+    rows = [{"what": f"network ({r['kernels']}), one frame", "records": n,
+             "seconds": r["s_per_frame"], "ratio": r["s_per_frame"] / lstsq} for r in runs]
+    rows.append({"what": "lstsq (4.6), one frame", "records": n, "seconds": lstsq,
+                 "ratio": 1.0})
     print()
     table(rows, [("what", "method", ""), ("records", "records", "d"),
                  ("seconds", "s/frame", ".4f"), ("ratio", "x lstsq", ".1f")])
-    print(f"\nbuild {build:.2f} s; frames (s): " + ", ".join(f"{s:.2f}" for s in times))
-    print(f"network estimate: omega {err['omega_deg']:.4f} deg, |Omega| "
-          f"{100 * err['magnitude_rel']:+.3f} %, v_T {100 * err['v_T_rel']:.3f} % of RMS "
-          f"speed, precision {err['precision']:.4f}, recall {err['recall']:.4f}")
+    for r in runs:
+        err = r["errors"]
+        print(f"\n{r['kernels']}: build {r['build_s']:.2f} s; frames (s): "
+              + ", ".join(f"{s:.2f}" for s in r["frames_s"]))
+        print(f"  network estimate: omega {err['omega_deg']:.4f} deg, |Omega| "
+              f"{100 * err['magnitude_rel']:+.3f} %, v_T {100 * err['v_T_rel']:.3f} % of RMS "
+              f"speed, precision {err['precision']:.4f}, recall {err['recall']:.4f}")
     if args.json:
-        write_json(args.json, {"machine": info, "records": n, "network_s_per_frame": per_frame,
-                               "lstsq_s": lstsq, "ratio": per_frame / lstsq,
-                               "frames_s": times, "errors": {
-                                   k: err[k] for k in ("omega_deg", "magnitude_rel",
-                                                       "v_T_rel", "precision", "recall")}})
+        write_json(args.json, {"machine": info, "records": n, "lstsq_s": lstsq, "runs": [
+            {k: val for k, val in r.items() if k not in ("x", "v")} | {
+                "ratio": r["s_per_frame"] / lstsq} for r in runs]})
     return 0
 
 
