@@ -18,7 +18,22 @@ from netsim.spec.config import ExperimentSpec, load_config
 
 
 def make_stimulus(exp: ExperimentSpec):
-    """The config's stimulus, errors located at the config's ``stimulus`` keys."""
+    """The config's stimulus, errors located at the config's ``stimulus`` keys.
+
+    Examples
+    --------
+    >>> from netsim.spec.config import load_config
+    >>> exp = load_config("configs/hs_sinusoid1.yaml", ["stimulus.shape=[20, 24]"])
+    >>> seq = make_stimulus(exp)
+    >>> seq.name, seq.frames.shape, seq.flow.shape
+    ('sinusoid1', (2, 20, 24), (1, 20, 24, 2))
+    >>> exp = load_config("configs/hs_sinusoid1.yaml",
+    ...                   ["stimulus={kind: npz, path: missing.npz}"])
+    >>> make_stimulus(exp)
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: --set: stimulus.path: file not found: .../configs/missing.npz
+    """
     from netsim.stimuli import make_stimulus as _make
 
     st = exp.config["stimulus"]
@@ -69,16 +84,26 @@ def load(config: str | Path, overrides: Sequence[str] = ()) -> Simulator:
     Examples
     --------
     >>> import netsim
-    >>> sim = netsim.load("configs/hs_sinusoid1.yaml", ["run.steps=3"])  # doctest: +SKIP
-    >>> sim.step(3)  # doctest: +SKIP
-    >>> sim["flow"].field("u").shape  # doctest: +SKIP
-    (100, 100)
+    >>> sim = netsim.load("configs/hs_sinusoid1.yaml", ["stimulus.shape=[20, 24]"])
+    >>> sim.step(3)
+    >>> sim["flow"].field("u").shape, sim.n_steps
+    ((20, 24), 3)
     """
     exp = load_config(config, overrides)
     return simulator_for(exp)
 
 
 def simulator_for(exp: ExperimentSpec) -> Simulator:
+    """Make ``exp``'s stimulus, build its network and return a simulator at step 0.
+
+    Examples
+    --------
+    >>> from netsim.spec.config import load_config
+    >>> exp = load_config("configs/hs_sinusoid1.yaml", ["stimulus.shape=[20, 24]"])
+    >>> sim = simulator_for(exp)
+    >>> sim["flow"].shape, sim.n_steps, sim.stimulus.name, sim.inputs.fields
+    ((20, 24), 0, 'sinusoid1', ('f0', 'f1'))
+    """
     cfg = exp.config
     seq = make_stimulus(exp)
     from netsim.stimuli.tracks import Tracks
@@ -140,7 +165,22 @@ def simulator_for(exp: ExperimentSpec) -> Simulator:
 
 def truth_frame(sim: Simulator) -> int:
     """Frame of the stimulus's true flow that the metrics and the run's figures compare
-    with: ``metrics.truth_frame``, else the input window's centre (its first frame for 2)."""
+    with: ``metrics.truth_frame``, else the input window's centre (its first frame for 2).
+
+    Examples
+    --------
+    >>> import netsim
+    >>> small = ["stimulus.size=32", "stimulus.n_frames=3", "input.every=2"]
+    >>> sim = netsim.load("configs/hs_camera_translate.yaml", small)
+    >>> truth_frame(sim)  # the window (f0, f1) starts at frame 0
+    0
+    >>> sim.step(2)       # the input moves on to frames (1, 2)
+    >>> truth_frame(sim)
+    1
+    >>> truth_frame(netsim.load("configs/hs_camera_translate.yaml",
+    ...                         small + ["metrics.truth_frame=1"]))
+    1
+    """
     m = sim.experiment.config["metrics"] or {}
     t = m.get("truth_frame")
     if t is None:
@@ -150,7 +190,19 @@ def truth_frame(sim: Simulator) -> int:
 
 
 def flow_metrics_for(sim: Simulator) -> dict:
-    """``metrics`` of result.json: AAE, EPE and density against the stimulus's true flow."""
+    """``metrics`` of result.json: AAE, EPE and density against the stimulus's true flow.
+
+    Examples
+    --------
+    >>> import netsim
+    >>> sim = netsim.load("configs/hs_sinusoid1.yaml", ["stimulus.shape=[20, 24]"])
+    >>> sim.step(101)
+    >>> m = flow_metrics_for(sim)  # the README's 7.72 deg was measured on 100 x 100
+    >>> round(m["aae_deg"], 1), m["n_pixels"], m["border"], m["truth_frame"]
+    (7.7, 140, 5, 0)
+    >>> flow_metrics_for(netsim.load("configs/foe_plane.yaml", ["stimulus.size=32"]))
+    {}
+    """
     from netsim.analysis.metrics import flow_metrics, gradient_mask
 
     exp = sim.experiment

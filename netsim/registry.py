@@ -7,17 +7,19 @@ function exactly like a built-in one.
 Examples
 --------
 Register a unit function that doubles the sum of its sites and name it in YAML as
-``unit: {function: doubler, gain: 2.0}``:
+``unit: {function: _example_doubler, gain: 2.0}``:
 
 >>> import numpy as np
 >>> from netsim.registry import unit_function
 >>> from netsim.spec.schema import Scalar
->>> @unit_function("doubler", fields=("output",), params={"gain": Scalar("float", default=2.0)})
+>>> @unit_function("_example_doubler", fields=("output",),
+...                params={"gain": Scalar("float", default=2.0)})
 ... def doubler(ctx):
 ...     '''Output = gain * (sum of all sites).'''
 ...     ctx.out[ctx.index("output")] = ctx.params["gain"] * ctx.total_input()
->>> "doubler" in UNIT_FUNCTIONS
+>>> "_example_doubler" in UNIT_FUNCTIONS
 True
+>>> del UNIT_FUNCTIONS["_example_doubler"]  # (a real module keeps it registered)
 """
 
 from __future__ import annotations
@@ -83,6 +85,32 @@ def unit_function(
     ``fn`` receives a :class:`netsim.build.context.UnitContext` and must write every field
     of ``ctx.out`` (the next state) from ``ctx.prev`` and ``ctx.site(name)``; it must not
     write anything else.  See the module example.
+
+    Examples
+    --------
+    A unit function doubling its ``input`` site, run in a two-population network:
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.registry import UNIT_FUNCTIONS, unit_function
+    >>> from netsim.simulate.simulator import Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> @unit_function("_example_double", fields=("output",), sites=("input",), stateless=True)
+    ... def double(ctx):
+    ...     '''Output = 2 * input.'''
+    ...     ctx.out[ctx.index("output")] = 2.0 * ctx.site("input")[0]
+    >>> spec = network_from_data({"name": "ex", "retina": [1, 3], "populations": {
+    ...     "a": {"kind": "retinotopic", "fields": ["output"]},
+    ...     "b": {"kind": "retinotopic", "fields": ["output"],
+    ...           "unit": {"function": "_example_double"},
+    ...           "sites": {"input": {"function": "sum"}}}},
+    ...     "links": {"in": {"kind": "one_to_one", "from": "a", "to": "b.input"}}})
+    >>> model = build(spec)
+    >>> model.populations["a"].state[0] = [1.0, 2.0, 3.0]
+    >>> sim = Simulator(model)
+    >>> sim.step(1)
+    >>> sim["b"].output.tolist()
+    [[2.0, 4.0, 6.0]]
+    >>> del UNIT_FUNCTIONS["_example_double"]
     """
 
     def deco(fn: Callable) -> Callable:
@@ -99,6 +127,20 @@ def link_kind(name: str, *, params: Mapping[str, Node] | None = None,
     """Class decorator: register a link family kind (see ``docs/architecture.md``).
 
     ``no_target``: the family has no ``to`` (a ``readout``: later families name it).
+
+    Examples
+    --------
+    >>> from netsim.build.links.one_to_one import OneToOneLinks
+    >>> from netsim.registry import LINK_KINDS, link_kind, link_kind_names
+    >>> @link_kind("_example_copy", params=LINK_KINDS["one_to_one"].params)
+    ... class CopyLinks(OneToOneLinks):
+    ...     '''Unit i of the source to unit i of the target.'''
+    >>> info = LINK_KINDS["_example_copy"]
+    >>> info.cls is CopyLinks, info.doc, info.targets_link, info.no_target
+    (True, 'Unit i of the source to unit i of the target.', False, False)
+    >>> "_example_copy" in link_kind_names()
+    True
+    >>> del LINK_KINDS["_example_copy"]
     """
 
     def deco(cls: type) -> type:
@@ -110,11 +152,31 @@ def link_kind(name: str, *, params: Mapping[str, Node] | None = None,
 
 
 def unit_function_names() -> list[str]:
+    """Registered unit function names, sorted (built-ins included).
+
+    Examples
+    --------
+    >>> from netsim.registry import unit_function_names
+    >>> names = unit_function_names()
+    >>> "p_unit" in names and "accumulator" in names and "winner_take_all" in names
+    True
+    >>> names == sorted(names)
+    True
+    """
     _ensure_builtins()
     return sorted(UNIT_FUNCTIONS)
 
 
 def link_kind_names() -> list[str]:
+    """Registered link family kinds, sorted (built-ins included).
+
+    Examples
+    --------
+    >>> from netsim.registry import link_kind_names
+    >>> [name for name in link_kind_names()
+    ...  if name in {"weights", "stencil", "readout", "one_to_one", "mask", "constraint"}]
+    ['constraint', 'mask', 'one_to_one', 'readout', 'stencil', 'weights']
+    """
     _ensure_builtins()
     return sorted(LINK_KINDS)
 

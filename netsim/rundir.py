@@ -26,7 +26,17 @@ from netsim.spec.yamlio import dump_yaml
 
 
 def resolved_config(exp: ExperimentSpec) -> dict:
-    """The config with its network inline and overrides applied: a runnable file."""
+    """The config with its network inline and overrides applied: a runnable file.
+
+    Examples
+    --------
+    >>> from netsim.spec.config import load_config
+    >>> exp = load_config("configs/hs_sinusoid1.yaml", ["populations.flow.unit.lambda=1.0"])
+    >>> cfg = resolved_config(exp)
+    >>> units = cfg["network"]["populations"]
+    >>> units["flow"]["unit"]["lambda"], units["gradient"]["unit"]["variant"], cfg["overrides"]
+    (1.0, 'original', {})
+    """
     cfg = thawed(exp.config)
     cfg["name"] = exp.name
     cfg["network"] = thawed(exp.network.raw)
@@ -45,7 +55,23 @@ def resolved_config(exp: ExperimentSpec) -> dict:
 
 def run_experiment(exp: ExperimentSpec, out: str | Path, *, steps: int | None = None,
                    resume: bool = False, progress: bool | None = None) -> dict:
-    """Run ``exp`` into ``out``; return the result dict (also written as result.json)."""
+    """Run ``exp`` into ``out``; return the result dict (also written as result.json).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from netsim.spec.config import load_config
+    >>> exp = load_config("configs/hs_sinusoid1.yaml", ["stimulus.shape=[20, 24]", "run.steps=3"])
+    >>> out = Path(tempfile.mkdtemp())
+    >>> result = run_experiment(exp, out, progress=False)
+    >>> result["steps"], result["interrupted"], result["n_units"], result["figures"]
+    (3, False, 1440, ['flow.png'])
+    >>> sorted(p.name for p in out.iterdir())
+    ['checkpoint.npz', 'config.resolved.yaml', 'flow.png', 'probes.npz', 'result.json']
+    >>> again = run_experiment(exp, out, steps=2, resume=True, progress=False)
+    >>> again["steps"], again["steps_this_run"]
+    (5, 2)
+    """
     out = Path(out)
     sim = simulator_for(exp)  # everything is validated and built before out/ is touched
     if resume:
@@ -111,6 +137,19 @@ def run_experiment(exp: ExperimentSpec, out: str | Path, *, steps: int | None = 
 
 
 def write_figures(sim: Simulator, out: Path) -> list[Path]:
+    """Write the config's ``figures`` as PNGs in ``out`` (the metrics' population with its
+    true flow beside the estimate); return their paths.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import netsim
+    >>> sim = netsim.load("configs/hs_sinusoid1.yaml", ["stimulus.shape=[20, 24]"])
+    >>> sim.step(1)
+    >>> paths = write_figures(sim, Path(tempfile.mkdtemp()))
+    >>> [(p.name, p.is_file()) for p in paths]
+    [('flow.png', True)]
+    """
     from netsim.viz.maps import plot_population
 
     paths = []

@@ -11,6 +11,7 @@ import re
 import sys
 from pathlib import Path
 
+from netsim import shipped
 from netsim.errors import NetsimError
 
 
@@ -25,11 +26,13 @@ def _parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     v = sub.add_parser("validate", help="validate network and config files")
-    v.add_argument("paths", nargs="+", metavar="PATH")
+    v.add_argument("paths", nargs="+", metavar="PATH",
+                   help="network or config files, or names of shipped ones (foe, tta_plane)")
     v.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
 
     r = sub.add_parser("run", help="run a config into a run directory")
-    r.add_argument("config")
+    r.add_argument("config", help="a config file, or the name of a shipped config "
+                   "(experiment1, foe_plane, hs_sinusoid1, ...)")
     r.add_argument("--out", default=None, help="run directory (default: runs/<config name>)")
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V",
                    help="override a config or network value by key path")
@@ -40,7 +43,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     s = sub.add_parser("step", help="step a config, printing a summary of a population")
-    s.add_argument("config")
+    s.add_argument("config", help="a config file, or the name of a shipped config")
     s.add_argument("--steps", type=_nonneg, default=1)
     s.add_argument("--show", required=True, metavar="POP", action="append")
     s.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
@@ -80,7 +83,7 @@ def _parser() -> argparse.ArgumentParser:
     fg.add_argument("--no-progress", action="store_true", help="no progress bars")
     fg.add_argument("--configs", default=None, metavar="DIR",
                     help="folder of experiment1.yaml and experiment2.yaml (default: ./configs, "
-                         "else the checkout netsim was installed from)")
+                         "else the shipped configs)")
     return p
 
 
@@ -137,7 +140,7 @@ def cmd_validate(args) -> int:
     from netsim.spec.config import load_config, load_network, parse_set
     from netsim.spec.network import DEFAULT_MAX_BYTES, check_size
 
-    for path in args.paths:
+    for path in map(str, map(shipped.resolve, args.paths)):
         if _is_network(path):
             overrides = [(*parse_set(o), ("--set", None)) for o in args.overrides]
             spec = load_network(path, overrides)
@@ -182,7 +185,7 @@ def cmd_run(args) -> int:
     from netsim.rundir import run_experiment
     from netsim.spec.config import load_config
 
-    exp = load_config(args.config, args.overrides)
+    exp = load_config(shipped.resolve(args.config, ("configs",)), args.overrides)
     out = args.resume or args.out or str(Path("runs") / exp.name)
     if args.resume and args.out and Path(args.out) != Path(args.resume):
         raise NetsimError("--resume writes into the directory it resumes; leave out --out",
@@ -205,7 +208,7 @@ def cmd_run(args) -> int:
 def cmd_step(args) -> int:
     from netsim.experiment import load
 
-    sim = load(args.config, args.overrides)
+    sim = load(shipped.resolve(args.config, ("configs",)), args.overrides)
     for name in args.show:
         sim[name]  # unknown names fail before any step
     for _ in range(args.steps):

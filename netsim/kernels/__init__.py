@@ -49,6 +49,21 @@ def resolve(kernels: str) -> str:
 
     Raises :class:`~netsim.errors.NetsimError` for an unknown name, or for ``numba``
     when numba is not installed.
+
+    Examples
+    --------
+    >>> import os
+    >>> from unittest import mock
+    >>> from netsim.kernels import resolve
+    >>> resolve("numpy")
+    'numpy'
+    >>> with mock.patch.dict(os.environ, {"NETSIM_KERNELS": "numpy"}):
+    ...     print(resolve("auto"))  # auto follows $NETSIM_KERNELS when it is set
+    numpy
+    >>> resolve("cuda")
+    Traceback (most recent call last):
+        ...
+    netsim.errors.NetsimError: run.kernels: unknown kernels 'cuda'; expected one of ...
     """
     if kernels not in KERNELS:
         raise NetsimError(f"unknown kernels '{kernels}'; expected one of "

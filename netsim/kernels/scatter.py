@@ -121,7 +121,25 @@ def _flat_term(d: int, ind: str, name: str) -> list[str]:
 
 
 def source(lay: Layout) -> str:
-    """The Python source of the kernel for ``lay`` (compiled by numba)."""
+    """The Python source of the kernel for ``lay`` (compiled by numba).
+
+    Examples
+    --------
+    One axis of points varying per source and sample, plain rounding, ties away from 0:
+
+    >>> import dataclasses
+    >>> from netsim.kernels.scatter import FULL, Layout, source
+    >>> lay = Layout(kinds=(FULL,), terms=(0,), widen=(False,), spread_full=(False,),
+    ...              shift=(False,), scale=(False,), weighted=False, distinct=True,
+    ...              half_away=True, check_finite=False)
+    >>> text = source(lay)
+    >>> print(text.splitlines()[4])
+    def kernel(acc, stamp, stamp_base, n, k_pts, P0, A0, B0, S0, src_weight, ...):
+    >>> "int(t + 0.5) if t >= 0.0 else int(t - 0.5)" in text, "np.rint" in text
+    (True, False)
+    >>> "np.rint" in source(dataclasses.replace(lay, half_away=False))  # ties to even
+    True
+    """
     nd = len(lay.kinds)
     modes = _modes(lay)
     args = ", ".join(f"P{d}, A{d}, B{d}, S{d}" for d in range(nd))
@@ -237,7 +255,25 @@ _KERNELS: dict[Layout, object] = {}
 
 
 def cache_dir() -> Path:
-    """Where generated kernel sources (and numba's cache of them) are kept."""
+    """Where generated kernel sources (and numba's cache of them) are kept.
+
+    Examples
+    --------
+    ``$NETSIM_CACHE_DIR`` when it is set, else ``$XDG_CACHE_HOME/netsim`` (else
+    ``~/.cache/netsim``), with ``kernels`` appended (``mock.patch.dict`` restores
+    ``os.environ`` afterwards):
+
+    >>> import os
+    >>> from unittest import mock
+    >>> from netsim.kernels.scatter import cache_dir
+    >>> with mock.patch.dict(os.environ, {"NETSIM_CACHE_DIR": "/tmp/netsim-example"}):
+    ...     print(cache_dir().as_posix())
+    /tmp/netsim-example/kernels
+    >>> with mock.patch.dict(os.environ, {"XDG_CACHE_HOME": "/tmp/xdg"}):
+    ...     _ = os.environ.pop("NETSIM_CACHE_DIR", None)
+    ...     print(cache_dir().as_posix())
+    /tmp/xdg/netsim/kernels
+    """
     env = os.environ.get("NETSIM_CACHE_DIR")
     base = Path(env) if env else Path(os.environ.get("XDG_CACHE_HOME") or
                                       Path.home() / ".cache") / "netsim"
@@ -245,7 +281,30 @@ def cache_dir() -> Path:
 
 
 def kernel(lay: Layout):
-    """The compiled kernel for ``lay``, generated and compiled on first use."""
+    """The compiled kernel for ``lay``, generated and compiled on first use.
+
+    Examples
+    --------
+    The kernel is generated once per layout (numba compiles it on its first call).  Its
+    pure-Python twin ``py_func`` shows what it does: the points 0.4, 2.6 and 7.0 of one
+    source fall in bins 0 and 3 of a 5-bin axis (centres 0..4); 7.0 is outside.
+
+    >>> import numpy as np
+    >>> from netsim.kernels.scatter import FULL, Layout, kernel
+    >>> lay = Layout(kinds=(FULL,), terms=(0,), widen=(False,), spread_full=(False,),
+    ...              shift=(False,), scale=(False,), weighted=False, distinct=True,
+    ...              half_away=True, check_finite=False)
+    >>> fn = kernel(lay)
+    >>> fn is kernel(lay), type(fn).__name__
+    (True, 'CPUDispatcher')
+    >>> acc, none = np.zeros(5), np.zeros((1, 1))
+    >>> fn.py_func(acc, np.empty(0, np.int64), 0, 1, 3, np.array([[0.4, 2.6, 7.0]]),
+    ...            none, none, none, np.ones(1), np.ones((1, 3)), np.zeros(1), np.ones(1),
+    ...            np.zeros(1, np.int64), np.array([5]), np.array([1]), 0.0, 1)
+    2
+    >>> acc.tolist()
+    [1.0, 0.0, 0.0, 1.0, 0.0]
+    """
     fn = _KERNELS.get(lay)
     if fn is not None:
         return fn

@@ -14,33 +14,43 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from netsim.paper.experiments import REPO, RigidRun, motion_errors, run_rigid
+from netsim.paper.experiments import SHIPPED, RigidRun, motion_errors, run_rigid
 
 __all__ = ["EXPERIMENTS", "RigidRun", "make_paper", "motion_errors", "run_rigid"]
 
-EXPERIMENTS = {"experiment1": REPO / "configs" / "experiment1.yaml",
-               "experiment2": REPO / "configs" / "experiment2.yaml"}
+EXPERIMENTS = {"experiment1": SHIPPED / "configs" / "experiment1.yaml",
+               "experiment2": SHIPPED / "configs" / "experiment2.yaml"}
 
 
 def find_configs(configs: str | Path | None = None) -> dict[str, Path]:
     """The experiment configs: ``configs`` if given, else ``./configs`` (a netsim
-    checkout, where the README's command runs), else the checkout netsim was installed
-    from (an editable install).
+    checkout, where the README's command runs), else the shipped ones
+    (:func:`netsim.shipped.shipped_dir`: the checkout of an editable install, or the
+    installed package).
 
     Raises
     ------
     NetsimError
         When no folder holds ``experiment1.yaml`` and ``experiment2.yaml``.
+
+    Examples
+    --------
+    >>> {name: path.as_posix() for name, path in find_configs("configs").items()}
+    {'experiment1': 'configs/experiment1.yaml', 'experiment2': 'configs/experiment2.yaml'}
+    >>> find_configs("docs")
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: docs: --configs: no experiment1.yaml and experiment2.yaml there; ...
     """
     from netsim.errors import NetsimError
 
     names = ("experiment1", "experiment2")
-    folders = [Path(configs)] if configs is not None else [Path("configs"), REPO / "configs"]
+    folders = [Path(configs)] if configs is not None else [Path("configs"), SHIPPED / "configs"]
     for folder in folders:
         if all((folder / f"{n}.yaml").is_file() for n in names):
             return {n: folder / f"{n}.yaml" for n in names}
-    raise NetsimError("no experiment1.yaml and experiment2.yaml there; run from a netsim "
-                      "checkout or pass --configs DIR", key="--configs",
+    raise NetsimError("no experiment1.yaml and experiment2.yaml there; expected a folder "
+                      "holding both (--configs DIR)", key="--configs",
                       file=str(folders[0]))
 
 
@@ -56,6 +66,17 @@ def make_paper(out: str | Path = "out/paper", *, progress: bool = True,
     dict
         ``report`` (path), ``figures`` ({number: path}), ``errors`` ({experiment: dict}),
         ``seconds``.
+
+    Examples
+    --------
+    Skipped: it runs both full experiments and draws seven figures (about 4 s).
+
+    >>> import tempfile
+    >>> paper = make_paper(tempfile.mkdtemp(), progress=False)  # doctest: +SKIP
+    >>> paper["report"].name, sorted(paper["figures"])  # doctest: +SKIP
+    ('report.md', [6, 7, 8, 9, 10, 11, 12])
+    >>> round(paper["errors"]["experiment1"]["omega_deg"], 3)  # doctest: +SKIP
+    0.044
     """
     from netsim.paper.figures import write_figures
     from netsim.paper.report import write_report

@@ -21,10 +21,11 @@ from netsim.relations.rigid import RigidEstimate, advanced_translation, estimate
 from netsim.rigid.filtering import precision_recall
 from netsim.rigid.motion import ScrewAxis, change_origin, screw_axis
 from netsim.rigid.rotation import axis_angle, directed_axis_angle
+from netsim.shipped import shipped_dir
 
 __all__ = ["Frame", "RigidRun", "motion_errors", "run_rigid"]
 
-REPO = Path(__file__).resolve().parents[2]
+SHIPPED = shipped_dir()  # holds the shipped configs/ and networks/
 SPACES = ("omega", "omega_fine", "Tx", "Ty", "Tz", "Tx_frames", "Ty_frames", "Tz_frames")
 OMEGA = ("omega_star", "omega_fine_star")
 TRANS = ("Tx_star", "Ty_star", "Tz_star")
@@ -210,6 +211,17 @@ def motion_errors(frame: Frame, stimulus) -> dict:
         nothing was found.  Once an axis is found also ``omega_axis_deg`` (the angle
         before the sign check), and with the nine-frame spaces' peaks ``v_T_frames_rel``
         and ``magnitude_frames_rel``.
+
+    Examples
+    --------
+    >>> run = run_rigid("configs/experiment1.yaml", ["stimulus.n_frames=3"])
+    >>> err = motion_errors(run.final, run.stimulus)
+    >>> err["sign_ok"], round(float(err["omega_deg"]), 3), float(err["precision"])
+    (True, 0.044, 1.0)
+    >>> np.round(err["truth"]["omega"], 5).tolist()  # the config's (0.03, 0.05, 0.04), unit
+    [0.42426, 0.70711, 0.56569]
+    >>> float(motion_errors(run.frames[1], run.stimulus)["omega_deg"])  # no axis from 2 frames
+    nan
     """
     truth = stimulus.meta["truth"]
     k = frame.index

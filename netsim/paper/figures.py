@@ -37,7 +37,20 @@ def _edges(c: np.ndarray) -> np.ndarray:
 
 def figure_flow(run: RigidRun, path: Path, *, title: str, frames=(0, 4, 8),
                 highlight: bool = False) -> Path:
-    """3-d flow vectors of the given frames (Figures 6, 9; 12 with ``highlight``)."""
+    """3-d flow vectors of the given frames (Figures 6, 9; 12 with ``highlight``).
+
+    Frames past the stimulus's last are left out; one 3-d panel per frame shown.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from netsim.paper import run_rigid
+    >>> run = run_rigid("configs/experiment1.yaml", ["stimulus.n_frames=3"])
+    >>> path = figure_flow(run, Path(tempfile.mkdtemp()) / "flow.png", title="Experiment 1",
+    ...                    frames=(0, 2, 8), highlight=True)
+    >>> plt.imread(path).shape  # frame 8 left out: two 4.2-inch panels at 110 dpi
+    (462, 924, 4)
+    """
     st = run.stimulus
     frames = [k for k in frames if k < st.n_frames]
     fig = plt.figure(figsize=(4.2 * len(frames), 4.2))
@@ -111,7 +124,17 @@ def _fine_panel(ax, h: np.ndarray, axes, centre_plane: np.ndarray, title: str):
 
 
 def figure_omega(run: RigidRun, path: Path, *, title: str, overexpose: bool = False) -> Path:
-    """H(omega_y, omega_z): TIME = 3 (a), TIME = 9 coarse, TIME = 9 rescaled (b)."""
+    """H(omega_y, omega_z): TIME = 3 (a), TIME = 9 coarse, TIME = 9 rescaled (b).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from netsim.paper import run_rigid
+    >>> run = run_rigid("configs/experiment1.yaml", ["stimulus.n_frames=3"])
+    >>> path = figure_omega(run, Path(tempfile.mkdtemp()) / "omega.png", title="Figure 7")
+    >>> path.name, plt.imread(path).shape  # three panels, 13 x 4.4 inches at 110 dpi
+    ('omega.png', (484, 1430, 4))
+    """
     frames = run.frames
     first = next((f for f in frames if f.estimate.omega_folded is not None), frames[-1])
     last = frames[-1]
@@ -142,7 +165,17 @@ def figure_omega(run: RigidRun, path: Path, *, title: str, overexpose: bool = Fa
 
 
 def figure_translation(run: RigidRun, path: Path, *, title: str, frame: int = 2) -> Path:
-    """The three (|Omega|, v_Tk) spaces at the third frame (a) and over nine frames (b)."""
+    """The three (|Omega|, v_Tk) spaces at the third frame (a) and over nine frames (b).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from netsim.paper import run_rigid
+    >>> run = run_rigid("configs/experiment1.yaml", ["stimulus.n_frames=3"])
+    >>> path = figure_translation(run, Path(tempfile.mkdtemp()) / "T.png", title="Figure 8")
+    >>> path.name, plt.imread(path).shape  # 2 x 3 panels, 13 x 8 inches at 100 dpi
+    ('T.png', (800, 1300, 4))
+    """
     frames = run.frames
     frame = min(frame, len(frames) - 1)
     fig, axs = plt.subplots(2, 3, figsize=(13, 8))
@@ -169,7 +202,24 @@ def figure_translation(run: RigidRun, path: Path, *, title: str, frame: int = 2)
 
 
 def write_figures(runs: dict[str, RigidRun], out: Path, progress: bool = False) -> dict:
-    """Figures 6-12 as PNG in ``out``; returns {figure number: path}."""
+    """Figures 6-12 as PNG in ``out``; returns {figure number: path}.
+
+    ``runs`` holds ``experiment1`` and ``experiment2`` (:func:`~netsim.paper.run_rigid`).
+
+    Examples
+    --------
+    Skipped: drawing the seven figures takes about 2 s (each of the functions above has
+    a run example).
+
+    >>> import tempfile
+    >>> from netsim.paper import run_rigid
+    >>> runs = {n: run_rigid(f"configs/{n}.yaml", ["stimulus.n_frames=3"])  # doctest: +SKIP
+    ...         for n in ("experiment1", "experiment2")}
+    >>> paths = write_figures(runs, Path(tempfile.mkdtemp()))  # doctest: +SKIP
+    >>> {n: p.name for n, p in paths.items()}  # doctest: +SKIP
+    {6: 'figure6.png', 7: 'figure7.png', 8: 'figure8.png', 9: 'figure9.png', 10: 'figure10.png',
+     11: 'figure11.png', 12: 'figure12.png'}
+    """
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     e1, e2 = runs["experiment1"], runs["experiment2"]

@@ -2,7 +2,7 @@
 
 For each condition (noise-vector ratio 0 to 4:1; Gaussian velocity noise 0 to 2 % of the
 RMS point speed) and each of ``repeats`` random motions (``tests/_rigid_motions.py``'s
-recipe) one set of tracks is generated and given to four methods:
+recipe) one set of tracks is generated and given to five methods:
 
 - ``pair``: the network ``networks/rigid_motion.yaml`` (the paper's pair method (4.4));
 - ``great_circle``: ``networks/rigid_motion_great_circle.yaml`` (a . omega = 0);
@@ -33,7 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
-from netsim.paper.experiments import REPO
+from netsim.paper.experiments import SHIPPED
 
 RATIOS = (0.0, 0.5, 1.0, 2.0, 4.0)
 SIGMAS = (0.0, 0.0025, 0.005, 0.01, 0.02)
@@ -82,7 +82,17 @@ def scene_tracks(scene: str, ratio: float, sigma: float, seed: int):
     """The tracks of one condition and the fixed point ``p`` the velocities are read at:
     ``tracks`` (the paper's description, p = the viewer's origin) or ``images`` (a
     textured sphere spinning about its centre, rendered 64 x 64 with depth and exact
-    flow, :func:`netsim.paper.image_tracks.image_tracks`; p = its centre at t = 0)."""
+    flow, :func:`netsim.paper.image_tracks.image_tracks`; p = its centre at t = 0).
+
+    Examples
+    --------
+    >>> tracks, p = scene_tracks("tracks", ratio=1.0, sigma=0.0, seed=0)
+    >>> tracks.n_points, tracks.meta["n_noise"], tracks.n_frames, p.tolist()  # 200 + 200
+    (400, 200, 9, [0.0, 0.0, 0.0])
+    >>> tracks, p = scene_tracks("images", ratio=0.0, sigma=0.0, seed=0)
+    >>> tracks.n_points, tracks.meta["n_noise"], p.tolist()
+    (303, 0, [0.0, 0.0, -3.0])
+    """
     from netsim.paper.image_tracks import add_noise, image_tracks
     from netsim.stimuli.rigid import rigid_images, rigid_tracks
 
@@ -99,7 +109,22 @@ def scene_tracks(scene: str, ratio: float, sigma: float, seed: int):
 
 
 def run_condition(ratio: float, sigma: float, seed: int, scene: str = "tracks") -> dict:
-    """All five methods on one set of tracks; returns {method: errors}."""
+    """All five methods on one set of tracks; returns {method: errors}.
+
+    Examples
+    --------
+    Skipped: it runs the three networks over nine frames each (about 1.5 s).
+
+    >>> errors = run_condition(ratio=0.0, sigma=0.0, seed=0)  # doctest: +SKIP
+    >>> sorted(errors)  # doctest: +SKIP
+    ['great_circle', 'lstsq', 'pair', 'ransac', 'velocity_pairs']
+    >>> sorted(errors["pair"])  # doctest: +SKIP
+    ['magnitude_rel', 'omega_deg', 'seconds', 'v_T_rel']
+    >>> round(float(errors["pair"]["omega_deg"]), 3)  # doctest: +SKIP
+    0.042
+    >>> bool(errors["lstsq"]["omega_deg"] < 1e-6)  # doctest: +SKIP
+    True
+    """
     from netsim.paper.experiments import run_rigid
     from netsim.rigid.baselines import least_squares_motion, ransac_motion
     from netsim.rigid.motion import change_origin
@@ -113,7 +138,7 @@ def run_condition(ratio: float, sigma: float, seed: int, scene: str = "tracks") 
     out = {}
     for method, net in NETWORKS.items():
         start = time.perf_counter()
-        run = run_rigid(REPO / "configs" / "experiment1.yaml", base + [f"network={net}"],
+        run = run_rigid(SHIPPED / "configs" / "experiment1.yaml", base + [f"network={net}"],
                         tracks=tracks)
         est = run.final.estimate
         out[method] = _errors(est.omega, est.magnitude, est.v_T, W, v0_true, rms)
@@ -139,7 +164,20 @@ def _job(args):
 
 def study(repeats: int = 5, workers: int = 2, progress: bool = True, scene: str = "tracks",
           ratios=RATIOS, sigmas=SIGMAS) -> dict:
-    """Run every condition; returns {"ratio": {r: [...]}, "sigma": {s: [...]}}."""
+    """Run every condition; returns {"ratio": {r: [...]}, "sigma": {s: [...]}}.
+
+    Each list holds one :func:`run_condition` result per motion; the noise-free condition
+    is in both (the baseline of each curve).
+
+    Examples
+    --------
+    Skipped: even one condition runs :func:`run_condition` in a worker process (over
+    2 s); the default study runs 45.
+
+    >>> res = study(1, workers=1, progress=False, ratios=[0.0], sigmas=[])  # doctest: +SKIP
+    >>> list(res["ratio"]), list(res["sigma"]), len(res["ratio"][0.0])  # doctest: +SKIP
+    ([0.0], [0.0], 1)
+    """
     jobs = [(r, 0.0, s, scene) for r in ratios for s in range(repeats)]
     jobs += [(0.0, g, s, scene) for g in sigmas if g > 0 for s in range(repeats)]
     results: dict = {"ratio": {}, "sigma": {}}
@@ -173,7 +211,20 @@ def _worst(rows, method, key) -> float:
 
 
 def tables(results: dict) -> str:
-    """Markdown tables: median (worst) error per method and condition."""
+    """Markdown tables: median (worst) error per method and condition.
+
+    Examples
+    --------
+    >>> def row(deg):
+    ...     return {m: {"omega_deg": deg, "magnitude_rel": 0.01, "v_T_rel": 0.002}
+    ...             for m in METHODS}
+    >>> text = tables({"ratio": {1.0: [row(0.5), row(0.7), row(1.5)]},
+    ...                "sigma": {0.01: [row(0.5)]}})
+    >>> text.count("median (worst)")  # three errors for each of two noise kinds
+    6
+    >>> print(text.splitlines()[4])
+    | 1:1 | 0.7 (1.5) | 0.7 (1.5) | 0.7 (1.5) | 0.7 (1.5) | 0.7 (1.5) |
+    """
     text = []
     units = {"omega_deg": ("omega error (deg)", 1.0, "{:.3g}"),
              "magnitude_rel": ("abs(Omega) error (%)", 100.0, "{:.3g}"),
@@ -197,6 +248,19 @@ def tables(results: dict) -> str:
 
 
 def plots(results: dict, out: Path, suffix: str = "") -> list[Path]:
+    """Median error per method against each condition (log scale): ``noise_ratio{suffix}.png``
+    and ``velocity_noise{suffix}.png`` in ``out``, three panels each; returns their paths.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import matplotlib.pyplot as plt
+    >>> row = {m: {"omega_deg": 0.5, "magnitude_rel": 0.01, "v_T_rel": 0.002} for m in METHODS}
+    >>> results = {"ratio": {0.0: [row], 1.0: [row]}, "sigma": {0.0: [row], 0.01: [row]}}
+    >>> paths = plots(results, Path(tempfile.mkdtemp()), suffix="_demo")
+    >>> [(p.name, plt.imread(p).shape) for p in paths]  # 14 x 4 inches at 100 dpi
+    [('noise_ratio_demo.png', (400, 1400, 4)), ('velocity_noise_demo.png', (400, 1400, 4))]
+    """
     import matplotlib
 
     matplotlib.use("Agg")
@@ -233,7 +297,8 @@ def plots(results: dict, out: Path, suffix: str = "") -> list[Path]:
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(prog="python -m netsim.paper.noise_study",
                                 description=__doc__.splitlines()[0])
-    p.add_argument("--out", default=str(REPO / "docs" / "figures" / "rigid"))
+    p.add_argument("--out", default=str(Path("docs") / "figures" / "rigid"),
+                   help="output folder (default: docs/figures/rigid, from a checkout's root)")
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--image-repeats", type=int, default=3)
     p.add_argument("--workers", type=int, default=2)

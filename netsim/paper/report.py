@@ -32,7 +32,23 @@ def _ok(value: float, key: str) -> str:
 
 
 def summary_rows(err: dict) -> list[tuple[str, str, str, str]]:
-    """(parameter, truth, estimate, error) rows of one experiment."""
+    """(parameter, truth, estimate, error) rows of one experiment.
+
+    ``err`` is :func:`~netsim.paper.experiments.motion_errors`' dict; every error is
+    checked against :data:`ACCEPTANCE` (``ok``, ``FAILS`` or ``not found``).
+
+    Examples
+    --------
+    >>> from netsim.paper import motion_errors, run_rigid
+    >>> run = run_rigid("configs/experiment1.yaml", ["stimulus.n_frames=3"])
+    >>> rows = summary_rows(run.errors())
+    >>> len(rows), [row[3] for row in rows[:3]]
+    (7, ['0.0443 deg [ok]', '+0.008 % [ok]', '0.078 % of RMS speed [ok]'])
+    >>> rows[-1]
+    ('recursive filtering precision / recall', '1 / 1', '1.0000 / 1.0000', '[ok / ok]')
+    >>> summary_rows(motion_errors(run.frames[1], run.stimulus))[0][3]  # no axis yet
+    'nan deg [not found]'
+    """
     t, e = err["truth"], err.get("estimate", {})
     rows = [
         ("omega (axis, sign resolved)", _vec(t["omega"]), _vec(e.get("omega", [np.nan] * 3)),
@@ -40,7 +56,8 @@ def summary_rows(err: dict) -> list[tuple[str, str, str, str]]:
         ("abs(Omega) (rad/frame)", f"{t['magnitude']:.6f}",
          f"{e.get('magnitude', np.nan):.6f}",
          f"{100 * err['magnitude_rel']:+.3f} % [{_ok(err['magnitude_rel'], 'magnitude_rel')}]"),
-        ("v_T at the (4.2) origin", _vec(e.get("v_b_true_at_x_b", [np.nan] * 3)),
+        # The true v_T at the estimated origin; with no estimate, at the true origin.
+        ("v_T at the (4.2) origin", _vec(e.get("v_b_true_at_x_b", t["v_b"])),
          _vec(e.get("v_b", [np.nan] * 3)),
          f"{100 * err['v_T_rel']:.3f} % of RMS speed [{_ok(err['v_T_rel'], 'v_T_rel')}]"),
         ("origin x_b (4.2) at the last frame", _vec(t["x_b"]), _vec(e.get("x_b", [np.nan] * 3)),
@@ -99,7 +116,25 @@ def _choices(run: RigidRun) -> str:
 
 def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
                  seconds: float | None = None) -> Path:
-    """Write ``out/report.md`` (figures inline) and ``out/results.json``."""
+    """Write ``out/report.md`` (figures inline) and ``out/results.json``.
+
+    ``figures`` maps figure numbers 6-12 to their files (only the names are written, as
+    links beside the report).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from netsim.paper import run_rigid
+    >>> runs = {n: run_rigid(f"configs/{n}.yaml", ["stimulus.n_frames=3"])
+    ...         for n in ("experiment1", "experiment2")}
+    >>> out = Path(tempfile.mkdtemp())
+    >>> figures = {n: out / f"figure{n}.png" for n in range(6, 13)}
+    >>> text = write_report(runs, figures, out).read_text(encoding="utf-8")
+    >>> text.count("| parameter | truth | estimate | error |"), "FAILS" in text
+    (2, False)
+    >>> sorted(json.loads((out / "results.json").read_text()))
+    ['experiment1', 'experiment2']
+    """
     out = Path(out)
     errs = {name: run.errors() for name, run in runs.items()}
     e1, e2 = errs["experiment1"], errs["experiment2"]

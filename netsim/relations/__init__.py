@@ -37,12 +37,13 @@ Register a relation that votes for the value of a field, then name it in YAML:
 
 >>> import numpy as np
 >>> from netsim.relations import RELATIONS, Votes, relation
->>> @relation("identity_1d", inputs=("value",))
+>>> @relation("_example_identity_1d", inputs=("value",))
 ... def identity_1d(src, space, params):
 ...     '''Each source votes for its own value: <a, b, b = a>.'''
 ...     return Votes((src.values[0][:, None],))
->>> "identity_1d" in RELATIONS
+>>> "_example_identity_1d" in RELATIONS
 True
+>>> del RELATIONS["_example_identity_1d"]  # (a real module keeps it registered)
 """
 
 from __future__ import annotations
@@ -87,6 +88,20 @@ def relation(name: str, *, inputs: tuple[str, ...] = (), readouts: int | None = 
 
     See the module docstring for the contract and an example; ``check`` as
     :class:`RelationInfo`'s.
+
+    Examples
+    --------
+    >>> from netsim.relations import RELATIONS, Votes, relation, relation_names
+    >>> @relation("_example_double", inputs=("value",))
+    ... def double(src, space, params):
+    ...     '''Each source votes for twice its value: <a, b, b = 2 a>.'''
+    ...     return Votes((2 * src.values[0][:, None],))
+    >>> info = RELATIONS["_example_double"]
+    >>> info.fn is double, info.inputs, info.readouts, info.doc
+    (True, ('value',), 0, 'Each source votes for twice its value: <a, b, b = 2 a>.')
+    >>> "_example_double" in relation_names()
+    True
+    >>> del RELATIONS["_example_double"]
     """
 
     def deco(fn: Callable) -> Callable:
@@ -98,7 +113,16 @@ def relation(name: str, *, inputs: tuple[str, ...] = (), readouts: int | None = 
 
 
 def relation_names() -> list[str]:
-    """Registered relation names (built-ins included)."""
+    """Registered relation names (built-ins included).
+
+    Examples
+    --------
+    >>> from netsim.relations import relation_names
+    >>> [name for name in relation_names() if name.startswith("foe_")]
+    ['foe_from_flow', 'foe_from_lines']
+    >>> "line_through_point" in relation_names()
+    True
+    """
     from netsim.registry import _ensure_builtins
 
     _ensure_builtins()

@@ -73,6 +73,23 @@ def line_through_point(src: Sources, space: Space, params: dict) -> Votes:
     identical to ``skimage.transform.hough_line`` (``tests/test_hough_line.py``).
 
     Example network: ``networks/line_hough.yaml``.
+
+    Examples
+    --------
+    The point (x, y) = (1, 0) votes r = cos(theta) at every theta bin centre:
+
+    >>> space = Space((Axis("r", -2.0, 2.0, 5), Axis("theta", -np.pi / 2, np.pi / 4, 4)))
+    >>> src = Sources((), (np.array([1.0]), np.array([0.0])), np.ones(1), np.arange(1))
+    >>> votes = line_through_point(src, space, {"origin": [0.0, 0.0], "sampling": "bins"})
+    >>> np.round(np.asarray(votes.points[0]), 4).tolist(), votes.points[1].shape
+    ([[0.0, 0.7071, 1.0, 0.7071]], (1, 4))
+
+    ``sampling: dense`` samples theta finer for a point far from the origin, so that its
+    sinusoid moves r by at most one bin per sample (here 8 samples per theta bin):
+
+    >>> far = Sources((), (np.array([10.0]), np.array([0.0])), np.ones(1), np.arange(1))
+    >>> line_through_point(far, space, {"origin": [0.0, 0.0], "sampling": "dense"}).points[1].shape
+    (1, 32)
     """
     r_axis, t_axis = space.axes[0], space.axes[1]
     x0, y0 = params["origin"]
@@ -129,6 +146,30 @@ def flow_line(src: Sources, space: Space, params: dict) -> Votes:
     at the other with r negated (the same line).
 
     Example network: ``networks/foe.yaml``.
+
+    Examples
+    --------
+    The four flow vectors of column x = 2, all pointing down, lie on the line x = 2,
+    (r, theta) = (2, 0): their votes meet in one bin.
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.spec.network import network_from_data
+    >>> spec = network_from_data({"name": "lines", "retina": [4, 4], "populations": {
+    ...     "flow": {"kind": "retinotopic", "fields": ["u", "v"]},
+    ...     "lines": {"kind": "parameter", "axes": [
+    ...         {"name": "r", "range": [-4, 4], "bins": 9},
+    ...         {"name": "theta", "range": [-np.pi / 2, np.pi / 4], "bins": 4}],
+    ...         "unit": {"function": "accumulator"}, "sites": {"votes": {"function": "sum"}}}},
+    ...     "links": {"votes": {"kind": "constraint", "from": "flow", "fields": ["u", "v"],
+    ...                         "to": "lines.votes", "relation": "flow_line"}}})
+    >>> model = build(spec, kernels="numpy")
+    >>> flow = model.populations["flow"]
+    >>> flow.state[flow.index["v"], :, 2] = 1.0  # (u, v) = (0, 1) in column x = 2
+    >>> H = model.links["votes"].votes()
+    >>> r, theta = model.populations["lines"].axis_centres()
+    >>> i, j = np.unravel_index(np.argmax(H), H.shape)
+    >>> float(r[i]), float(theta[j]), float(H[i, j])
+    (2.0, 0.0, 4.0)
     """
     t_axis = space.axes[1]
     x0, y0 = params["origin"]
@@ -168,6 +209,30 @@ def foe_from_lines(src: Sources, space: Space, params: dict) -> Votes:
     or its winner-take-all peaks); its ``origin`` must be level 1's.
 
     Example network: ``networks/foe.yaml``.
+
+    Examples
+    --------
+    Two active line units, x = 2 ((r, theta) = (2, 0)) and y = 1 ((-1, -pi/2)), vote
+    along their lines in (x_F, y_F) space (rows x_F, columns y_F), which cross at the
+    focus of expansion (2, 1):
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.spec.network import network_from_data
+    >>> spec = network_from_data({"name": "foe", "populations": {
+    ...     "lines": {"kind": "parameter", "fields": ["output"], "axes": [
+    ...         {"name": "r", "range": [-4, 4], "bins": 9},
+    ...         {"name": "theta", "range": [-np.pi / 2, np.pi / 4], "bins": 4}]},
+    ...     "foe": {"kind": "parameter", "axes": [
+    ...         {"name": "x_F", "range": [0, 3], "bins": 4},
+    ...         {"name": "y_F", "range": [0, 3], "bins": 4}],
+    ...         "unit": {"function": "accumulator"}, "sites": {"votes": {"function": "sum"}}}},
+    ...     "links": {"votes": {"kind": "constraint", "from": "lines", "to": "foe.votes",
+    ...                         "relation": "foe_from_lines", "weight": "output"}}})
+    >>> model = build(spec, kernels="numpy")
+    >>> lines = model.populations["lines"]
+    >>> lines.state[0][6, 2] = lines.state[0][3, 0] = 1.0  # r bins 2, -1; theta bins 0, -pi/2
+    >>> model.links["votes"].votes().astype(int).tolist()
+    [[0, 1, 0, 0], [0, 1, 0, 0], [1, 2, 1, 1], [0, 1, 0, 0]]
     """
     x0, y0 = params["origin"]
     r, theta = src.coords[0], src.coords[1]
@@ -189,6 +254,31 @@ def foe_from_flow(src: Sources, space: Space, params: dict) -> Votes:
     Axes in pixels, x-like first.
 
     Example network: ``networks/foe_direct.yaml``.
+
+    Examples
+    --------
+    Radial flow from (x, y) = (2, 1) on a 4 x 4 retina: the lines of the 15 moving
+    vectors all pass through the FOE bin (rows x_F, columns y_F).
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.spec.network import network_from_data
+    >>> spec = network_from_data({"name": "foe", "retina": [4, 4], "populations": {
+    ...     "flow": {"kind": "retinotopic", "fields": ["u", "v"]},
+    ...     "foe": {"kind": "parameter", "axes": [
+    ...         {"name": "x_F", "range": [0, 3], "bins": 4},
+    ...         {"name": "y_F", "range": [0, 3], "bins": 4}],
+    ...         "unit": {"function": "accumulator"}, "sites": {"votes": {"function": "sum"}}}},
+    ...     "links": {"votes": {"kind": "constraint", "from": "flow", "fields": ["u", "v"],
+    ...                         "to": "foe.votes", "relation": "foe_from_flow"}}})
+    >>> model = build(spec, kernels="numpy")
+    >>> flow = model.populations["flow"]
+    >>> rows, cols = np.indices((4, 4))
+    >>> flow.state[flow.index["u"]], flow.state[flow.index["v"]] = cols - 2.0, rows - 1.0
+    >>> model.links["votes"].votes().astype(int)
+    array([[ 1,  3,  1,  3],
+           [ 2,  4,  4,  1],
+           [ 4, 15,  4,  3],
+           [ 4,  4,  4,  1]])
     """
     u, v = src.values[0], src.values[1]
     speed = np.hypot(u, v)

@@ -148,6 +148,19 @@ def translation_from_readouts(readouts: Mapping[str, ReadoutValue], coarse: Sequ
     """``(magnitudes (3,), v_T (3,))`` of the three (|Omega|, v_Tk) spaces, or None.
 
     A fine readout (offsets) is added to its coarse one when it has a peak.
+
+    Examples
+    --------
+    >>> from netsim.relations import ReadoutValue
+    >>> def peak(m, v):
+    ...     return ReadoutValue(("m", "v"), np.array([[m, v]]), np.ones(1), np.zeros((1, 2), int))
+    >>> readouts = {"tx": peak(0.5, 1.0), "ty": peak(0.5, -2.0), "tz": peak(0.5, 0.0),
+    ...             "fx": peak(0.25, 0.25)}  # a fine peak for x only
+    >>> mags, v_T = translation_from_readouts(readouts, ["tx", "ty", "tz"], ["fx", "fy", "fz"])
+    >>> mags.tolist(), v_T.tolist()
+    ([0.75, 0.5, 0.5], [1.25, -2.0, 0.0])
+    >>> translation_from_readouts(readouts, ["tx", "ty", "missing"]) is None
+    True
     """
     if len(coarse) != 3:
         return None
@@ -234,7 +247,17 @@ class RigidEstimate:
 
 def combine_magnitudes(magnitudes: np.ndarray, weights: np.ndarray | None = None) -> float:
     """The signed |Omega| agreed by the three spaces: a weighted mean (equal weights by
-    default).  The sign is the sign of the weighted mean."""
+    default, and when no weight is positive).  The sign is the sign of the weighted mean.
+
+    Examples
+    --------
+    >>> round(combine_magnitudes([0.1, 0.1, 0.4]), 4)
+    0.2
+    >>> round(combine_magnitudes([0.1, 0.1, 0.4], weights=[1.0, 1.0, 0.0]), 4)
+    0.1
+    >>> round(combine_magnitudes([-0.3, -0.3, 0.3]), 4)
+    -0.1
+    """
     m = np.asarray(magnitudes, float)
     w = np.ones(3) if weights is None else np.asarray(weights, float)
     if not np.any(w > 0):
@@ -262,6 +285,24 @@ def estimate_from_readouts(readouts: Mapping[str, ReadoutValue], omega: Sequence
 
     The three signed |Omega| are averaged with ``weights``, by default
     :func:`slope_weights` of ``rho`` when given, else equally.
+
+    Examples
+    --------
+    A coarse axis readout (omega_y, omega_z) = (0.48, 0.6) and three (|Omega|, v_Tk) peaks
+    agreeing on |Omega| = -0.5: the negative magnitude flips the folded axis.
+
+    >>> from netsim.relations import ReadoutValue
+    >>> def peak(a, b):
+    ...     return ReadoutValue(("a", "b"), np.array([[a, b]]), np.ones(1), np.zeros((1, 2), int))
+    >>> readouts = {"w": peak(0.48, 0.6), "tx": peak(-0.5, 1.0), "ty": peak(-0.5, 2.0),
+    ...             "tz": peak(-0.5, 3.0)}
+    >>> est = estimate_from_readouts(readouts, ["w"], ["tx", "ty", "tz"])
+    >>> np.round(est.omega_folded, 4).tolist(), np.round(est.omega, 4).tolist(), est.magnitude
+    ([0.64, 0.48, 0.6], [-0.64, -0.48, -0.6], 0.5)
+    >>> np.round(est.Omega, 4).tolist(), est.v_T.tolist()
+    ([-0.32, -0.24, -0.3], [1.0, 2.0, 3.0])
+    >>> estimate_from_readouts({"w": readouts["w"]}, ["w"], ["tx", "ty", "tz"]).Omega is None
+    True
     """
     w = omega_from_readouts(readouts, omega)
     tr = translation_from_readouts(readouts, translation, translation_fine) if w is not None \

@@ -29,6 +29,29 @@ def time_to_adjacency(src: Sources, space: Space, params: dict) -> Votes:
     peak.
 
     Example network: ``networks/time_to_adjacency.yaml``.
+
+    Examples
+    --------
+    With the FOE read out at the origin, flow vectors at distances 5 and 10 with speeds 1
+    and 2 both predict t = 5 frames:
+
+    >>> from netsim.relations import Axis, ReadoutValue, Sources, Space
+    >>> foe = ReadoutValue(("x_F", "y_F"), np.array([[0.0, 0.0]]), np.ones(1),
+    ...                    np.zeros((1, 2), int))
+    >>> src = Sources((np.array([0.6, 1.2]), np.array([0.8, 1.6])),  # (u, v)
+    ...               (np.array([3.0, 6.0]), np.array([4.0, 8.0])),  # (x, y)
+    ...               np.ones(2), np.arange(2), readouts={"foe": foe})
+    >>> space = Space((Axis("t", 0.0, 10.0, 11),))
+    >>> params = {"origin": [0.0, 0.0], "foe_scale": 1.0, "min_speed": 1e-9}
+    >>> np.round(time_to_adjacency(src, space, params).points[0], 4).tolist()
+    [[5.0], [5.0]]
+
+    While the readout has no peak there are no votes (NaN points):
+
+    >>> src.readouts = {"foe": ReadoutValue(("x_F", "y_F"), np.zeros((0, 2)), np.zeros(0),
+    ...                                     np.zeros((0, 2), int))}
+    >>> time_to_adjacency(src, space, params).points[0].tolist()
+    [[nan], [nan]]
     """
     foe = src.readout(0).best
     n = src.n

@@ -26,7 +26,19 @@ def _mkstemp(path: Path) -> tuple[int, str]:
 
 
 def save(path, arrays: dict[str, np.ndarray]) -> None:
-    """``numpy.savez`` to a temp file in the same folder, then ``os.replace``."""
+    """``numpy.savez`` to a temp file in the same folder, then ``os.replace``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = Path(tempfile.mkdtemp()) / "state.npz"
+    >>> save(path, {"u": np.arange(3.0), "n": np.array(7)})
+    >>> with np.load(path) as z:
+    ...     z["u"].tolist(), int(z["n"])
+    ([0.0, 1.0, 2.0], 7)
+    >>> [p.name for p in path.parent.iterdir()]  # no temp file left beside it
+    ['state.npz']
+    """
     path = Path(path)
     fd, tmp = _mkstemp(path)
     try:
@@ -40,6 +52,21 @@ def save(path, arrays: dict[str, np.ndarray]) -> None:
 
 
 def load(path) -> dict[str, np.ndarray]:
+    """Every array of an ``.npz`` file, read into memory; a missing or unreadable file is a
+    :class:`~netsim.errors.NetsimError` naming it.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> save(folder / "state.npz", {"u": np.arange(3.0)})
+    >>> {k: v.tolist() for k, v in load(folder / "state.npz").items()}
+    {'u': [0.0, 1.0, 2.0]}
+    >>> load(folder / "missing.npz")
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: .../missing.npz: checkpoint file not found; ...
+    """
     path = Path(path)
     if not path.is_file():
         raise NetsimError("checkpoint file not found; expected a run directory holding "
@@ -52,6 +79,17 @@ def load(path) -> dict[str, np.ndarray]:
 
 
 def write_text_atomic(path, text: str) -> None:
+    """Write ``text`` (UTF-8) to a temp file in the same folder, then ``os.replace``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> path = Path(tempfile.mkdtemp()) / "result.json"
+    >>> write_text_atomic(path, '{"steps": 3}')
+    >>> write_text_atomic(path, '{"steps": 5}')  # replaces the whole file
+    >>> path.read_text(encoding="utf-8"), [p.name for p in path.parent.iterdir()]
+    ('{"steps": 5}', ['result.json'])
+    """
     path = Path(path)
     fd, tmp = _mkstemp(path)
     try:

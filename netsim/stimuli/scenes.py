@@ -120,6 +120,22 @@ def render_translation(texture: np.ndarray, depth: np.ndarray, focal: float, tra
     Returns ``frames (T, H, W)``, ``depth (T, H, W)`` and ``flow (T-1, H, W, 2)``.  Frame 0
     is the spline interpolant of ``texture`` at the pixels (equal to it); ``flow[t]`` is
     exact for the depth ``depth[t]`` (frame t's depth at its pixels).
+
+    Examples
+    --------
+    A plane at depth 100 approached by 10 per frame (focal length 8 px, FOE at the centre
+    (3.5, 3.5)): the corner pixel (x 7, y 0) moves 3.5 px x 10 / 90 along each axis, then
+    3.5 x 10 / 80.
+
+    >>> tex = np.arange(64.0).reshape(8, 8)
+    >>> frames, depth, flow = render_translation(tex, np.full((8, 8), 100.0), 8.0,
+    ...                                          (0.0, 0.0, 10.0), n_frames=3)
+    >>> frames.shape, depth.shape, flow.shape
+    ((3, 8, 8), (3, 8, 8), (2, 8, 8, 2))
+    >>> bool(np.allclose(frames[0], tex)), depth[:, 0, 0].tolist()
+    (True, [100.0, 90.0, 80.0])
+    >>> np.round(flow[:, 0, 7], 4).tolist()
+    [[0.3889, -0.3889], [0.4375, -0.4375]]
     """
     texture = np.asarray(texture, np.float64)
     h, w = texture.shape

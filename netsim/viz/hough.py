@@ -41,6 +41,9 @@ def plot_line_space(h: np.ndarray, axes, *, foe=None, origin=(0.0, 0.0), ax=None
     --------
     >>> ax = plot_line_space(np.ones((5, 4)), [{"name": "r", "range": [-2, 2], "bins": 5},
     ...                      {"name": "theta", "range": [-1.5, 1.0], "bins": 4}], foe=(1, 1))
+    >>> ax.get_xlabel().startswith("theta"), len(ax.images)
+    (True, 1)
+    >>> plt.close(ax.figure)
     """
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 4.5))
@@ -67,7 +70,23 @@ def plot_line_circle(h: np.ndarray, axes, *, foe=None, origin=(0.0, 0.0), ax=Non
                      title: str = "maxima as normal feet r (cos, sin)"):
     """Every non-zero unit of an (r, theta) space drawn at its normal foot
     ``origin + r (cos theta, sin theta)`` in image coordinates (y down): for radial flow
-    they lie on the circle with diameter from the origin to the FOE (Figure 4b)."""
+    they lie on the circle with diameter from the origin to the FOE (Figure 4b).
+
+    Examples
+    --------
+    Two lines through the FOE (2, 0): r = 2 at theta = 0 and r = 1 at theta = pi / 3.
+
+    >>> axes = [{"name": "r", "range": [0, 2], "bins": 3, "units": "px"},
+    ...         {"name": "theta", "range": [0.0, np.pi / 3], "bins": 2, "units": "rad"}]
+    >>> h = np.zeros((3, 2))
+    >>> h[2, 0] = h[1, 1] = 1.0
+    >>> ax = plot_line_circle(h, axes, foe=(2.0, 0.0))
+    >>> np.round(ax.collections[0].get_offsets(), 3).tolist()  # on |p - (1, 0)| = 1
+    [[0.5, 0.866], [2.0, 0.0]]
+    >>> ax.get_xlabel(), ax.get_ylabel(), bool(ax.yaxis_inverted())
+    ('x (px)', 'y (px)', True)
+    >>> plt.close(ax.figure)
+    """
     if ax is None:
         _, ax = plt.subplots(figsize=(5, 5))
     r = np.linspace(float(axes[0]["range"][0]), float(axes[0]["range"][1]), int(axes[0]["bins"]))
@@ -98,7 +117,21 @@ def plot_foe_space(h: np.ndarray, axes, *, truth=None, estimate=None, ax=None,
                    title: str = "C(foe_x, foe_y)", zoom: float | None = None):
     """The FOE space (rows: the first axis) drawn as an image in image orientation
     (x right, y down), the truth and the readout marked; ``zoom`` px crops around the
-    truth."""
+    truth.
+
+    Examples
+    --------
+    >>> axes = [{"name": "foe_x", "range": [-0.5, 31.5], "bins": 65, "units": "px"},
+    ...         {"name": "foe_y", "range": [-0.5, 23.5], "bins": 49, "units": "px"}]
+    >>> h = np.zeros((65, 49))
+    >>> h[41, 21] = 1.0  # foe_x = 20, foe_y = 10
+    >>> ax = plot_foe_space(h, axes, truth=(20.0, 10.0), estimate=(20.0, 10.0), zoom=5)
+    >>> ax.get_xlabel(), ax.get_ylabel(), ax.images[0].get_array().shape  # rows: y
+    ('foe_x (px)', 'foe_y (px)', (49, 65))
+    >>> [float(v) for v in ax.get_xlim() + ax.get_ylim()]  # y down
+    [15.0, 25.0, 15.0, 5.0]
+    >>> plt.close(ax.figure)
+    """
     if ax is None:
         _, ax = plt.subplots(figsize=(5.5, 5))
     x0, x1, y0, y1 = _extent([axes[1], axes[0]])
@@ -122,7 +155,20 @@ def plot_foe_space(h: np.ndarray, axes, *, truth=None, estimate=None, ax=None,
 
 def plot_tta_histogram(h: np.ndarray, axis, *, truth=None, estimate=None, ax=None,
                        title: str = "H(t): time to adjacency"):
-    """The time-to-adjacency value population as a histogram over its axis."""
+    """The time-to-adjacency value population as a histogram over its axis.
+
+    Examples
+    --------
+    >>> axis = {"name": "t", "range": [0, 100], "bins": 11, "units": "frames"}
+    >>> h = np.zeros(11)
+    >>> h[5] = 3.0
+    >>> ax = plot_tta_histogram(h, axis, truth=49.0, estimate=50.0)
+    >>> ax.get_xlabel(), ax.get_ylabel(), len(ax.patches), float(ax.patches[5].get_height())
+    ('t (frames)', 'votes', 11, 3.0)
+    >>> [t.get_text() for t in ax.get_legend().get_texts()]
+    ['truth 49', 'readout 50']
+    >>> plt.close(ax.figure)
+    """
     if ax is None:
         _, ax = plt.subplots(figsize=(6, 3.5))
     lo, hi, n = float(axis["range"][0]), float(axis["range"][1]), int(axis["bins"])
@@ -133,7 +179,8 @@ def plot_tta_histogram(h: np.ndarray, axis, *, truth=None, estimate=None, ax=Non
         ax.axvline(truth, color="c", ls="--", label=f"truth {truth:.4g}")
     if estimate is not None:
         ax.axvline(estimate, color="r", ls=":", label=f"readout {estimate:.4g}")
-    ax.legend(fontsize=8)
+    if truth is not None or estimate is not None:
+        ax.legend(fontsize=8)
     ax.set_xlabel(_label(axis))
     ax.set_ylabel("votes")
     ax.set_title(title)
@@ -142,7 +189,21 @@ def plot_tta_histogram(h: np.ndarray, axis, *, truth=None, estimate=None, ax=Non
 
 def figure4(sim, out_dir, *, prefix: str = "fig4") -> list[Path]:
     """Figure 4 from a stepped FOE simulation: flow field, (r, theta) space with its
-    circle of maxima, the FOE space; PNGs ``<prefix>_*.png`` in ``out_dir``."""
+    circle of maxima, the FOE space; PNGs ``<prefix>_*.png`` in ``out_dir``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import netsim
+    >>> sim = netsim.load("configs/foe_plane.yaml", ["stimulus.size=32",
+    ...                                              "stimulus.foe=[16.0, 12.0]"])
+    >>> sim.step(4)
+    >>> paths = figure4(sim, tempfile.mkdtemp())
+    >>> [p.name for p in paths]
+    ['fig4_flow.png', 'fig4_line_space.png', 'fig4_foe_space.png']
+    >>> [plt.imread(p).shape for p in paths]  # one panel, then two, 5 inches high at 110 dpi
+    [(550, 660, 4), (550, 1320, 4), (550, 1320, 4)]
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     pops = sim.model.populations

@@ -62,7 +62,18 @@ def _label(axis) -> str:
 
 def plot_flow(u: np.ndarray, v: np.ndarray, *, title: str = "", ax=None, step: int | None = None,
               truth: tuple[np.ndarray, np.ndarray] | None = None):
-    """Flow field as arrows over its magnitude (image coordinates: y down)."""
+    """Flow field as arrows over its magnitude (image coordinates: y down).
+
+    Examples
+    --------
+    >>> u, v = np.ones((8, 8)), np.zeros((8, 8))
+    >>> ax = plot_flow(u, v, title="uniform", step=2, truth=(u, v))
+    >>> ax.get_xlabel(), ax.get_ylabel(), ax.get_title()
+    ('x (column)', 'y (row)', 'uniform')
+    >>> [(q.get_label(), len(q.U)) for q in ax.collections]  # every 2nd pixel: 4 x 4 arrows
+    [('true', 16), ('estimate', 16)]
+    >>> plt.close(ax.figure)
+    """
     if ax is None:
         _, ax = plt.subplots(figsize=(5.5, 5))
     H, W = u.shape
@@ -85,7 +96,20 @@ def plot_flow(u: np.ndarray, v: np.ndarray, *, title: str = "", ax=None, step: i
 
 def plot_population(pop, field: str | None, path: str | Path, *, step: int | None = None,
                     truth=None) -> Path:
-    """Write a PNG of a built population's field (or its (u, v) flow as arrows)."""
+    """Write a PNG of a built population's field (or its (u, v) flow as arrows).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import netsim
+    >>> sim = netsim.load("configs/hs_sinusoid1.yaml", ["stimulus.shape=[20, 24]"])
+    >>> out = Path(tempfile.mkdtemp())
+    >>> path = plot_population(sim.model.populations["flow"], None, out / "flow.png", step=0)
+    >>> path.name, plt.imread(path).shape  # 6 x 5 inches at 110 dpi
+    ('flow.png', (550, 660, 4))
+    >>> [p.name for p in out.iterdir()]  # written through a temp file, none left
+    ['flow.png']
+    """
     path = Path(path)
     fig, ax = plt.subplots(figsize=(6, 5))
     label = f"{pop.name}" + (f" after step {step}" if step is not None else "")

@@ -1,0 +1,97 @@
+"""Every public function has an example, and every example in a docstring runs.
+
+The style netsim follows (scikit-image's) gives every public function an ``Examples``
+section.  Here each module's doctests are run (from the repository root, so examples may
+name ``configs/...`` and ``networks/...``) and must pass, and a module-level public
+function without a ``>>>`` example fails the second test.
+"""
+
+from __future__ import annotations
+
+import doctest
+import importlib
+import importlib.util
+import inspect
+import io
+import pkgutil
+
+import matplotlib
+import pytest
+from conftest import ROOT
+
+import netsim
+
+matplotlib.use("Agg")
+
+MODULES = sorted(m.name for m in pkgutil.walk_packages(netsim.__path__, "netsim."))
+
+# Modules whose functions are documented elsewhere than in docstring examples.
+EXEMPT_MODULES = {
+    "netsim.cli.main": "command handlers: `netsim COMMAND --help` and the README show them",
+}
+# Functions a user runs from the shell, not from Python.
+EXEMPT_FUNCTIONS = {"main"}
+# Modules that import numba (the optional 'fast' extra).
+NEEDS_NUMBA = {"netsim.kernels.scatter"}
+
+
+def public_functions(module) -> list[str]:
+    names = getattr(module, "__all__", None)
+    if names is None:
+        names = [n for n in vars(module) if not n.startswith("_")]
+    return sorted(n for n in names
+                  if inspect.isfunction(getattr(module, n, None))
+                  and getattr(module, n).__module__ == module.__name__)
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples_pass(name, monkeypatch):
+    if name in NEEDS_NUMBA:
+        pytest.importorskip("numba")
+    monkeypatch.chdir(ROOT)
+    module = importlib.import_module(name)
+    finder = doctest.DocTestFinder(exclude_empty=True)
+    runner = doctest.DocTestRunner(
+        optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
+    report = io.StringIO()
+    for test in finder.find(module, name):
+        runner.run(test, out=report.write)
+    assert runner.failures == 0, report.getvalue()
+
+
+@pytest.mark.parametrize("name", [m for m in MODULES if m not in EXEMPT_MODULES])
+def test_public_functions_have_examples(name):
+    if name in NEEDS_NUMBA:
+        pytest.importorskip("numba")
+    module = importlib.import_module(name)
+    missing = [n for n in public_functions(module) if n not in EXEMPT_FUNCTIONS
+               and ">>>" not in (inspect.getdoc(getattr(module, n)) or "")]
+    assert not missing, f"{name}: public functions without an Examples section: {missing}"
+
+
+def test_the_checks_see_functions():
+    """The two tests above would pass vacuously if nothing were found."""
+    modules = [importlib.import_module(m) for m in MODULES if m not in NEEDS_NUMBA]
+    assert len(modules) > 40
+    assert sum(len(public_functions(m)) for m in modules) > 100
+    tests = [t for m in modules for t in doctest.DocTestFinder().find(m) if t.examples]
+    assert len(tests) > 100
+
+
+def test_examples_leave_the_registries_as_they_were(monkeypatch):
+    """Examples that register a relation, unit function or link kind remove it again."""
+    monkeypatch.chdir(ROOT)
+    from netsim.registry import LINK_KINDS, UNIT_FUNCTIONS, _ensure_builtins
+    from netsim.relations import RELATIONS
+
+    _ensure_builtins()
+    before = [set(r) for r in (RELATIONS, UNIT_FUNCTIONS, LINK_KINDS)]
+    for name in MODULES:
+        if name in NEEDS_NUMBA and importlib.util.find_spec("numba") is None:
+            continue
+        module = importlib.import_module(name)
+        runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
+        for test in doctest.DocTestFinder(exclude_empty=True).find(module, name):
+            runner.run(test, out=lambda text: None)
+    after = [set(r) for r in (RELATIONS, UNIT_FUNCTIONS, LINK_KINDS)]
+    assert after == before
