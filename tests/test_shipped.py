@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import os
+import shutil
 import subprocess
 import sys
 import zipfile
+from pathlib import Path
 
 import pytest
 from conftest import ROOT
@@ -59,27 +61,45 @@ def test_figures_finds_the_shipped_configs_from_another_folder(tmp_path, monkeyp
     assert found == {n: ROOT / "configs" / f"{n}.yaml" for n in ("experiment1", "experiment2")}
 
 
-@pytest.mark.slow
 def test_the_wheel_carries_networks_and_configs(tmp_path):
-    """Build the wheel, install it alone into a folder, and use it from elsewhere."""
-    dist, target = tmp_path / "dist", tmp_path / "site"
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w", str(dist),
-                    str(ROOT)], check=True, capture_output=True, timeout=600)
+    """Build the wheel, install it alone into a folder, and use it from elsewhere (about
+    5 s; in the default run because the tests otherwise import netsim from the checkout, so
+    a wheel missing a package would pass every other test and break `pip install .`)."""
+    dist, target, src = tmp_path / "dist", tmp_path / "site", tmp_path / "src"
+    # From a clean copy: setuptools reuses a build/ folder left in the tree, which would
+    # hide a package that the configuration leaves out.
+    def ignore(folder, names):
+        top = {".git", "build", "dist", "out", "runs", ".hypothesis"} if \
+            Path(folder) == ROOT else set()
+        return [n for n in names if n in top or n == "__pycache__" or n.endswith(".egg-info")]
+
+    shutil.copytree(ROOT, src, ignore=ignore)
+    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "-q", "--no-deps", "-w",
+                           str(dist), str(src)], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
     (wheel,) = dist.glob("netsim-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
     for kind in ("configs", "networks"):
         for p in (ROOT / kind).glob("*.yaml"):
             assert f"netsim/{kind}/{p.name}" in names
+    # Every module, the namespace packages' (netsim/spec, netsim/build: no __init__.py) too.
+    modules = {p.relative_to(ROOT).as_posix() for p in (ROOT / "netsim").rglob("*.py")}
+    assert modules - names == set()
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target",
                     str(target), str(wheel)], check=True, capture_output=True, timeout=600)
-    code = ("import netsim.shipped as s, netsim.paper as p; print(s.shipped_dir()); "
-            "print(p.find_configs()['experiment1'])")
+    # The modules must come from the installed wheel, not from a checkout an editable
+    # install of this environment would also find.
+    code = ("import netsim.shipped as s, netsim.paper as p, netsim.spec.config as c, "
+            "netsim.build.links.constraint as k; print(s.shipped_dir()); "
+            "print(p.find_configs()['experiment1']); print(c.__file__); print(k.__file__)")
     env = {**os.environ, "PYTHONPATH": str(target)}
     proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr
-    root, exp1 = proc.stdout.split()
+    root, exp1, spec_file, links_file = proc.stdout.split()
     assert root == str(target / "netsim")
+    assert spec_file == str(target / "netsim" / "spec" / "config.py")
+    assert links_file == str(target / "netsim" / "build" / "links" / "constraint.py")
     assert exp1 == str(target / "netsim" / "configs" / "experiment1.yaml")
     proc = subprocess.run([sys.executable, "-m", "netsim.cli.main", "validate", "experiment1"],
                           cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
