@@ -5,6 +5,7 @@ outlier fraction, the same corrupted flow field goes to the two-level Hough netw
 (networks/foe.yaml), a least-squares line intersection and RANSAC
 (skimage.measure.ransac over it, 2 lines per sample, inliers within 1 px, 1000 trials).
 Several random seeds per cell; the table gives the median and the worst error in px.
+Then the same three on the Horn-Schunck flow of the motorcycle (no outliers added).
 
 Run: python bench/foe_outliers.py [--seeds 5] [--out docs/figures]
 """
@@ -49,6 +50,21 @@ def errors(config: str, fraction: float, seed: int) -> dict:
     return {k: float(np.hypot(*(v - truth))) for k, v in est.items()}
 
 
+def hs_errors(seeds: int) -> dict:
+    """The motorcycle's Horn-Schunck flow (configs/foe_motorcycle_hs.yaml, the network's
+    own flow after its 205 steps): the network's FOE readout, and the two baselines on the
+    same flow vectors (RANSAC once per seed)."""
+    sim = netsim.load("configs/foe_motorcycle_hs.yaml")
+    sim.step(int(sim.experiment.config["run"]["steps"]))
+    truth = np.array([sim.stimulus.meta["truth"]["foe_x"], sim.stimulus.meta["truth"]["foe_y"]])
+    flow = np.stack([sim["flow"].field("u"), sim["flow"].field("v")], axis=-1)
+    lines = flow_lines(flow, min_speed=1e-6)  # as the network's min_speed
+    err = lambda xy: float(np.hypot(*(np.asarray(xy) - truth)))  # noqa: E731
+    return {"network": err(sim.model.readouts["foe_star"].read().best),
+            "least squares": err(foe_least_squares(lines)),
+            "RANSAC": [err(foe_ransac(lines, seed=s)) for s in range(seeds)]}
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--seeds", type=int, default=5)
@@ -67,6 +83,10 @@ def main(argv=None) -> None:
     for (scene, frac), row in table.items():
         cells = " | ".join(f"{row[m][0]:.3g} ({row[m][1]:.3g})" for m in METHODS)
         print(f"| {scene} | {frac:.0%} | {cells} |")
+    hs = hs_errors(args.seeds)
+    print(f"\nHorn-Schunck flow, motorcycle: network {hs['network']:.3g} px, least squares "
+          f"{hs['least squares']:.3g} px, RANSAC {np.median(hs['RANSAC']):.3g} "
+          f"({np.min(hs['RANSAC']):.3g}-{np.max(hs['RANSAC']):.3g}) px over {args.seeds} seeds")
     fig, axs = plt.subplots(1, len(SCENES), figsize=(13, 4), sharey=True)
     for ax, scene in zip(axs, SCENES):
         for m, mk in zip(METHODS, "os^"):

@@ -24,6 +24,7 @@ from netsim.spec.network import network_from_data
 from netsim.stimuli.rigid import rigid_tracks, tracks_frames
 
 CONFIG1 = str(Path(__file__).resolve().parents[1] / "configs" / "experiment1.yaml")
+CONFIG2 = str(Path(__file__).resolve().parents[1] / "configs" / "experiment2.yaml")
 
 
 def _readout(axes, value):
@@ -316,3 +317,25 @@ def test_shipped_rigid_networks_match_their_generator(tmp_path):
             (root / "networks" / f"{name}.yaml").read_text(), (
             f"networks/{name}.yaml differs from its generator; run "
             f"python networks/tools/make_rigid_networks.py networks")
+
+
+@pytest.mark.parametrize("chunk", [997, 20_000])
+def test_velocity_pairs_do_not_depend_on_the_chunk_size(chunk):
+    """The velocity-difference relation pairs records; the family passes them in chunks of
+    at most ``chunk`` points x bins, and the pairs (so the votes) must not change with it.
+    (They once did: partners were drawn within each chunk.)"""
+    from netsim.experiment import load
+
+    net = ["network=../networks/rigid_motion_velocity_pairs.yaml", "stimulus.noise_ratio=1.0"]
+    sims = [load(CONFIG2, net), load(CONFIG2, [*net, f"links.omega_votes.chunk={chunk}"])]
+    fam = [s.model.links["omega_votes"] for s in sims]
+    assert fam[0].chunk == 1_000_000 and fam[1].chunk == chunk
+    every = int(sims[0].experiment.config["input"]["every"])
+    for s in sims:
+        s.step(every * 3)
+    src = fam[1].sources()
+    assert src.n * fam[1].n_links // fam[1].source.size > chunk  # several chunks
+    assert fam[0].last_votes == fam[1].last_votes > 0
+    a, b = (s.model.populations["omega"].state for s in sims)
+    assert a.max() > 0
+    np.testing.assert_array_equal(a, b)

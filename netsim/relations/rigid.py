@@ -453,14 +453,17 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
 
     Example network: ``networks/rigid_motion_velocity_pairs.yaml``.
     """
-    n = src.n
-    v = np.stack(src.values[0:3], axis=-1)
+    # Partners are drawn among all voting records (Sources.everyone), not among the
+    # family's chunk, so the pairs do not depend on its chunk size.
+    values, position = src.everyone()
+    v_all = np.stack(values[0:3], axis=-1)
+    v = v_all[position]
     rng = np.random.default_rng(params["seed"])
     diffs = []
     for _ in range(params["pairs"]):
-        partner = rng.permutation(n) if n else np.zeros(0, int)
-        d = v - v[partner]
-        d[partner == np.arange(n)] = 0.0
+        partner = rng.permutation(len(v_all))[position]
+        d = v - v_all[partner]
+        d[partner == position] = 0.0
         diffs.append(d)
     return _circle_votes(diffs, _centre_axis(src, params), space, params["oversample"])
 

@@ -532,8 +532,11 @@ def _n_combos(axes) -> int:
 
 
 def _take(src: Sources, sl: slice) -> Sources:
+    """Sources ``sl`` of ``src``, knowing where they stand among all of them
+    (:meth:`Sources.everyone`), so that relations pairing sources ignore the chunking."""
+    values, position = src.everyone()
     return Sources(tuple(v[sl] for v in src.values), tuple(c[sl] for c in src.coords),
-                   src.weight[sl], src.index[sl], src.readouts)
+                   src.weight[sl], src.index[sl], src.readouts, position[sl], values)
 
 
 def _with_fields(spec, fields):
