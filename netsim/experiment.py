@@ -32,7 +32,7 @@ def make_stimulus(exp: ExperimentSpec):
     >>> make_stimulus(exp)
     Traceback (most recent call last):
     ...
-    netsim.errors.NetsimError: --set: stimulus.path: file not found: .../configs/missing.npz
+    netsim.errors.NetsimError: --set: stimulus.path: file not found: .../configs/missing.npz (...)
     """
     from netsim.stimuli import make_stimulus as _make
 
@@ -45,7 +45,8 @@ def make_stimulus(exp: ExperimentSpec):
         params["path"] = str((exp.base_dir / params["path"]).resolve())
         if not Path(params["path"]).is_file():
             # The config line naming the file is where the mistake is.
-            raise exp.error(("stimulus", "path"), f"file not found: {params['path']}")
+            raise exp.error(("stimulus", "path"), f"file not found: {params['path']} "
+                            "(a relative path is read from the config's folder)")
     try:
         seq = _make(st["kind"], **params)
     except NetsimError as exc:

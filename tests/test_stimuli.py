@@ -6,6 +6,7 @@ import os
 
 import numpy as np
 import pytest
+from conftest import ROOT
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import ndimage
@@ -426,3 +427,26 @@ def test_make_stimulus_errors():
     with pytest.raises(NetsimError) as info:
         make_stimulus("square", velocity="fast")
     assert info.value.key == "stimulus.velocity"
+
+
+def test_tracks_npz_feed_the_network_as_the_generator_does(tmp_path):
+    """`stimulus: {kind: npz}` with a tracks archive (positions, velocities, labels) runs a
+    rigid-motion config: the network sees exactly the records of the generator it came
+    from, so every population ends in the same state."""
+    import netsim
+    from netsim.stimuli import load_npz, save_tracks
+
+    config = ROOT / "configs" / "experiment1.yaml"
+    made = netsim.load(config)
+    path = tmp_path / "tracks.npz"
+    save_tracks(made.stimulus, path)
+    assert type(load_npz(path)).__name__ == "Tracks"
+    loaded = netsim.load(config, [f"stimulus={{kind: npz, path: {path}}}"])
+    np.testing.assert_array_equal(loaded.stimulus.positions, made.stimulus.positions)
+    steps = int(made.experiment.config["run"]["steps"])
+    made.step(steps)
+    loaded.step(steps)
+    for name, pop in made.model.populations.items():
+        np.testing.assert_array_equal(loaded.model.populations[name].state, pop.state,
+                                      err_msg=name)
+    assert made.model.populations["omega"].state.max() > 0

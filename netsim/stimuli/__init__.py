@@ -17,7 +17,13 @@ from collections.abc import Callable
 from typing import Any
 
 from netsim.errors import NetsimError, closest
-from netsim.stimuli.npz import load_image_sequence, load_tracks, save_image_sequence, save_tracks
+from netsim.stimuli.npz import (
+    load_image_sequence,
+    load_npz,
+    load_tracks,
+    save_image_sequence,
+    save_tracks,
+)
 from netsim.stimuli.rigid import rigid_images, rigid_tracks
 from netsim.stimuli.scenes import motorcycle, plane_approach, random_points
 from netsim.stimuli.sequence import ImageSequence
@@ -36,7 +42,7 @@ STIMULI: dict[str, Callable[..., ImageSequence | Tracks]] = {
     "plane_approach": plane_approach,
     "random_points": random_points,
     "motorcycle": motorcycle,
-    "npz": load_image_sequence,
+    "npz": load_npz,
     "rigid_tracks": rigid_tracks,
     "rigid_images": rigid_images,
 }
@@ -125,6 +131,7 @@ __all__ = [
     "camera_translate",
     "camera_zoom",
     "interval_coverage",
+    "load_npz",
     "load_image_sequence",
     "load_tracks",
     "make_stimulus",

@@ -116,6 +116,37 @@ def load_image_sequence(path: PathLike) -> ImageSequence:
         raise exc.located(file=file) from None
 
 
+def load_npz(path: PathLike) -> ImageSequence | Tracks:
+    """An ``.npz`` file as the stimulus its keys describe: :class:`Tracks` when it holds
+    ``positions`` or ``velocities`` (:func:`load_tracks`), else an
+    :class:`ImageSequence` (:func:`load_image_sequence`).  This is ``stimulus: {kind:
+    npz, path: ...}`` in a config.
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> folder = tempfile.mkdtemp()
+    >>> np.savez(os.path.join(folder, "t.npz"), positions=np.zeros((3, 2, 3)),
+    ...          velocities=np.zeros((3, 2, 3)))
+    >>> np.savez(os.path.join(folder, "s.npz"), frames=np.zeros((2, 4, 5)))
+    >>> type(load_npz(os.path.join(folder, "t.npz"))).__name__
+    'Tracks'
+    >>> load_npz(os.path.join(folder, "s.npz")).frames.shape
+    (2, 4, 5)
+    """
+    file = os.fspath(path)
+    keys: list[str] = []
+    if zipfile.is_zipfile(file):
+        try:
+            with zipfile.ZipFile(file) as archive:
+                keys = [n.removesuffix(".npy") for n in archive.namelist()]
+        except (zipfile.BadZipFile, OSError):
+            pass  # load_image_sequence reports it
+    if any(k in ("positions", "velocities") for k in keys):
+        return load_tracks(file)
+    return load_image_sequence(file)
+
+
 def load_tracks(path: PathLike) -> Tracks:
     """Read :class:`Tracks` from an ``.npz`` file with ``positions``, ``velocities``, ``labels``.
 
