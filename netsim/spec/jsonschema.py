@@ -162,18 +162,36 @@ def default_variant_doc(node: Tagged, name: str) -> str:
         from netsim.registry import UNIT_FUNCTIONS
 
         info = UNIT_FUNCTIONS.get(name)
-        return inspect.cleandoc(info.doc) if info else ""
+        return _prose(info.doc) if info else ""
     if node is network.LINK:
         from netsim.registry import LINK_KINDS
 
         info = LINK_KINDS.get(name)
-        return inspect.cleandoc(info.doc) if info else ""
+        return _prose(info.doc) if info else ""
     if node is config.CONFIG.fields["stimulus"]:
         from netsim.stimuli import STIMULI
 
         fn = STIMULI.get(name)
-        return inspect.cleandoc(fn.__doc__ or "") if fn else ""
+        return _prose(fn.__doc__) if fn else ""
     return ""
+
+
+def _prose(doc: str | None) -> str:
+    """A docstring without its numpydoc ``Examples`` section: an editor tooltip wants the
+    description and the parameters, not doctests.
+
+    Examples
+    --------
+    >>> _prose("Sum of a and b.\n\n    Examples\n    --------\n    >>> add(1, 2)\n    3\n")
+    'Sum of a and b.'
+    """
+    lines = inspect.cleandoc(doc or "").splitlines()
+    for i in range(len(lines) - 1):
+        under = lines[i + 1].strip()
+        if lines[i].strip() == "Examples" and len(under) >= 3 and set(under) == {"-"}:
+            lines = lines[:i]
+            break
+    return "\n".join(lines).strip()
 
 
 def _first_line(text: str) -> str:
