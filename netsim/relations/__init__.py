@@ -197,10 +197,11 @@ class Sources:
     """The sources a relation sees: only those whose weight is non-zero.
 
     The family may pass them in chunks (its ``chunk`` bounds the points x bins held at
-    once).  A relation that combines sources, such as pairs of records, reads its
-    partners from :meth:`everyone` so that its votes do not depend on the chunking:
-    ``position`` is where these sources stand among all voting sources of the step and
-    ``all_values`` holds the values of all of them (both None: this is all of them).
+    once).  A relation whose votes for one source depend on other sources (pairs of
+    records; a scale or a sampling density taken over all of them) reads those from
+    :meth:`everyone`, so that its votes do not depend on the chunking: ``whole`` is all
+    voting sources of the step and ``position`` where these stand among them (both None:
+    these are all of them).
     """
 
     values: tuple[np.ndarray, ...]
@@ -208,26 +209,26 @@ class Sources:
     weight: np.ndarray
     index: np.ndarray
     readouts: Mapping[str, ReadoutValue] = field(default_factory=dict)
+    whole: Sources | None = None
     position: np.ndarray | None = None
-    all_values: tuple[np.ndarray, ...] | None = None
 
     @property
     def n(self) -> int:
         return int(self.index.size)
 
-    def everyone(self) -> tuple[tuple[np.ndarray, ...], np.ndarray]:
-        """``(values of all voting sources, positions of these among them)``.
+    def everyone(self) -> tuple[Sources, np.ndarray]:
+        """``(all voting sources of the step, positions of these among them)``.
 
         Examples
         --------
         >>> src = Sources((np.array([1.0, 2.0, 3.0]),), (), np.ones(3), np.arange(3))
-        >>> values, position = src.everyone()
-        >>> values[0].tolist(), position.tolist()
-        ([1.0, 2.0, 3.0], [0, 1, 2])
+        >>> whole, position = src.everyone()
+        >>> whole is src, position.tolist()
+        (True, [0, 1, 2])
         """
-        if self.all_values is None:
-            return self.values, np.arange(self.n)
-        return self.all_values, self.position
+        if self.whole is None:
+            return self, np.arange(self.n)
+        return self.whole, self.position
 
     def readout(self, i: int = 0) -> ReadoutValue:
         """The i-th readout named by the link's ``readouts`` (in the order given)."""

@@ -97,7 +97,11 @@ def line_through_point(src: Sources, space: Space, params: dict) -> Votes:
     y = src.coords[1] - y0
     theta = t_axis.centres
     if params["sampling"] == "dense" and src.n:
-        radius = float(np.sqrt(np.max(x * x + y * y)))
+        # The largest radius of all voting sources, not of the family's chunk: the
+        # sampling (so the votes) must not depend on the chunking.
+        whole, _ = src.everyone()
+        xa, ya = whole.coords[0] - x0, whole.coords[1] - y0
+        radius = float(np.sqrt(np.max(xa * xa + ya * ya)))
         over = max(1, int(np.ceil(radius * t_axis.step / r_axis.step)))
         if over > 1:
             theta = t_axis.lo + t_axis.step * (np.arange(t_axis.bins * over) / over

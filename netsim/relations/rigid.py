@@ -41,7 +41,7 @@ import numpy as np
 
 from netsim.relations import ReadoutValue, Sources, Space, Votes, relation
 from netsim.relations.lines import _line_points
-from netsim.rigid.filtering import consistent
+from netsim.rigid.filtering import consistent, velocity_spread
 from netsim.rigid.motion import rigid_velocity
 from netsim.rigid.rotation import fold_hemisphere, pair_axes, plane_to_omega
 from netsim.rigid.translation import resolve_sign
@@ -455,8 +455,8 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
     """
     # Partners are drawn among all voting records (Sources.everyone), not among the
     # family's chunk, so the pairs do not depend on its chunk size.
-    values, position = src.everyone()
-    v_all = np.stack(values[0:3], axis=-1)
+    whole, position = src.everyone()
+    v_all = np.stack(whole.values[0:3], axis=-1)
     v = v_all[position]
     rng = np.random.default_rng(params["seed"])
     diffs = []
@@ -599,10 +599,15 @@ def rigid_membership(src: Sources, space: Space, params: dict) -> Votes:
     if est.Omega is None or n == 0:
         return Votes((np.full((n, 1), np.nan),), distinct=True)
     # The per-frame spaces found v_T at the fixed point origin0: v = v_T + Omega x rho.
-    scale = None
+    # The tolerance's scale is taken over all voting records (Sources.everyone), not over
+    # the family's chunk or the one record `netsim inspect` asks about.
+    whole, _ = src.everyone()
+    rho_all = _records(whole)[0] - np.asarray(params["origin0"], float)
+    predicted = rigid_velocity(rho_all, np.zeros(3), est.v_T, est.Omega)
     if params["scale"] == "rms_speed":
-        predicted = rigid_velocity(rho, np.zeros(3), est.v_T, est.Omega)
         scale = float(np.sqrt(np.mean(np.sum(predicted ** 2, axis=1))))
+    else:
+        scale = velocity_spread(predicted)
     mask = consistent(rho, v, np.zeros(3), est.v_T, est.Omega,
                       tolerance=params["tolerance"], scale=scale)
     index = np.where(mask, src.index.astype(float), np.nan)

@@ -534,9 +534,9 @@ def _n_combos(axes) -> int:
 def _take(src: Sources, sl: slice) -> Sources:
     """Sources ``sl`` of ``src``, knowing where they stand among all of them
     (:meth:`Sources.everyone`), so that relations pairing sources ignore the chunking."""
-    values, position = src.everyone()
+    whole, position = src.everyone()
     return Sources(tuple(v[sl] for v in src.values), tuple(c[sl] for c in src.coords),
-                   src.weight[sl], src.index[sl], src.readouts, position[sl], values)
+                   src.weight[sl], src.index[sl], src.readouts, whole, position[sl])
 
 
 def _with_fields(spec, fields):
