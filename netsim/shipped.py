@@ -56,9 +56,11 @@ def shipped_names(kind: str = "configs") -> list[str]:
 
 
 def resolve(arg: str | Path, kinds: tuple[str, ...] = KINDS) -> Path:
-    """``arg`` as a path: an existing file as it is; a bare name such as ``foe_plane``
-    (no folder, no suffix other than ``.yaml``) that is no file here, the shipped file of
-    that name (configs first); anything else unchanged, so that opening it reports it.
+    """``arg`` as a path: an existing file as it is; for a bare name such as ``foe_plane``
+    (no folder, no suffix other than ``.yaml``) that is no file here, ``./foe_plane.yaml``
+    if it exists, else the shipped file of that name (configs first); anything else
+    unchanged, so that opening it reports it.  (A folder of that name, such as a run
+    directory, does not hide the shipped file.)
 
     Raises
     ------
@@ -80,8 +82,11 @@ def resolve(arg: str | Path, kinds: tuple[str, ...] = KINDS) -> Path:
     netsim.errors.NetsimError: foe_plnae: file does not exist, ... (did you mean 'foe_plane', ...?)
     """
     path = Path(arg)
-    if path.exists() or len(path.parts) != 1 or path.suffix not in ("", ".yaml"):
+    if path.is_file() or len(path.parts) != 1 or path.suffix not in ("", ".yaml"):
         return path
+    here = path.with_suffix(".yaml")
+    if here.is_file():  # `netsim run mine` for ./mine.yaml: the user's own file wins
+        return here
     for kind in kinds:
         candidate = shipped_dir() / kind / f"{path.stem}.yaml"
         if candidate.is_file():

@@ -32,6 +32,9 @@ def test_resolve_prefers_a_file_here(tmp_path, monkeypatch):
     (tmp_path / "foe_plane.yaml").write_text("name: mine\n")
     assert shipped.resolve("foe_plane.yaml") == tmp_path.joinpath("foe_plane.yaml").relative_to(
         tmp_path)  # the user's own file wins
+    assert shipped.resolve("foe_plane") == Path("foe_plane.yaml")  # bare name: also yours
+    (tmp_path / "tta_plane").mkdir()  # e.g. `netsim run tta_plane --out tta_plane`
+    assert shipped.resolve("tta_plane") == ROOT / "configs" / "tta_plane.yaml"
     assert shipped.resolve("sub/foe_plane.yaml").as_posix() == "sub/foe_plane.yaml"
     with pytest.raises(NetsimError, match="not exist, and no shipped config has that.*'foe_plane'"):
         shipped.resolve("foe_plan", ("configs",))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 
 import numpy as np
 import pytest
@@ -450,3 +451,31 @@ def test_tracks_npz_feed_the_network_as_the_generator_does(tmp_path):
         np.testing.assert_array_equal(loaded.model.populations[name].state, pop.state,
                                       err_msg=name)
     assert made.model.populations["omega"].state.max() > 0
+
+
+def test_npz_kind_errors(tmp_path, cli):
+    """One line naming the file for archives netsim cannot take as either kind."""
+    import zipfile
+
+    from netsim.stimuli import load_npz
+
+    np.savez(tmp_path / "mixed.npz", frames=np.zeros((2, 4, 5)),
+             positions=np.zeros((3, 2, 3)), velocities=np.zeros((3, 2, 3)))
+    np.savez(tmp_path / "empty.npz")
+    np.savez(tmp_path / "labels.npz", labels=np.zeros(2))
+    with zipfile.ZipFile(tmp_path / "corrupt.npz", "w") as z:
+        z.writestr("positions.npy", b"not an array")
+        z.writestr("velocities.npy", b"nor this")
+    cases = {"mixed": "mixes keys of 3-d flow tracks (positions, velocities) and of an "
+                      "image sequence (frames)",
+             "empty": "holds no arrays", "labels": "missing required key 'positions'",
+             "corrupt": "key 'positions' is not a numpy array"}
+    for name, message in cases.items():
+        with pytest.raises(NetsimError, match=re.escape(message)) as exc:
+            load_npz(tmp_path / f"{name}.npz")
+        assert exc.value.file == str(tmp_path / f"{name}.npz")
+    rc, out, err = cli("run", ROOT / "configs" / "experiment1.yaml", "--set",
+                       f"stimulus={{kind: npz, path: {tmp_path / 'corrupt.npz'}}}",
+                       "--out", tmp_path / "run")
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and "corrupt.npz" in err
+    assert not (tmp_path / "run").exists()

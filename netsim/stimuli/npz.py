@@ -62,6 +62,10 @@ def _read_npz(path: PathLike, allowed: tuple[str, ...], required: tuple[str, ...
                     raise NetsimError(
                         f"key '{key}' cannot be read: {exc}", file=file, key=key
                     ) from None
+                if not isinstance(arrays[key], np.ndarray):  # a member without .npy header
+                    raise NetsimError(
+                        f"key '{key}' is not a numpy array (a corrupt member; expected a file "
+                        "written by numpy.savez)", file=file, key=key)
     except (zipfile.BadZipFile, OSError, EOFError) as exc:
         raise NetsimError(f"cannot read the .npz archive: {exc}", file=file) from None
     for key, value in arrays.items():
@@ -135,15 +139,24 @@ def load_npz(path: PathLike) -> ImageSequence | Tracks:
     (2, 4, 5)
     """
     file = os.fspath(path)
-    keys: list[str] = []
-    if zipfile.is_zipfile(file):
+    keys: set[str] = set()
+    if os.path.isfile(file) and zipfile.is_zipfile(file):
         try:
             with zipfile.ZipFile(file) as archive:
-                keys = [n.removesuffix(".npy") for n in archive.namelist()]
+                keys = {n.removesuffix(".npy") for n in archive.namelist()}
         except (zipfile.BadZipFile, OSError):
             pass  # load_image_sequence reports it
-    if any(k in ("positions", "velocities") for k in keys):
-        return load_tracks(file)
+        tracks, sequence = keys & set(TRACK_KEYS), keys & set(SEQUENCE_KEYS)
+        if tracks and sequence:
+            raise NetsimError(
+                f"mixes keys of 3-d flow tracks ({', '.join(sorted(tracks))}) and of an image "
+                f"sequence ({', '.join(sorted(sequence))}); expected one kind", file=file)
+        if not keys:
+            raise NetsimError(
+                "holds no arrays; expected frames (an image sequence) or positions and "
+                "velocities (3-d flow tracks)", file=file)
+        if tracks:
+            return load_tracks(file)
     return load_image_sequence(file)
 
 
