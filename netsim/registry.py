@@ -25,7 +25,7 @@ True
 from __future__ import annotations
 
 import inspect
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -39,7 +39,8 @@ class UnitFunctionInfo:
     ``fields``: fields the population must have; ``sites``: sites it must have;
     ``stateless``: its next state depends only on its sites (so it may be skipped while
     every population feeding those sites is quiescent); ``params``: schema of its
-    parameters.
+    parameters; ``site_fields``: for sites that must receive a fixed list of fields, their
+    names in order (the builder checks the links into the site carry that many).
     """
 
     name: str
@@ -49,6 +50,7 @@ class UnitFunctionInfo:
     params: Mapping[str, Node] = field(default_factory=dict)
     stateless: bool = False
     doc: str = ""
+    site_fields: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -79,6 +81,7 @@ def unit_function(
     sites: tuple[str, ...] = (),
     params: Mapping[str, Node] | None = None,
     stateless: bool = False,
+    site_fields: Mapping[str, Sequence[str]] | None = None,
 ) -> Callable:
     """Decorator: register ``fn(ctx)`` as unit function ``name``.
 
@@ -115,7 +118,8 @@ def unit_function(
 
     def deco(fn: Callable) -> Callable:
         UNIT_FUNCTIONS[name] = UnitFunctionInfo(
-            name, fn, tuple(fields), tuple(sites), dict(params or {}), stateless, _doc(fn)
+            name, fn, tuple(fields), tuple(sites), dict(params or {}), stateless, _doc(fn),
+            {k: tuple(v) for k, v in (site_fields or {}).items()},
         )
         return fn
 

@@ -25,6 +25,7 @@ from netsim.stimuli.rigid import rigid_tracks, tracks_frames
 
 CONFIG1 = str(Path(__file__).resolve().parents[1] / "configs" / "experiment1.yaml")
 CONFIG2 = str(Path(__file__).resolve().parents[1] / "configs" / "experiment2.yaml")
+ROOT_DIR = Path(__file__).resolve().parents[1]
 
 
 def _readout(axes, value):
@@ -339,3 +340,25 @@ def test_velocity_pairs_do_not_depend_on_the_chunk_size(chunk):
     a, b = (s.model.populations["omega"].state for s in sims)
     assert a.max() > 0
     np.testing.assert_array_equal(a, b)
+
+
+@pytest.mark.parametrize("fields", ["[vx, vy, vz]", None])
+def test_accelerations_site_takes_four_fields(cli, tmp_path, fields):
+    """A link into the accelerations unit that leaves out (or cuts short) its fields is
+    a one-line error at validate time, naming the link, not an IndexError at step 1."""
+    from netsim.spec.config import load_network, parse_set
+
+    text = (ROOT_DIR / "networks" / "rigid_motion.yaml").read_text()
+    line = "  accel_in: {kind: one_to_one, from: records, fields: [vx, vy, vz, t], to: accel.input}"
+    assert line in text
+    new = line.replace("fields: [vx, vy, vz, t], ", "" if fields is None else
+                       f"fields: {fields}, ")
+    path = tmp_path / "net.yaml"
+    path.write_text(text.replace(line, new))
+    rc, out, err = cli("validate", path)
+    assert rc == 2 and len(err.strip().splitlines()) == 1, err
+    assert "links.accel_in.fields" in err
+    assert "site 'accel.input' of unit function 'accelerations' takes 4 fields" in err
+    assert ("carries 3" if fields else "carries 1") in err
+    load_network(ROOT_DIR / "networks" / "rigid_motion.yaml",
+                 [(*parse_set("name=ok"), ("--set", None))])  # the shipped one is fine

@@ -323,7 +323,26 @@ def network_from_data(data: Any, lines: LineMap | None = None, file: str | None 
         check_fn = getattr(cls, "check_spec", None)
         if check_fn is not None:
             check_fn(spec, link, lambda key, msg, _n=name: ctx.error(("links", _n) + key, msg))
+    _check_site_fields(spec, ctx)
     return spec
+
+
+def _check_site_fields(spec: NetworkSpec, ctx: Context) -> None:
+    """Sites whose unit function reads a fixed list of fields (``site_fields`` of
+    :func:`netsim.registry.unit_function`) get that many from every link into them; a link
+    that names no ``fields`` carries the source's output field only.  (Constraint links
+    carry one value, the votes, whatever fields their relation reads.)"""
+    for name, link in spec.links.items():
+        if link.site is None or link.kind == "constraint":
+            continue
+        unit = spec.populations[link.target].unit
+        want = UNIT_FUNCTIONS[unit.function].site_fields.get(link.site) if unit else None
+        got = len(link.params.get("fields") or (None,))
+        if want is not None and got != len(want):
+            raise ctx.error(("links", name, "fields"), (
+                f"site '{link.target}.{link.site}' of unit function '{unit.function}' takes "
+                f"{len(want)} fields ({', '.join(want)}, in this order) but this link "
+                f"carries {got}; name them in fields"))
 
 
 def check_size(spec: NetworkSpec, retina: tuple[int, int] | None, max_bytes: float,
@@ -332,6 +351,17 @@ def check_size(spec: NetworkSpec, retina: tuple[int, int] | None, max_bytes: flo
 
     The error names the largest population (file, line and key ``populations.<name>``
     of the network, unless ``ctx`` says otherwise).
+
+    Examples
+    --------
+    >>> spec = network_from_data({"name": "tiny", "retina": "input", "populations": {
+    ...     "a": {"kind": "retinotopic", "fields": ["x"]}}})
+    >>> check_size(spec, (4, 4), max_bytes=1000)  # 2 x 16 units x 1 field x 8 bytes = 256
+    >>> check_size(spec, (100, 100), max_bytes=1000)
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: populations.a: network too large: 10,000 units need 160,000 \
+bytes of state, over the limit of 1,000 bytes (limits.max_bytes)...
     """
     units = spec.unit_count(retina)
     nbytes = spec.state_bytes(retina)
@@ -348,6 +378,13 @@ def check_size(spec: NetworkSpec, retina: tuple[int, int] | None, max_bytes: flo
 
 
 def link_kinds_doc() -> str:  # pragma: no cover - used by docs
+    """The registered link kinds, sorted, as one comma-separated line (for the docs).
+
+    Examples
+    --------
+    >>> link_kinds_doc()
+    'constraint, mask, one_to_one, readout, stencil, weights'
+    """
     return ", ".join(link_kind_names())
 
 

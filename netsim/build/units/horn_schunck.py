@@ -53,6 +53,19 @@ def derivatives_modified(frames: np.ndarray, sigma: float, sigma_t: float
     kernel: each frame is smoothed in space, f_t = g[c+1] - g[c] and f_x, f_y are the
     central differences of (g[c] + g[c+1]) / 2 (the estimate sits at t + 1/2, as in the
     original variant).  Borders use ``mode='nearest'``.
+
+    Examples
+    --------
+    The ramp E = 2 x + 3 y, one brightness level darker in the second frame: away from
+    the borders smoothing leaves it a ramp and the 4-point difference is exact:
+
+    >>> y, x = np.indices((16, 16), dtype=float)
+    >>> e0 = 2 * x + 3 * y
+    >>> fx, fy, ft = derivatives_modified(np.stack([e0, e0 - 1]), sigma=1.0, sigma_t=1.0)
+    >>> float(fx[8, 8]), float(fy[8, 8]), float(ft[8, 8])
+    (2.0, 3.0, -1.0)
+    >>> round(float(fx[8, 0]), 2)  # at the border 'nearest' flattens the ramp
+    0.66
     """
     n = frames.shape[0]
     c = (n - 1) // 2
@@ -93,6 +106,29 @@ def brightness_derivatives(ctx):
     the original variant).
 
     Example (YAML): ``unit: {function: brightness_derivatives, variant: modified}``
+
+    Examples
+    --------
+    Two frames of the ramp E = 2 x + 3 y, the second one level darker: E_x = 2, E_y = 3,
+    E_t = -1, except E_x = 0 in the edge-replicated last column:
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.simulate.simulator import Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "d", "retina": [3, 4], "populations": {
+    ...     "image": {"kind": "retinotopic", "fields": ["f0", "f1"]},
+    ...     "grad": {"kind": "retinotopic", "fields": ["fx", "fy", "ft"], "sites": {
+    ...         "frames": {"function": "sum"}}, "unit": {"function": "brightness_derivatives"}}},
+    ...     "links": {"in": {"kind": "one_to_one", "from": "image", "fields": ["f0", "f1"],
+    ...                      "to": "grad.frames"}}}))
+    >>> y, x = np.indices((3, 4), dtype=float)
+    >>> model.populations["image"].state[:] = [2 * x + 3 * y, 2 * x + 3 * y - 1]
+    >>> sim = Simulator(model)
+    >>> sim.step()
+    >>> [float(sim["grad"].field(f)[1, 1]) for f in ("fx", "fy", "ft")]
+    [2.0, 3.0, -1.0]
+    >>> sim["grad"].field("fx")[1].tolist()
+    [2.0, 2.0, 2.0, 0.0]
     """
     frames = ctx.site("frames")
     if frames.shape[0] < 2:
@@ -116,6 +152,7 @@ def brightness_derivatives(ctx):
     "horn_schunck",
     fields=("u", "v"),
     sites=("avg", "grad"),
+    site_fields={"avg": ("u", "v"), "grad": ("fx", "fy", "ft")},
     params={
         "lambda": Scalar("float", exclusive_minimum=0.0, default=10.0,
                          doc="Smoothness weight lambda of (2.13); D = lambda^2 + f_x^2 + "
@@ -134,6 +171,27 @@ def horn_schunck(ctx):
     f_x / D and f_y / D are cached until the derivative units change.
 
     Example (YAML): ``unit: {function: horn_schunck, lambda: 0.5}``
+
+    Examples
+    --------
+    ``networks/horn_schunck.yaml`` (lambda = 10) on the ramp E = 10 x moving right by one
+    pixel: f_x = 10, f_y = 0, f_t = -10.  The first relaxation from u = 0 gives
+    u = f_x^2 / (lambda^2 + f_x^2) = 0.5, the next (u_ave = 0.5) 0.75, away from the
+    last column (where the edge-replicated f_x is 0):
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.simulate.simulator import Simulator
+    >>> from netsim.spec.config import load_network
+    >>> model = build(load_network("networks/horn_schunck.yaml"), retina=(4, 6))
+    >>> x = 10.0 * np.indices((4, 6))[1]
+    >>> model.populations["image"].state[:] = [x, x - 10.0]
+    >>> sim = Simulator(model)
+    >>> sim.step(2)  # one step for the derivative units, one relaxation
+    >>> float(sim["flow"].field("u")[1, 2]), float(sim["flow"].field("v")[1, 2])
+    (0.5, 0.0)
+    >>> sim.step()
+    >>> float(sim["flow"].field("u")[1, 2])
+    0.75
     """
     avg = ctx.site("avg")
     cache = ctx.cache

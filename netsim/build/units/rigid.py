@@ -26,6 +26,7 @@ ACCEL = ("a1x", "a1y", "a1z", "a2x", "a2y", "a2z")
     "accelerations",
     fields=HISTORY + ACCEL + ("frames", "valid"),
     sites=("input",),
+    site_fields={"input": ("vx", "vy", "vz", "t")},
     params={},
     # Skippable: without a new frame at its input nothing changes (the history only moves
     # when the input does), and the votes downstream are counted once per frame.
@@ -42,6 +43,33 @@ def accelerations(ctx):
     follow their points.
 
     Example network: ``networks/rigid_motion.yaml``.
+
+    Examples
+    --------
+    One record whose v_x runs 0, 1, 3, 6 at t = 0, 0.5, 1, 1.5 (one frame per step):
+    from the third frame on, a1 and a2 are the finite differences (1 - 0) / 0.5 = 2,
+    (3 - 1) / 0.5 = 4, then 4 and (6 - 3) / 0.5 = 6:
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.simulate.simulator import InputSchedule, Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "a", "retina": [1, 1], "populations": {
+    ...     "rec": {"kind": "retinotopic", "fields": ["vx", "vy", "vz", "t"]},
+    ...     "acc": {"kind": "retinotopic", "fields": [*HISTORY, *ACCEL, "frames", "valid"],
+    ...             "unit": {"function": "accelerations"}, "sites": {"input": {}}}},
+    ...     "links": {"in": {"kind": "one_to_one", "from": "rec", "to": "acc.input",
+    ...                      "fields": ["vx", "vy", "vz", "t"]}}}))
+    >>> frames = np.zeros((4, 4, 1, 1))  # (frame, field, row, column)
+    >>> frames[:, 0, 0, 0], frames[:, 3, 0, 0] = [0, 1, 3, 6], [0, 0.5, 1, 1.5]
+    >>> sim = Simulator(model, inputs=InputSchedule(frames, "rec", ("vx", "vy", "vz", "t"),
+    ...                                             every=1, stacked=True))
+    >>> for _ in range(4):
+    ...     sim.step()
+    ...     print([float(sim["acc"].field(f)[0, 0]) for f in ("a1x", "a2x", "valid")])
+    [0.0, 0.0, 0.0]
+    [0.0, 0.0, 0.0]
+    [2.0, 4.0, 1.0]
+    [4.0, 6.0, 1.0]
     """
     i = ctx.pop.index
     prev, out = ctx.prev, ctx.out
@@ -102,6 +130,31 @@ def frame_accumulator(ctx):
     C(b) = H(b) / sum H (Section 2).
 
     Example network: ``networks/rigid_motion.yaml``.
+
+    Examples
+    --------
+    Votes [1, 0, 3] that never change, ``every: 2``, ``phase: 1``: H takes them at steps
+    1 and 3 (counted from 0) only, while C stays H / sum H:
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.simulate.simulator import Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> axis = {"name": "b", "range": [0, 2], "bins": 3}
+    >>> model = build(network_from_data({"name": "h", "populations": {
+    ...     "x": {"kind": "value", "axis": axis, "fields": ["output"]},
+    ...     "acc": {"kind": "value", "axis": axis, "sites": {"votes": {"function": "sum"}},
+    ...             "unit": {"function": "frame_accumulator", "every": 2, "phase": 1}}},
+    ...     "links": {"xv": {"kind": "one_to_one", "from": "x", "to": "acc.votes"}}}))
+    >>> model.populations["x"].state[0] = [1.0, 0.0, 3.0]
+    >>> sim = Simulator(model)
+    >>> for _ in range(5):
+    ...     sim.step()
+    ...     print(sim["acc"].field("potential").tolist(), sim["acc"].output.tolist())
+    [0.0, 0.0, 0.0] [0.0, 0.0, 0.0]
+    [1.0, 0.0, 3.0] [0.25, 0.0, 0.75]
+    [1.0, 0.0, 3.0] [0.25, 0.0, 0.75]
+    [2.0, 0.0, 6.0] [0.25, 0.0, 0.75]
+    [2.0, 0.0, 6.0] [0.25, 0.0, 0.75]
     """
     p = ctx.params
     ctx.out[...] = ctx.prev
@@ -117,6 +170,7 @@ FLOW3D_FIELDS = ("x", "y", "z", "vx", "vy", "vz", "confidence")
     "flow3d",
     fields=FLOW3D_FIELDS,
     sites=("depth", "flow"),
+    site_fields={"depth": ("depth at t", "depth at t + dt"), "flow": ("u", "v")},
     params={
         "focal_length": Scalar("float", exclusive_minimum=0.0, doc="f in pixels."),
         "dt": Scalar("float", default=1.0, exclusive_minimum=0.0, doc="Frame interval."),
@@ -138,6 +192,35 @@ def flow3d(ctx):
     (u, v) between them; ``vz`` is taken along the flow with interpolated depth (4.1),
     then ``vx, vy`` from (2.2).  Records where the next depth cannot be sampled get
     confidence 0.  Wraps :func:`netsim.rigid.flow3d.flow3d_records`.
+
+    Examples
+    --------
+    As in :func:`~netsim.rigid.flow3d.flow3d_records`: a fronto-parallel plane at z = -1
+    (f = 64 px) whose image moves 8 px per frame slides at v_x = 0.25 focal lengths per
+    frame; the records whose flow leaves the 16-column image get confidence 0:
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.simulate.simulator import Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "f", "retina": [3, 16], "populations": {
+    ...     "depth": {"kind": "retinotopic", "fields": ["z0", "z1"]},
+    ...     "flow": {"kind": "retinotopic", "fields": ["u", "v"]},
+    ...     "rec": {"kind": "retinotopic", "fields": list(FLOW3D_FIELDS),
+    ...             "unit": {"function": "flow3d", "focal_length": 64.0},
+    ...             "sites": {"depth": {}, "flow": {}}}},
+    ...     "links": {
+    ...         "d": {"kind": "one_to_one", "from": "depth", "fields": ["z0", "z1"],
+    ...               "to": "rec.depth"},
+    ...         "f": {"kind": "one_to_one", "from": "flow", "fields": ["u", "v"],
+    ...               "to": "rec.flow"}}}))
+    >>> model.populations["depth"].state[:] = -1.0   # z0 = z1 = -1
+    >>> model.populations["flow"].state[0] = 8.0     # u = 8 px, v = 0
+    >>> sim = Simulator(model)
+    >>> sim.step()
+    >>> [float(sim["rec"].field(f)[1, 4]) for f in ("vx", "vy", "vz", "confidence")]
+    [0.25, 0.0, 0.0, 1.0]
+    >>> sim["rec"].field("confidence")[1].tolist()
+    [1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
     """
     from netsim.rigid.flow3d import flow3d_records
 
@@ -162,6 +245,24 @@ def delay(ctx):
     as many ``fields``).  Used to align two inputs of a later stage so that it runs once
     per frame: ``networks/rigid_motion.yaml`` delays the accelerations by the step the
     coarse omega space needs, so the rescaled space sees both change together.
+
+    Examples
+    --------
+    A new input frame every step: the delay population holds the previous one.
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.simulate.simulator import InputSchedule, Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "d", "retina": [1, 2], "populations": {
+    ...     "x": {"kind": "retinotopic", "fields": ["a"]},
+    ...     "late": {"kind": "retinotopic", "fields": ["a"], "unit": {"function": "delay"},
+    ...              "sites": {"input": {}}}},
+    ...     "links": {"in": {"kind": "one_to_one", "from": "x", "to": "late.input"}}}))
+    >>> frames = np.array([[[1.0, 2.0]], [[3.0, 4.0]], [[5.0, 6.0]]])
+    >>> sim = Simulator(model, inputs=InputSchedule(frames, "x", ("a",), every=1))
+    >>> sim.step()
+    >>> sim["x"].field("a").tolist(), sim["late"].field("a").tolist()
+    ([[3.0, 4.0]], [[1.0, 2.0]])
     """
     x = ctx.site("input")
     n = min(x.shape[0], ctx.out.shape[0])
