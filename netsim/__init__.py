@@ -23,6 +23,16 @@ def load(config, overrides=()):
     """Load a config and return a :class:`~netsim.simulate.Simulator` at step 0.
 
     See :func:`netsim.experiment.load`.
+
+    Examples
+    --------
+    >>> import netsim
+    >>> sim = netsim.load("configs/hs_sinusoid1.yaml", ["stimulus.shape=[20, 24]"])
+    >>> sim["flow"].shape, sim.n_steps, sim.stimulus.name
+    ((20, 24), 0, 'sinusoid1')
+    >>> sim.step(3)
+    >>> sim.n_steps
+    3
     """
     from netsim.experiment import load as _load
 

@@ -198,7 +198,24 @@ def parse_set(item: str) -> tuple[KeyPath, Any]:
 
 def set_path(data: Any, path: KeyPath, value: Any, origin: tuple[str, int | None],
              lines: LineMap | None) -> None:
-    """Set ``data[path] = value`` in place; the parent of the last key must exist."""
+    """Set ``data[path] = value`` in place; the parent of the last key must exist.
+
+    ``origin`` is the ``(file, line)`` the value came from: it locates errors and, with a
+    line map, is recorded in ``lines.origins`` so later errors at ``path`` name it.
+
+    Examples
+    --------
+    >>> data = {"run": {"steps": 100}, "probes": [{"every": 1}]}
+    >>> lines = LineMap("a.yaml")
+    >>> set_path(data, ("probes", 0, "every"), 5, ("b.yaml", 3), lines)
+    >>> data, lines.where(("probes", 0, "every"))
+    ({'run': {'steps': 100}, 'probes': [{'every': 5}]}, ('b.yaml', 3))
+    >>> set_path(data, ("rnu", "steps"), 10, ("--set", None), None)
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: --set: rnu.steps: cannot set: no key 'rnu' at '(top)' \
+(did you mean 'run'?)
+    """
     node = data
     for i, part in enumerate(path[:-1]):
         ok = (isinstance(node, dict) and part in node) or (
@@ -229,7 +246,10 @@ def load_network(path: str | Path, overrides: Sequence[tuple[KeyPath, Any, tuple
 
     Examples
     --------
-    >>> spec = load_network("networks/horn_schunck.yaml")  # doctest: +SKIP
+    >>> spec = load_network("networks/horn_schunck.yaml",
+    ...                     [(("retina",), [8, 8], ("--set", None))])
+    >>> spec.name, list(spec.populations), spec.shape_of("flow")
+    ('horn_schunck', ['image', 'gradient', 'flow'], (8, 8))
     """
     data, lines = load_yaml(path)
     if not isinstance(data, dict):
@@ -246,9 +266,14 @@ def load_config(path: str | Path, overrides: Sequence[str] = ()) -> ExperimentSp
 
     Examples
     --------
-    >>> exp = load_config("configs/hs_sinusoid1.yaml", ["run.steps=10"])  # doctest: +SKIP
-    >>> exp.config["run"]["steps"]  # doctest: +SKIP
-    10
+    A ``--set`` key under a network key goes to the network, any other to the config:
+
+    >>> exp = load_config("configs/hs_sinusoid1.yaml",
+    ...                   ["run.steps=10", "populations.flow.unit.lambda=2"])
+    >>> exp.name, exp.config["run"]["steps"], exp.network.name
+    ('hs_sinusoid1', 10, 'horn_schunck')
+    >>> exp.network.populations["flow"].unit.params["lambda"]
+    2.0
     """
     path = Path(path)
     data, lines = load_yaml(path)

@@ -177,7 +177,7 @@ def default_variant_doc(node: Tagged, name: str) -> str:
 
 
 def _prose(doc: str | None) -> str:
-    """A docstring without its numpydoc ``Examples`` section: an editor tooltip wants the
+    r"""A docstring without its numpydoc ``Examples`` section: an editor tooltip wants the
     description and the parameters, not doctests.
 
     Examples
@@ -327,7 +327,17 @@ def document_schema(kind: str) -> dict:
 
 
 def schema_text(kind: str) -> str:
-    """:func:`document_schema` as deterministic JSON text (2-space indent, final newline)."""
+    """:func:`document_schema` as deterministic JSON text (2-space indent, final newline).
+
+    Examples
+    --------
+    >>> import json
+    >>> text = schema_text("config")
+    >>> json.loads(text)["$schema"]
+    'https://json-schema.org/draft/2020-12/schema'
+    >>> text.splitlines()[1], text.endswith("}\\n"), text == schema_text("config")
+    ('  "$schema": "https://json-schema.org/draft/2020-12/schema",', True, True)
+    """
     return json.dumps(document_schema(kind), indent=2, ensure_ascii=False,
                       allow_nan=False) + "\n"
 
@@ -346,7 +356,17 @@ def schema_line(kind: str, schema_path: str) -> str:
 
 
 def schema_file_name(kind: str) -> str:
-    """``network`` -> ``network.schema.json``."""
+    """``network`` -> ``network.schema.json``.
+
+    Examples
+    --------
+    >>> schema_file_name("network"), schema_file_name("config")
+    ('network.schema.json', 'config.schema.json')
+    >>> schema_file_name("netwrk")
+    Traceback (most recent call last):
+    ...
+    ValueError: unknown schema 'netwrk'
+    """
     if kind not in KINDS:
         raise ValueError(f"unknown schema {kind!r}")
     return f"{kind}.schema.json"

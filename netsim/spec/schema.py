@@ -135,7 +135,17 @@ def _choices(node: Scalar) -> list[str] | None:
 
 
 def to_float(value: Any) -> float | None:
-    """A number, or a fraction string ``"1/6"``; ``None`` when it is neither."""
+    """A number, or a fraction string ``"1/6"``; ``None`` when it is neither.
+
+    A zero denominator and a boolean are neither.
+
+    Examples
+    --------
+    >>> to_float(2), to_float("1/4"), to_float(" -3 / 4 ")
+    (2.0, 0.25, -0.75)
+    >>> to_float("1/0"), to_float(True), to_float("x")
+    (None, None, None)
+    """
     if isinstance(value, bool):
         return None
     if isinstance(value, (int, float)):
@@ -293,7 +303,18 @@ def check(value: Any, node: Node, path: KeyPath = (), ctx: Context | None = None
 
 
 def frozen(x: Any) -> Any:
-    """A deep read-only copy: mappings become ``MappingProxyType``, lists tuples."""
+    """A deep read-only copy: mappings become ``MappingProxyType``, lists tuples.
+
+    Examples
+    --------
+    >>> f = frozen({"a": [1, {"b": 2}]})
+    >>> f["a"]
+    (1, mappingproxy({'b': 2}))
+    >>> f["c"] = 3
+    Traceback (most recent call last):
+    ...
+    TypeError: 'mappingproxy' object does not support item assignment
+    """
     from types import MappingProxyType
 
     if isinstance(x, dict):
@@ -304,7 +325,14 @@ def frozen(x: Any) -> Any:
 
 
 def thawed(x: Any) -> Any:
-    """Inverse of :func:`frozen`: plain dicts and lists (for YAML output)."""
+    """Inverse of :func:`frozen`: plain dicts and lists (for YAML output).
+
+    Examples
+    --------
+    >>> from types import MappingProxyType
+    >>> thawed(MappingProxyType({"a": (1, MappingProxyType({"b": (2, 3)}))}))
+    {'a': [1, {'b': [2, 3]}]}
+    """
     if isinstance(x, Mapping):
         return {k: thawed(v) for k, v in x.items()}
     if isinstance(x, tuple):

@@ -114,7 +114,25 @@ def parse_yaml(text: str, file: str = "<string>") -> tuple[Any, LineMap]:
 
 
 def load_yaml(path: str | os.PathLike) -> tuple[Any, LineMap]:
-    """Read and parse a YAML file; a missing or unreadable file is a :class:`NetsimError`."""
+    """Read and parse a YAML file; a missing or unreadable file is a :class:`NetsimError`.
+
+    Returns the data and its :class:`LineMap`, as :func:`parse_yaml` does; errors name the
+    file (and the line, for malformed YAML).
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "net.yaml"
+    >>> _ = p.write_text("name: tiny\\nretina: [4, 4]\\n")
+    >>> data, lines = load_yaml(p)
+    >>> data, lines.line(("retina",))
+    ({'name': 'tiny', 'retina': [4, 4]}, 2)
+    >>> _ = p.write_text("name: tiny\\nname: again\\n")
+    >>> load_yaml(p)
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: .../net.yaml:2: name: duplicate key
+    """
     p = Path(path)
     if not p.is_file():
         what = "is a directory" if p.is_dir() else "does not exist"
@@ -127,19 +145,53 @@ def load_yaml(path: str | os.PathLike) -> tuple[Any, LineMap]:
 
 
 def format_path(path: KeyPath) -> str:
-    """``("links", "avg", "weights", 0)`` -> ``"links.avg.weights.0"``."""
+    """``("links", "avg", "weights", 0)`` -> ``"links.avg.weights.0"``.
+
+    Examples
+    --------
+    >>> format_path(("links", "avg", "weights", 0))
+    'links.avg.weights.0'
+    >>> format_path(())
+    ''
+    """
     return ".".join(str(p) for p in path)
 
 
 def parse_path(text: str) -> KeyPath:
-    """``"links.avg.weights.0"`` -> ``("links", "avg", "weights", 0)``."""
+    """``"links.avg.weights.0"`` -> ``("links", "avg", "weights", 0)``.
+
+    A part made only of digits becomes an ``int`` (a list index); an empty part is a
+    ``ValueError``.
+
+    Examples
+    --------
+    >>> parse_path("links.avg.weights.0")
+    ('links', 'avg', 'weights', 0)
+    >>> parse_path("links..avg")
+    Traceback (most recent call last):
+    ...
+    ValueError: 'links..avg' is not a dotted key path like links.avg.weight
+    """
     if not text or any(part == "" for part in text.split(".")):
         raise ValueError(f"'{text}' is not a dotted key path like links.avg.weight")
     return tuple(int(p) if p.isdigit() else p for p in text.split("."))
 
 
 def dump_yaml(data: Any) -> str:
-    """Plain YAML for a resolved config (no Python tags, infinities spelled as YAML does)."""
+    """Plain YAML for a resolved config (no Python tags, infinities spelled as YAML does).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> print(dump_yaml({"retina": (4, 4), "lambda": np.float64(0.5), "max": float("inf"),
+    ...                  "populations": {"a": {"fields": ["x", "y"]}}}), end="")
+    retina: [4, 4]
+    lambda: 0.5
+    max: .inf
+    populations:
+      a:
+        fields: [x, y]
+    """
 
     def clean(x):
         if isinstance(x, dict):

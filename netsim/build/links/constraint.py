@@ -66,7 +66,18 @@ PARAMS = {
 
 
 def relation_params(info, params, error=None) -> dict:
-    """The relation's parameters validated against its schema, defaults filled."""
+    """The relation's parameters validated against its schema, defaults filled.
+
+    Examples
+    --------
+    >>> from netsim.relations import RELATIONS
+    >>> relation_params(RELATIONS["flow_line"], {"origin": [3, 4]})
+    {'origin': [3.0, 4.0], 'min_speed': 1e-09}
+    >>> relation_params(RELATIONS["flow_line"], {"orign": [3, 4]})  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+        ...
+    netsim.errors.NetsimError: params.orign: relation 'flow_line' has no parameter 'orign'; ...
+    """
     out = {}
     for key in params:
         if key not in info.params:
@@ -95,14 +106,43 @@ def _thaw(x):
 
 
 def space_of(pop) -> Space:
-    """The :class:`~netsim.relations.Space` of a built parameter or value population."""
+    """The :class:`~netsim.relations.Space` of a built parameter or value population.
+
+    Examples
+    --------
+    >>> from netsim.build.builder import build
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "t", "populations": {"h": {
+    ...     "kind": "parameter", "axes": [{"name": "a", "range": [-1, 1], "bins": 3},
+    ...                                   {"name": "r", "range": [0, 10], "bins": 2,
+    ...                                    "units": "px"}]}}}))
+    >>> space = space_of(model.populations["h"])
+    >>> space.shape, [(a.name, a.step, a.units) for a in space.axes]
+    ((3, 2), [('a', 1.0, ''), ('r', 10.0, 'px')])
+    >>> space.axes[0].centres.tolist()
+    [-1.0, 0.0, 1.0]
+    """
     return Space(tuple(Axis(a["name"], float(a["range"][0]), float(a["range"][1]),
                             int(a["bins"]), a.get("units", "")) for a in pop.axes))
 
 
 def source_coords(pop) -> np.ndarray:
     """Positions of every unit, ``(ndim, size)``: (x, y) = (column, row) for a retinotopic
-    population, bin centres for parameter and value populations."""
+    population, bin centres for parameter and value populations.
+
+    Examples
+    --------
+    >>> from netsim.build.builder import build
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "t", "retina": [2, 3], "populations": {
+    ...     "img": {"kind": "retinotopic", "fields": ["x"]},
+    ...     "h": {"kind": "parameter", "axes": [{"name": "a", "range": [-1, 1], "bins": 3},
+    ...                                         {"name": "r", "range": [0, 10], "bins": 2}]}}}))
+    >>> source_coords(model.populations["img"]).tolist()  # x = column, y = row
+    [[0.0, 1.0, 2.0, 0.0, 1.0, 2.0], [0.0, 0.0, 0.0, 1.0, 1.0, 1.0]]
+    >>> source_coords(model.populations["h"]).tolist()  # bin centres, C order
+    [[-1.0, -1.0, 0.0, 0.0, 1.0, 1.0], [0.0, 10.0, 0.0, 10.0, 0.0, 10.0]]
+    """
     if pop.kind == "retinotopic":
         rows, cols = np.indices(pop.shape, dtype=np.float64)
         return np.stack([cols.ravel(), rows.ravel()])
@@ -112,7 +152,25 @@ def source_coords(pop) -> np.ndarray:
 
 def coords_of(pop, idx: np.ndarray) -> tuple[np.ndarray, ...]:
     """:func:`source_coords` of the units with flat indices ``idx`` only (the same
-    numbers, without building every unit's position)."""
+    numbers, without building every unit's position).
+
+    Examples
+    --------
+    Flat index 5 of a 2 x 3 retina is row 1, column 2; of a 3 x 2 parameter space, bin
+    (2, 1):
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "t", "retina": [2, 3], "populations": {
+    ...     "img": {"kind": "retinotopic", "fields": ["x"]},
+    ...     "h": {"kind": "parameter", "axes": [{"name": "a", "range": [-1, 1], "bins": 3},
+    ...                                         {"name": "r", "range": [0, 10], "bins": 2}]}}}))
+    >>> idx = np.array([5, 1])
+    >>> [c.tolist() for c in coords_of(model.populations["img"], idx)]
+    [[2.0, 1.0], [1.0, 0.0]]
+    >>> [c.tolist() for c in coords_of(model.populations["h"], idx)]
+    [[1.0, -1.0], [10.0, 10.0]]
+    """
     if pop.kind == "retinotopic":
         rows, cols = np.divmod(idx, pop.shape[1])
         return cols.astype(np.float64), rows.astype(np.float64)

@@ -51,6 +51,26 @@ def accumulator(ctx):
                   units: rad}]
           unit: {function: accumulator, mode: integrate}
           sites: {votes: {function: sum}}
+
+    Examples
+    --------
+    Two input frames of votes, one per step: H adds them up, C = H / sum H sums to 1, and
+    the last frame, once it stops changing, is not counted again:
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.simulate.simulator import InputSchedule, Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> axis = {"name": "b", "range": [0, 2], "bins": 3}
+    >>> model = build(network_from_data({"name": "h", "populations": {
+    ...     "x": {"kind": "value", "axis": axis, "fields": ["output"]},
+    ...     "acc": {"kind": "value", "axis": axis, "unit": {"function": "accumulator"},
+    ...             "sites": {"votes": {"function": "sum"}}}},
+    ...     "links": {"xv": {"kind": "one_to_one", "from": "x", "to": "acc.votes"}}}))
+    >>> frames = np.array([[1.0, 0.0, 1.0], [0.0, 0.0, 2.0]])
+    >>> sim = Simulator(model, inputs=InputSchedule(frames, "x", ("output",), every=1))
+    >>> sim.step(5)
+    >>> sim["acc"].field("potential").tolist(), sim["acc"].output.tolist()
+    ([1.0, 0.0, 3.0], [0.25, 0.0, 0.75])
     """
     _copy_other_fields(ctx, (ctx.index("potential"), ctx.index("output")))
     accumulate(ctx)
@@ -61,6 +81,27 @@ def accumulate(ctx) -> None:
     (1 - decay) H + votes (``integrate``), then C(b) = H(b) / sum H (``normalise``).
 
     Shared by ``accumulator`` and the clocked ``frame_accumulator``.
+
+    Examples
+    --------
+    One update by hand with ``decay: 0.5``: H = 0.5 * [4, 0, 0] + [0, 1, 1] = [2, 1, 1],
+    then C = H / 4:
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.build.context import UnitContext
+    >>> from netsim.spec.network import network_from_data
+    >>> axis = {"name": "b", "range": [0, 2], "bins": 3}
+    >>> model = build(network_from_data({"name": "h", "populations": {
+    ...     "x": {"kind": "value", "axis": axis, "fields": ["output"]},
+    ...     "acc": {"kind": "value", "axis": axis, "sites": {"votes": {"function": "sum"}},
+    ...             "unit": {"function": "accumulator", "decay": 0.5}}},
+    ...     "links": {"xv": {"kind": "one_to_one", "from": "x", "to": "acc.votes"}}}))
+    >>> model.populations["x"].state[0] = [0.0, 1.0, 1.0]
+    >>> acc = model.populations["acc"]
+    >>> acc.state[acc.index["potential"]] = [4.0, 0.0, 0.0]
+    >>> accumulate(UnitContext(acc, np.random.default_rng(0), 0, set()))
+    >>> acc.next[acc.index["potential"]].tolist(), acc.next[acc.index["output"]].tolist()
+    ([2.0, 1.0, 1.0], [0.5, 0.25, 0.25])
     """
     p = ctx.params
     i_h, i_c = ctx.index("potential"), ctx.index("output")

@@ -26,6 +26,28 @@ def p_unit(ctx):
     The input is the sum over every site of the first field it reads.
 
     Example (YAML): ``unit: {function: p_unit, beta: 0.5, decay: 0.1}``
+
+    Examples
+    --------
+    With beta = 0.5 and decay = 0.5 the potential is 0.5 x after one step and
+    0.5 (0.5 x) + 0.5 x = 0.75 x after two; the output is it clipped to [0, 1]:
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.simulate.simulator import Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> axis = {"name": "a", "range": [0, 4], "bins": 5}
+    >>> model = build(network_from_data({"name": "p", "populations": {
+    ...     "x": {"kind": "value", "axis": axis, "fields": ["output"]},
+    ...     "p": {"kind": "value", "axis": axis, "sites": {"input": {}},
+    ...           "unit": {"function": "p_unit", "beta": 0.5, "decay": 0.5}}},
+    ...     "links": {"xp": {"kind": "one_to_one", "from": "x", "to": "p.input"}}}))
+    >>> model.populations["x"].state[0] = [-1.0, 0.2, 0.5, 1.0, 4.0]
+    >>> sim = Simulator(model)
+    >>> sim.step(2)
+    >>> np.round(sim["p"].field("potential"), 4).tolist()
+    [-0.75, 0.15, 0.375, 0.75, 3.0]
+    >>> np.round(sim["p"].output, 4).tolist()
+    [0.0, 0.15, 0.375, 0.75, 1.0]
     """
     p = ctx.params
     i_p, i_o = ctx.index("potential"), ctx.index("output")
@@ -50,6 +72,27 @@ def threshold(ctx):
     """Potential = summed input; output = high where potential >= theta, else low.
 
     Example (YAML): ``unit: {function: threshold, theta: 0.2}``
+
+    Examples
+    --------
+    The potential is the input; the output is high from theta = 0.5 up (0.5 included):
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.simulate.simulator import Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> axis = {"name": "a", "range": [0, 4], "bins": 5}
+    >>> model = build(network_from_data({"name": "t", "populations": {
+    ...     "x": {"kind": "value", "axis": axis, "fields": ["output"]},
+    ...     "t": {"kind": "value", "axis": axis, "sites": {"input": {}},
+    ...           "unit": {"function": "threshold", "theta": 0.5, "low": -1.0}}},
+    ...     "links": {"xt": {"kind": "one_to_one", "from": "x", "to": "t.input"}}}))
+    >>> model.populations["x"].state[0] = [-1.0, 0.2, 0.5, 0.7, 3.0]
+    >>> sim = Simulator(model)
+    >>> sim.step()
+    >>> sim["t"].field("potential").tolist()
+    [-1.0, 0.2, 0.5, 0.7, 3.0]
+    >>> sim["t"].output.tolist()
+    [-1.0, -1.0, 1.0, 1.0, 1.0]
     """
     p = ctx.params
     i_p, i_o = ctx.index("potential"), ctx.index("output")
@@ -76,6 +119,24 @@ def winner_take_all(ctx):
 
     Example (YAML): ``unit: {function: winner_take_all, radius: 2}`` with
     ``sites: {input: {function: sum}}``
+
+    Examples
+    --------
+    Without an input site, eight units competing on their own output with radius 1: the
+    local maxima (the tied 3s, 5 and 4.5) keep their values, every other unit drops to 0
+    and the state stays there:
+
+    >>> from netsim.build.builder import build
+    >>> from netsim.simulate.simulator import Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "w", "populations": {"w": {
+    ...     "kind": "value", "axis": {"name": "a", "range": [0, 7], "bins": 8},
+    ...     "fields": ["output"], "unit": {"function": "winner_take_all", "radius": 1}}}}))
+    >>> model.populations["w"].state[0] = [1, 3, 3, 0, 5, 4, 4.5, 1]
+    >>> sim = Simulator(model)
+    >>> sim.step(3)
+    >>> sim["w"].output.tolist()
+    [0.0, 3.0, 3.0, 0.0, 5.0, 0.0, 4.5, 0.0]
     """
     i_o = ctx.index("output")
     x = ctx.site("input")[0] if "input" in ctx.pop.sites else ctx.prev[i_o]
