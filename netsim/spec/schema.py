@@ -319,7 +319,7 @@ def frozen(x: Any) -> Any:
 
     if isinstance(x, dict):
         return MappingProxyType({k: frozen(v) for k, v in x.items()})
-    if isinstance(x, list):
+    if isinstance(x, (list, tuple)):
         return tuple(frozen(v) for v in x)
     return x
 
