@@ -114,7 +114,9 @@ def simulator_for(exp: ExperimentSpec) -> Simulator:
         if seq is not None else None
     if cfg["metrics"] is not None and getattr(seq, "flow", None) is None:
         # Checked before the run: a Tracks stimulus or an npz without flow has no truth.
-        raise exp.error(("metrics",), f"stimulus '{seq.name}' has no true flow to compare with")
+        what = " (it holds 3-d flow tracks, not an image sequence)" if is_tracks else ""
+        raise exp.error(("metrics",), f"stimulus '{seq.name}' has no true flow to compare "
+                        f"with{what}")
     net = exp.network
     if net.retina is not None and retina is not None and tuple(net.retina) != retina:
         raise exp.error(("stimulus",), f"stimulus frames are {list(retina)} but the network's "
