@@ -34,6 +34,7 @@ relation reads exactly the readouts it needs, in any order of the link's ``reado
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -458,14 +459,24 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
     whole, position = src.everyone()
     v_all = np.stack(whole.values[0:3], axis=-1)
     v = v_all[position]
-    rng = np.random.default_rng(params["seed"])
     diffs = []
-    for _ in range(params["pairs"]):
-        partner = rng.permutation(len(v_all))[position]
+    for perm in _partners(int(params["seed"]), len(v_all), int(params["pairs"])):
+        partner = perm[position]
         d = v - v_all[partner]
         d[partner == position] = 0.0
         diffs.append(d)
     return _circle_votes(diffs, _centre_axis(src, params), space, params["oversample"])
+
+
+@functools.lru_cache(maxsize=8)
+def _partners(seed: int, n: int, pairs: int) -> tuple[np.ndarray, ...]:
+    """The ``pairs`` seeded permutations of ``n`` records (cached: the family calls the
+    relation once per chunk, and ``netsim inspect`` once per record)."""
+    rng = np.random.default_rng(seed)
+    perms = tuple(rng.permutation(n) for _ in range(pairs))
+    for p in perms:
+        p.flags.writeable = False
+    return perms
 
 
 # ------------------------------------------------------------------- magnitude and v_T
