@@ -6,11 +6,21 @@ specs), :mod:`netsim.build` (specs to arrays) and :mod:`netsim.simulate` (steppi
 
 Examples
 --------
+Horn-Schunck on Sinusoid 1 (a small frame; the true u is 1.585, see the README on the
+derivative stencils' bias):
+
 >>> import netsim
->>> sim = netsim.load("configs/hs_sinusoid1.yaml")  # doctest: +SKIP
->>> sim.step(10)  # doctest: +SKIP
->>> sim["flow"].field("u")  # doctest: +SKIP
->>> print(sim.inspect("flow", (50, 50)))  # doctest: +SKIP
+>>> sim = netsim.load("configs/hs_sinusoid1.yaml", ["stimulus.shape=[20, 24]"])
+>>> sim.step(10)
+>>> round(float(sim["flow"].field("u")[10, 12]), 3)
+1.734
+>>> print(sim.inspect("flow", (10, 12)))  # fields, sites and the incoming links
+flow[10, 12] after step 10
+  fields: u=1.73375, v=1.25555
+  ...
+  incoming links (9):
+    avg -> avg: from flow[9, 12] weight=0.166667 enabled=1 source=(1.74244, 1.24829)
+    ...
 """
 
 __version__ = "0.1.0"
