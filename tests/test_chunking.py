@@ -66,3 +66,19 @@ def test_inspect_adds_up_to_the_votes():
     for k in voted[:: max(1, voted.size // 10)]:
         incoming = fam.incoming((int(k),))
         assert sum(link.weight for link in incoming) == votes[k], k
+
+
+def test_advanced_origin_translation_does_not_depend_on_the_chunk():
+    """The nine-frame (|Omega|, v_Tk) spaces advance the origin by (4.2) from an estimate
+    whose |Omega| is weighted over the records and whose time is theirs: all voting
+    records, not the chunk's."""
+    small = [f"links.T{k}_frames_votes.chunk=3000" for k in "xyz"]
+    sims = [load(CONFIG1, MEMBERS), load(CONFIG1, [*MEMBERS, *small])]
+    for s in sims:
+        s.step(int(s.experiment.config["run"]["steps"]))
+    fam = sims[1].model.links["Tx_frames_votes"]
+    assert fam.sources().n * fam.n_links // fam.source.size > 10 * fam.chunk
+    for k in "xyz":
+        a, b = (s.model.populations[f"T{k}_frames"].state for s in sims)
+        assert a.max() > 0
+        np.testing.assert_array_equal(a, b, err_msg=f"T{k}_frames")

@@ -490,6 +490,17 @@ def _records(src: Sources) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return x, v, src.values[6]
 
 
+def _estimate(src: Sources, params: dict) -> tuple[RigidEstimate, Sources, np.ndarray]:
+    """The estimate from the readouts, its |Omega| weighted (:func:`slope_weights`) over
+    all voting records, not the family's chunk (:meth:`Sources.everyone`); with those
+    records and their ``rho = x - origin0``."""
+    whole, _ = src.everyone()
+    rho = _records(whole)[0] - np.asarray(params["origin0"], float)
+    est = estimate_from_readouts(src.readouts, params["omega"], params["translation"],
+                                 params["translation_fine"], rho=rho)
+    return est, whole, rho
+
+
 def _rho(src: Sources, params: dict) -> tuple[np.ndarray, np.ndarray] | None:
     """``(rho, v)`` of the records: ``rho = x - origin0`` (``origin: fixed``) or
     ``rho = x - x_b(t)`` with the origin advanced by (4.2) (``origin: advanced``), or None
@@ -497,12 +508,11 @@ def _rho(src: Sources, params: dict) -> tuple[np.ndarray, np.ndarray] | None:
     x, v, t = _records(src)
     if params["origin"] == "fixed":
         return x - np.asarray(params["origin0"], float), v
-    est = estimate_from_readouts(src.readouts, params["omega"], params["translation"],
-                                 params["translation_fine"],
-                                 rho=x - np.asarray(params["origin0"], float))
-    if est.Omega is None or t.size == 0:
+    est, whole, _ = _estimate(src, params)
+    t_all = _records(whole)[2]
+    if est.Omega is None or t_all.size == 0:
         return None
-    time = float(np.max(t))
+    time = float(np.max(t_all))  # the frame's time: of all its records
     v_b = advanced_translation(est.v_T, est.Omega, time, params["reference_time"])
     return x - origin_estimate(t, v_b, params["origin0"], params["reference_time"]), v
 
@@ -603,17 +613,14 @@ def rigid_membership(src: Sources, space: Space, params: dict) -> Votes:
     Example network: ``networks/rigid_motion.yaml``.
     """
     n = src.n
-    x, v, t = _records(src)
+    x, v, _ = _records(src)
     rho = x - np.asarray(params["origin0"], float)
-    est = estimate_from_readouts(src.readouts, params["omega"], params["translation"],
-                                 params["translation_fine"], rho=rho)
+    # The estimate and the tolerance's scale are taken over all voting records, not the
+    # family's chunk or the one record `netsim inspect` asks about.
+    est, _, rho_all = _estimate(src, params)
     if est.Omega is None or n == 0:
         return Votes((np.full((n, 1), np.nan),), distinct=True)
     # The per-frame spaces found v_T at the fixed point origin0: v = v_T + Omega x rho.
-    # The tolerance's scale is taken over all voting records (Sources.everyone), not over
-    # the family's chunk or the one record `netsim inspect` asks about.
-    whole, _ = src.everyone()
-    rho_all = _records(whole)[0] - np.asarray(params["origin0"], float)
     predicted = rigid_velocity(rho_all, np.zeros(3), est.v_T, est.Omega)
     if params["scale"] == "rms_speed":
         scale = float(np.sqrt(np.mean(np.sum(predicted ** 2, axis=1))))
