@@ -6,11 +6,10 @@ The shipped networks and configs go into the wheel as ``netsim/networks`` and
 (:func:`netsim.shipped.shipped_dir`).
 """
 
-from setuptools import find_namespace_packages, setup
+from setuptools import find_packages, setup
 
 setup(
-    # Namespace packages too: netsim/spec and netsim/build have no __init__.py.
-    packages=[*find_namespace_packages(include=["netsim", "netsim.*"]), "netsim.networks",
+    packages=[*find_packages(include=["netsim", "netsim.*"]), "netsim.networks",
               "netsim.configs"],
     package_dir={"netsim.networks": "networks", "netsim.configs": "configs"},
     package_data={"netsim.networks": ["*.yaml"], "netsim.configs": ["*.yaml"]},

@@ -1,4 +1,4 @@
-"""Benchmark the generic constraint link (netsim.build.links.constraint).
+"""Benchmark the generic constraint link (netsim.builder.links.constraint).
 
 1. The line transform through the generic ``line_through_point`` relation against
    ``skimage.transform.hough_line`` on the same 2,000 edge pixels (256 x 256 image, 180
@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 from skimage.transform import hough_line
 
-from netsim.build.builder import build
+from netsim.builder.builder import build
 from netsim.spec.network import network_from_data
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))

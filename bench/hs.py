@@ -20,7 +20,7 @@ neighbour average.  Measured, in one run, on the same derivatives and lambda:
     so its numbers are float32 in both sections.
 
 All hand kernels use the network's border rule: the average is over the neighbours that
-exist, with the weights renormalised (``netsim/build/links/stencil.py``).  Before timing,
+exist, with the weights renormalised (``netsim/builder/links/stencil.py``).  Before timing,
 both hand kernels are started from the network's state and compared with it after a few
 iterations (the ``check`` column: the largest difference relative to the largest |u|, |v|).
 

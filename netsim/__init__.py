@@ -2,7 +2,7 @@
 
 Declare populations and link families in YAML, step them with a synchronous engine, and
 inspect every unit.  The three layers: :mod:`netsim.spec` (YAML to validated, immutable
-specs), :mod:`netsim.build` (specs to arrays) and :mod:`netsim.simulate` (stepping).
+specs), :mod:`netsim.builder` (specs to arrays) and :mod:`netsim.simulate` (stepping).
 
 Examples
 --------

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from netsim.build.builder import build
+from netsim.builder.builder import build
 from netsim.errors import NetsimError
 from netsim.simulate import InputSchedule, Simulator
 from netsim.spec.config import ExperimentSpec, load_config

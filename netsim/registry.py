@@ -85,7 +85,7 @@ def unit_function(
 ) -> Callable:
     """Decorator: register ``fn(ctx)`` as unit function ``name``.
 
-    ``fn`` receives a :class:`netsim.build.context.UnitContext` and must write every field
+    ``fn`` receives a :class:`netsim.builder.context.UnitContext` and must write every field
     of ``ctx.out`` (the next state) from ``ctx.prev`` and ``ctx.site(name)``; it must not
     write anything else.  See the module example.
 
@@ -93,7 +93,7 @@ def unit_function(
     --------
     A unit function doubling its ``input`` site, run in a two-population network:
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.registry import UNIT_FUNCTIONS, unit_function
     >>> from netsim.simulate.simulator import Simulator
     >>> from netsim.spec.network import network_from_data
@@ -134,7 +134,7 @@ def link_kind(name: str, *, params: Mapping[str, Node] | None = None,
 
     Examples
     --------
-    >>> from netsim.build.links.one_to_one import OneToOneLinks
+    >>> from netsim.builder.links.one_to_one import OneToOneLinks
     >>> from netsim.registry import LINK_KINDS, link_kind, link_kind_names
     >>> @link_kind("_example_copy", params=LINK_KINDS["one_to_one"].params)
     ... class CopyLinks(OneToOneLinks):
@@ -188,6 +188,6 @@ def link_kind_names() -> list[str]:
 def _ensure_builtins() -> None:
     # Built-ins register themselves on import; import lazily so that the spec layer does
     # not depend on the build layer at import time.
-    import netsim.build.links  # noqa: F401
-    import netsim.build.units  # noqa: F401
+    import netsim.builder.links  # noqa: F401
+    import netsim.builder.units  # noqa: F401
     import netsim.relations  # noqa: F401

@@ -122,7 +122,7 @@ def run_experiment(exp: ExperimentSpec, out: str | Path, *, steps: int | None = 
         "metrics": {} if interrupted else _jsonable(flow_metrics_for(sim)),
     }
     if sim.model.readouts and not interrupted:
-        from netsim.build.links.readout import readout_report
+        from netsim.builder.links.readout import readout_report
 
         # Winning values of every readout family; errors where the stimulus knows the truth.
         result["readouts"] = _jsonable(readout_report(sim.model, sim.stimulus))

@@ -16,7 +16,7 @@ import pytest
 from conftest import ROOT
 from skimage import data, feature
 
-from netsim.build.builder import build
+from netsim.builder.builder import build
 from netsim.experiment import load
 from netsim.spec.config import load_network, parse_set
 

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from netsim.build.builder import build
-from netsim.build.links.readout import refine_peak
+from netsim.builder.builder import build
+from netsim.builder.links.readout import refine_peak
 from netsim.cli.main import main
 from netsim.errors import NetsimError
 from netsim.relations import RELATIONS, Votes, relation

@@ -18,7 +18,7 @@ import yaml
 from conftest import ROOT, write
 
 import netsim
-from netsim.build.builder import build
+from netsim.builder.builder import build
 from netsim.registry import UNIT_FUNCTIONS
 from netsim.simulate import Simulator
 from netsim.spec.config import load_network

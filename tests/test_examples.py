@@ -13,19 +13,18 @@ import importlib
 import importlib.util
 import inspect
 import io
+import pkgutil
 
 import matplotlib
 import pytest
 from conftest import ROOT
 
+import netsim
+
 matplotlib.use("Agg")
 
-# Every module file, the namespace packages' too (netsim/spec and netsim/build have no
-# __init__.py, so pkgutil.walk_packages would not enter them).
-MODULES = sorted(
-    ".".join(p.relative_to(ROOT).with_suffix("").parts[:-1] if p.name == "__init__.py"
-             else p.relative_to(ROOT).with_suffix("").parts)
-    for p in (ROOT / "netsim").rglob("*.py") if "__pycache__" not in p.parts)
+# Every module of the package (every folder is a regular package, so walk_packages sees all).
+MODULES = sorted(["netsim", *(m.name for m in pkgutil.walk_packages(netsim.__path__, "netsim."))])
 
 # Modules whose functions are documented elsewhere than in docstring examples.
 EXEMPT_MODULES = {
@@ -75,7 +74,7 @@ def test_the_checks_see_functions():
     """The two tests above would pass vacuously if nothing were found."""
     modules = [importlib.import_module(m) for m in MODULES if m not in NEEDS_NUMBA]
     assert len(modules) > 60
-    assert {"netsim.spec.config", "netsim.build.links.constraint"} <= set(MODULES)
+    assert {"netsim.spec.config", "netsim.builder.links.constraint"} <= set(MODULES)
     assert sum(len(public_functions(m)) for m in modules) > 100
     tests = [t for m in modules for t in doctest.DocTestFinder().find(m) if t.examples]
     assert len(tests) > 100

@@ -163,7 +163,7 @@ def test_widened_flow_line_votes_wrap_around_the_theta_period(theta_bins):
     """delta 1.5 gives every vector a 3 x 3 box of (r, theta) votes; at theta = -pi/2 the
     box continues at the other end of the period with r negated (the same line), so an
     edge vector casts as many votes as a vector in the middle, mirrored in r."""
-    from netsim.build.builder import build
+    from netsim.builder.builder import build
     from netsim.spec.network import network_from_data
 
     def votes(u, v):

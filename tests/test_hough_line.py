@@ -8,7 +8,7 @@ from skimage import data, feature
 from skimage.measure import label
 from skimage.transform import hough_line
 
-from netsim.build.builder import build
+from netsim.builder.builder import build
 from netsim.simulate.simulator import Simulator
 from netsim.spec.config import load_network
 from netsim.spec.network import network_from_data

@@ -7,7 +7,7 @@ The reference below is written from the equations and from the documented stenci
 from netsim's functions: derivatives by ``scipy.ndimage.correlate`` with kernels written
 out here, the 1/6 (edge), 1/12 (diagonal) neighbour average by correlating ``u`` and a
 ones-array with ``mode='constant'`` (the network's border rule, documented in
-``netsim/build/links/stencil.py``: a ``mean`` site averages over the links that exist, so
+``netsim/builder/links/stencil.py``: a ``mean`` site averages over the links that exist, so
 at the image edge the weights renormalise over the neighbours present).
 
 Pipeline (checked in :func:`test_pipeline_offset_is_one_step`): in step 1 the derivative

@@ -27,7 +27,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from test_hough_line import line_network
 
-from netsim.build.builder import build
+from netsim.builder.builder import build
 from netsim.errors import NetsimError
 from netsim.relations import Axis, Outer, Votes, relation
 from netsim.spec.network import network_from_data
@@ -443,7 +443,7 @@ CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint 
 def run_both(config: str, overrides: list[str]) -> None:
     """Step the config under both kernels in lockstep: after every step every
     population's state is the same bits and every constraint family cast as many votes."""
-    from netsim.build.links.constraint import ConstraintLinks
+    from netsim.builder.links.constraint import ConstraintLinks
     from netsim.experiment import load
 
     sims = {k: load(ROOT / config, [*overrides, f"run.kernels={k}"]) for k in

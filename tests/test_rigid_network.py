@@ -268,7 +268,7 @@ def test_network_run_reports_readouts_and_members(tmp_path):
 
 def test_flow3d_unit_builds_records_from_depth_and_flow():
     """The image + depth path: a flow3d population fed by depth and flow populations."""
-    from netsim.build.builder import build
+    from netsim.builder.builder import build
     from netsim.rigid.flow3d import flow3d_records
     from netsim.simulate import Simulator
     from netsim.stimuli.rigid import rigid_images

@@ -163,7 +163,7 @@ def _branch(tagged: dict, tag: str, name: str) -> dict:
 
 
 def test_schema_carries_docs_defaults_and_registry_names():
-    from netsim.build.units.horn_schunck import horn_schunck
+    from netsim.builder.units.horn_schunck import horn_schunck
     from netsim.spec.network import NETWORK
 
     s = document_schema("network")
@@ -260,7 +260,7 @@ def test_variant_keys_are_closed_per_variant(validators):
 @pytest.fixture
 def registered():
     """A unit function and a link kind registered for one test, then removed."""
-    from netsim.build.links.base import LinkFamily
+    from netsim.builder.links.base import LinkFamily
 
     unit_name, link_name = "zz_test_schema_unit", "zz_test_schema_link"
 

@@ -85,7 +85,7 @@ def test_the_wheel_carries_networks_and_configs(tmp_path):
     for kind in ("configs", "networks"):
         for p in (ROOT / kind).glob("*.yaml"):
             assert f"netsim/{kind}/{p.name}" in names
-    # Every module, the namespace packages' (netsim/spec, netsim/build: no __init__.py) too.
+    # Every module file is in the wheel.
     modules = {p.relative_to(ROOT).as_posix() for p in (ROOT / "netsim").rglob("*.py")}
     assert modules - names == set()
     subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target",
@@ -93,7 +93,7 @@ def test_the_wheel_carries_networks_and_configs(tmp_path):
     # The modules must come from the installed wheel, not from a checkout an editable
     # install of this environment would also find.
     code = ("import netsim.shipped as s, netsim.paper as p, netsim.spec.config as c, "
-            "netsim.build.links.constraint as k; print(s.shipped_dir()); "
+            "netsim.builder.links.constraint as k; print(s.shipped_dir()); "
             "print(p.find_configs()['experiment1']); print(c.__file__); print(k.__file__)")
     env = {**os.environ, "PYTHONPATH": str(target)}
     proc = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, env=env,
@@ -102,7 +102,7 @@ def test_the_wheel_carries_networks_and_configs(tmp_path):
     root, exp1, spec_file, links_file = proc.stdout.split()
     assert root == str(target / "netsim")
     assert spec_file == str(target / "netsim" / "spec" / "config.py")
-    assert links_file == str(target / "netsim" / "build" / "links" / "constraint.py")
+    assert links_file == str(target / "netsim" / "builder" / "links" / "constraint.py")
     assert exp1 == str(target / "netsim" / "configs" / "experiment1.yaml")
     proc = subprocess.run([sys.executable, "-m", "netsim.cli.main", "validate", "experiment1"],
                           cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)

@@ -7,8 +7,8 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from netsim.build.links.stencil import StencilLinks
-from netsim.build.population import Population
+from netsim.builder.links.stencil import StencilLinks
+from netsim.builder.population import Population
 
 
 def make(shape, offsets, weights, dtype=np.float64, n_f=2, rng=None):

@@ -12,7 +12,7 @@ the same numbers bit for bit (``tests/test_kernels.py``).
   imported, else ``numpy``.
 
 Choose them in a config (``run: {kernels: numpy}``), on the command line
-(``--set run.kernels=numpy``) or in Python (``netsim.build.builder.build(spec,
+(``--set run.kernels=numpy``) or in Python (``netsim.builder.builder.build(spec,
 kernels="numpy")``).
 
 Examples

@@ -1,6 +1,6 @@
 """Compiled scatter-add of constraint votes (numba), the fast twin of the numpy path.
 
-:class:`netsim.build.links.constraint.ConstraintLinks` turns a relation's points into
+:class:`netsim.builder.links.constraint.ConstraintLinks` turns a relation's points into
 bin indices and adds the votes with ``numpy.bincount`` (the reference path).  This module
 does the same in one compiled, fused loop per group of votes, as
 ``skimage.transform.hough_line`` does for lines: each point is computed (from a lazy

@@ -5,7 +5,7 @@ lets every source value a_k vote for the set B_k = {b : |f(a_k, b)| <= delta_b} 
 parameter values consistent with it.  A *relation* is the f of that triple, written as a
 Python function vectorised over all sources: given the source values it returns, for
 every source, points of parameter space (in the axes' own units) on the consistent set.
-The ``constraint`` link family (:mod:`netsim.build.links.constraint`) turns the points
+The ``constraint`` link family (:mod:`netsim.builder.links.constraint`) turns the points
 into bin indices within the tolerance delta and scatter-adds the votes; no list of
 units x bins links is ever built.
 
@@ -133,7 +133,7 @@ def relation_names() -> list[str]:
 class Axis:
     """One quantised axis of a target population: ``bins`` centres from ``lo`` to ``hi``.
 
-    ``centres`` is exactly :meth:`netsim.build.population.Population.axis_centres`
+    ``centres`` is exactly :meth:`netsim.builder.population.Population.axis_centres`
     (``numpy.linspace(lo, hi, bins)``); ``step`` is the spacing between centres.
     """
 

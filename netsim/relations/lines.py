@@ -156,7 +156,7 @@ def flow_line(src: Sources, space: Space, params: dict) -> Votes:
     The four flow vectors of column x = 2, all pointing down, lie on the line x = 2,
     (r, theta) = (2, 0): their votes meet in one bin.
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.spec.network import network_from_data
     >>> spec = network_from_data({"name": "lines", "retina": [4, 4], "populations": {
     ...     "flow": {"kind": "retinotopic", "fields": ["u", "v"]},
@@ -220,7 +220,7 @@ def foe_from_lines(src: Sources, space: Space, params: dict) -> Votes:
     along their lines in (x_F, y_F) space (rows x_F, columns y_F), which cross at the
     focus of expansion (2, 1):
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.spec.network import network_from_data
     >>> spec = network_from_data({"name": "foe", "populations": {
     ...     "lines": {"kind": "parameter", "fields": ["output"], "axes": [
@@ -264,7 +264,7 @@ def foe_from_flow(src: Sources, space: Space, params: dict) -> Votes:
     Radial flow from (x, y) = (2, 1) on a 4 x 4 retina: the lines of the 15 moving
     vectors all pass through the FOE bin (rows x_F, columns y_F).
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.spec.network import network_from_data
     >>> spec = network_from_data({"name": "foe", "retina": [4, 4], "populations": {
     ...     "flow": {"kind": "retinotopic", "fields": ["u", "v"]},

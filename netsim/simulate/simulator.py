@@ -23,9 +23,9 @@ from typing import Any
 
 import numpy as np
 
-from netsim.build.builder import Model
-from netsim.build.context import UnitContext
-from netsim.build.links.base import IncomingLink
+from netsim.builder.builder import Model
+from netsim.builder.context import UnitContext
+from netsim.builder.links.base import IncomingLink
 from netsim.errors import NetsimError
 from netsim.simulate import checkpoint as ckpt
 from netsim.simulate.probes import Probes
@@ -113,12 +113,12 @@ class PopulationView:
 
 
 class Simulator:
-    """Steps a built :class:`~netsim.build.builder.Model`.
+    """Steps a built :class:`~netsim.builder.builder.Model`.
 
     Parameters
     ----------
     model : Model
-        From :func:`netsim.build.build`.
+        From :func:`netsim.builder.build`.
     seed : int
         Seed of the generator handed to unit functions: equal seeds give equal bits.
     inputs : InputSchedule, optional

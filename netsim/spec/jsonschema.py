@@ -386,7 +386,7 @@ def import_modules(names) -> None:
 
     Examples
     --------
-    >>> import_modules(["netsim.build.units"])
+    >>> import_modules(["netsim.builder.units"])
     >>> import_modules(["no_such_module_xyz"])
     Traceback (most recent call last):
     ...

@@ -32,7 +32,7 @@ def p_unit(ctx):
     With beta = 0.5 and decay = 0.5 the potential is 0.5 x after one step and
     0.5 (0.5 x) + 0.5 x = 0.75 x after two; the output is it clipped to [0, 1]:
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.simulate.simulator import Simulator
     >>> from netsim.spec.network import network_from_data
     >>> axis = {"name": "a", "range": [0, 4], "bins": 5}
@@ -77,7 +77,7 @@ def threshold(ctx):
     --------
     The potential is the input; the output is high from theta = 0.5 up (0.5 included):
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.simulate.simulator import Simulator
     >>> from netsim.spec.network import network_from_data
     >>> axis = {"name": "a", "range": [0, 4], "bins": 5}
@@ -126,7 +126,7 @@ def winner_take_all(ctx):
     local maxima (the tied 3s, 5 and 4.5) keep their values, every other unit drops to 0
     and the state stays there:
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.simulate.simulator import Simulator
     >>> from netsim.spec.network import network_from_data
     >>> model = build(network_from_data({"name": "w", "populations": {"w": {

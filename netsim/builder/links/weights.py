@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import scipy.sparse as sp
 
-from netsim.build.links.base import FIELDS_PARAM, IDENTITY, WEIGHT_PARAM, IncomingLink, LinkFamily
+from netsim.builder.links.base import FIELDS_PARAM, IDENTITY, WEIGHT_PARAM, IncomingLink, LinkFamily
 from netsim.errors import NetsimError
 from netsim.registry import link_kind
 from netsim.spec.schema import List, Scalar

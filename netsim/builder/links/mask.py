@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from netsim.build.links.stencil import StencilLinks
+from netsim.builder.links.stencil import StencilLinks
 from netsim.registry import link_kind
 from netsim.spec.schema import Scalar
 

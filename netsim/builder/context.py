@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from netsim.build.population import Population
+from netsim.builder.population import Population
 
 
 class UnitContext:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from netsim.build.units.basic import _copy_other_fields
+from netsim.builder.units.basic import _copy_other_fields
 from netsim.registry import unit_function
 from netsim.spec.schema import Scalar
 
@@ -57,7 +57,7 @@ def accumulator(ctx):
     Two input frames of votes, one per step: H adds them up, C = H / sum H sums to 1, and
     the last frame, once it stops changing, is not counted again:
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.simulate.simulator import InputSchedule, Simulator
     >>> from netsim.spec.network import network_from_data
     >>> axis = {"name": "b", "range": [0, 2], "bins": 3}
@@ -87,8 +87,8 @@ def accumulate(ctx) -> None:
     One update by hand with ``decay: 0.5``: H = 0.5 * [4, 0, 0] + [0, 1, 1] = [2, 1, 1],
     then C = H / 4:
 
-    >>> from netsim.build.builder import build
-    >>> from netsim.build.context import UnitContext
+    >>> from netsim.builder.builder import build
+    >>> from netsim.builder.context import UnitContext
     >>> from netsim.spec.network import network_from_data
     >>> axis = {"name": "b", "range": [0, 2], "bins": 3}
     >>> model = build(network_from_data({"name": "h", "populations": {

@@ -18,7 +18,7 @@ from collections import defaultdict
 
 import numpy as np
 
-from netsim.build.links.base import FIELDS_PARAM, IDENTITY, WEIGHT_PARAM, IncomingLink, LinkFamily
+from netsim.builder.links.base import FIELDS_PARAM, IDENTITY, WEIGHT_PARAM, IncomingLink, LinkFamily
 from netsim.registry import link_kind
 from netsim.spec.schema import List, Scalar
 

@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 import networkx as nx
 import numpy as np
 
-from netsim.build.links import MaskLinks
-from netsim.build.population import Population, Site
+from netsim.builder.links import MaskLinks
+from netsim.builder.population import Population, Site
 from netsim.errors import NetsimError
 from netsim.registry import LINK_KINDS, UNIT_FUNCTIONS, _ensure_builtins
 from netsim.spec.network import DEFAULT_MAX_BYTES, NetworkSpec

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from netsim.build.population import Population
+from netsim.builder.population import Population
 from netsim.spec.network import LinkSpec, NetworkSpec
 from netsim.spec.schema import List, Scalar
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from netsim.build.links.base import FIELDS_PARAM, WEIGHT_PARAM, IncomingLink, LinkFamily
+from netsim.builder.links.base import FIELDS_PARAM, WEIGHT_PARAM, IncomingLink, LinkFamily
 from netsim.registry import link_kind
 
 

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from netsim.build.units.accumulator import accumulate
+from netsim.builder.units.accumulator import accumulate
 from netsim.registry import unit_function
 from netsim.spec.schema import Scalar
 
@@ -50,7 +50,7 @@ def accelerations(ctx):
     from the third frame on, a1 and a2 are the finite differences (1 - 0) / 0.5 = 2,
     (3 - 1) / 0.5 = 4, then 4 and (6 - 3) / 0.5 = 6:
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.simulate.simulator import InputSchedule, Simulator
     >>> from netsim.spec.network import network_from_data
     >>> model = build(network_from_data({"name": "a", "retina": [1, 1], "populations": {
@@ -136,7 +136,7 @@ def frame_accumulator(ctx):
     Votes [1, 0, 3] that never change, ``every: 2``, ``phase: 1``: H takes them at steps
     1 and 3 (counted from 0) only, while C stays H / sum H:
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.simulate.simulator import Simulator
     >>> from netsim.spec.network import network_from_data
     >>> axis = {"name": "b", "range": [0, 2], "bins": 3}
@@ -199,7 +199,7 @@ def flow3d(ctx):
     (f = 64 px) whose image moves 8 px per frame slides at v_x = 0.25 focal lengths per
     frame; the records whose flow leaves the 16-column image get confidence 0:
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.simulate.simulator import Simulator
     >>> from netsim.spec.network import network_from_data
     >>> model = build(network_from_data({"name": "f", "retina": [3, 16], "populations": {
@@ -250,7 +250,7 @@ def delay(ctx):
     --------
     A new input frame every step: the delay population holds the previous one.
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.simulate.simulator import InputSchedule, Simulator
     >>> from netsim.spec.network import network_from_data
     >>> model = build(network_from_data({"name": "d", "retina": [1, 2], "populations": {

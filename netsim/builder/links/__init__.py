@@ -5,13 +5,13 @@ Importing this package registers the built-in kinds (``stencil``, ``one_to_one``
 to add one.
 """
 
-from netsim.build.links.base import FIELDS_PARAM, IncomingLink, LinkFamily
-from netsim.build.links.constraint import ConstraintLinks
-from netsim.build.links.mask import MaskLinks
-from netsim.build.links.one_to_one import OneToOneLinks
-from netsim.build.links.readout import ReadoutLinks
-from netsim.build.links.stencil import StencilLinks
-from netsim.build.links.weights import WeightLinks
+from netsim.builder.links.base import FIELDS_PARAM, IncomingLink, LinkFamily
+from netsim.builder.links.constraint import ConstraintLinks
+from netsim.builder.links.mask import MaskLinks
+from netsim.builder.links.one_to_one import OneToOneLinks
+from netsim.builder.links.readout import ReadoutLinks
+from netsim.builder.links.stencil import StencilLinks
+from netsim.builder.links.weights import WeightLinks
 
 __all__ = ["FIELDS_PARAM", "ConstraintLinks", "IncomingLink", "LinkFamily", "MaskLinks",
            "OneToOneLinks", "ReadoutLinks", "StencilLinks", "WeightLinks"]

@@ -112,7 +112,7 @@ def brightness_derivatives(ctx):
     Two frames of the ramp E = 2 x + 3 y, the second one level darker: E_x = 2, E_y = 3,
     E_t = -1, except E_x = 0 in the edge-replicated last column:
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.simulate.simulator import Simulator
     >>> from netsim.spec.network import network_from_data
     >>> model = build(network_from_data({"name": "d", "retina": [3, 4], "populations": {
@@ -179,7 +179,7 @@ def horn_schunck(ctx):
     u = f_x^2 / (lambda^2 + f_x^2) = 0.5, the next (u_ave = 0.5) 0.75, away from the
     last column (where the edge-replicated f_x is 0):
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.simulate.simulator import Simulator
     >>> from netsim.spec.config import load_network
     >>> model = build(load_network("networks/horn_schunck.yaml"), retina=(4, 6))

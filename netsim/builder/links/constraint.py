@@ -30,7 +30,7 @@ import itertools
 
 import numpy as np
 
-from netsim.build.links.base import FIELDS_PARAM, IncomingLink, LinkFamily
+from netsim.builder.links.base import FIELDS_PARAM, IncomingLink, LinkFamily
 from netsim.errors import NetsimError, closest
 from netsim.registry import link_kind
 from netsim.relations import RELATIONS, Axis, Outer, Sources, Space, Votes, relation_names
@@ -110,7 +110,7 @@ def space_of(pop) -> Space:
 
     Examples
     --------
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.spec.network import network_from_data
     >>> model = build(network_from_data({"name": "t", "populations": {"h": {
     ...     "kind": "parameter", "axes": [{"name": "a", "range": [-1, 1], "bins": 3},
@@ -132,7 +132,7 @@ def source_coords(pop) -> np.ndarray:
 
     Examples
     --------
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.spec.network import network_from_data
     >>> model = build(network_from_data({"name": "t", "retina": [2, 3], "populations": {
     ...     "img": {"kind": "retinotopic", "fields": ["x"]},
@@ -159,7 +159,7 @@ def coords_of(pop, idx: np.ndarray) -> tuple[np.ndarray, ...]:
     Flat index 5 of a 2 x 3 retina is row 1, column 2; of a 3 x 2 parameter space, bin
     (2, 1):
 
-    >>> from netsim.build.builder import build
+    >>> from netsim.builder.builder import build
     >>> from netsim.spec.network import network_from_data
     >>> model = build(network_from_data({"name": "t", "retina": [2, 3], "populations": {
     ...     "img": {"kind": "retinotopic", "fields": ["x"]},
