@@ -15,11 +15,10 @@ from pathlib import Path
 
 import numpy as np
 
-from netsim import __version__
+from netsim import __version__, atomic
 from netsim.errors import NetsimError
 from netsim.experiment import flow_metrics_for, simulator_for, truth_frame
 from netsim.simulate import Simulator
-from netsim.simulate import checkpoint as ckpt
 from netsim.spec.config import ExperimentSpec
 from netsim.spec.schema import thawed
 from netsim.spec.yamlio import dump_yaml
@@ -82,7 +81,7 @@ def run_experiment(exp: ExperimentSpec, out: str | Path, *, steps: int | None = 
     if out.exists() and not out.is_dir():
         raise NetsimError("exists and is not a directory", key="--out", file=str(out))
     out.mkdir(parents=True, exist_ok=True)
-    ckpt.write_text_atomic(out / "config.resolved.yaml",
+    atomic.write_text(out / "config.resolved.yaml",
                            "# Written by netsim run: every value used. Run it again with\n"
                            f"#   netsim run {out / 'config.resolved.yaml'}\n"
                            + dump_yaml(resolved_config(exp)))
@@ -108,7 +107,7 @@ def run_experiment(exp: ExperimentSpec, out: str | Path, *, steps: int | None = 
     seconds = time.perf_counter() - t0
     interrupted = stop["flag"] and done < todo
     sim.save_checkpoint(out / "checkpoint.npz")
-    ckpt.save(out / "probes.npz", sim.probes.arrays())
+    atomic.save_npz(out / "probes.npz", sim.probes.arrays())
     result = {
         "netsim_version": __version__,
         "config": exp.name,
@@ -132,7 +131,7 @@ def run_experiment(exp: ExperimentSpec, out: str | Path, *, steps: int | None = 
         result["last_change"] = float(sim.last_change)
     figures = [] if interrupted else write_figures(sim, out)
     result["figures"] = [str(p.name) for p in figures]
-    ckpt.write_text_atomic(out / "result.json", json.dumps(result, indent=2) + "\n")
+    atomic.write_text(out / "result.json", json.dumps(result, indent=2) + "\n")
     return result
 
 

@@ -19,6 +19,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from netsim import atomic
 from netsim.paper.experiments import RigidRun  # noqa: E402
 from netsim.relations.rigid import tangent_basis  # noqa: E402
 from netsim.rigid.rotation import fold_hemisphere, plane_to_omega  # noqa: E402
@@ -80,7 +81,7 @@ def figure_flow(run: RigidRun, path: Path, *, title: str, frames=(0, 4, 8),
         ax.set_title(sub, fontsize=9)
     fig.suptitle(title + f" (velocities x{scale:g})")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    atomic.save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -159,7 +160,7 @@ def figure_omega(run: RigidRun, path: Path, *, title: str, overexpose: bool = Fa
                     f"(b) TIME = {last.index + 1}, rescaled ({width:.3f} deg bins)")
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    atomic.save_figure(fig, path, dpi=110)
     plt.close(fig)
     return path
 
@@ -196,7 +197,7 @@ def figure_translation(run: RigidRun, path: Path, *, title: str, frame: int = 2)
             ax.set_title(f"{label}: (|Omega|, v_T{k})", fontsize=9)
     fig.suptitle(title)
     fig.tight_layout()
-    fig.savefig(path, dpi=100)
+    atomic.save_figure(fig, path, dpi=100)
     plt.close(fig)
     return path
 

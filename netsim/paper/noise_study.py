@@ -33,6 +33,7 @@ from pathlib import Path
 
 import numpy as np
 
+from netsim import atomic
 from netsim.paper.experiments import SHIPPED
 
 RATIOS = (0.0, 0.5, 1.0, 2.0, 4.0)
@@ -288,7 +289,7 @@ def plots(results: dict, out: Path, suffix: str = "") -> list[Path]:
         axs[0].legend()
         fig.tight_layout()
         path = out / name
-        fig.savefig(path, dpi=100)
+        atomic.save_figure(fig, path, dpi=100)
         plt.close(fig)
         paths.append(path)
     return paths

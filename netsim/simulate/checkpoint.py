@@ -1,32 +1,18 @@
-"""Atomic .npz files: a run interrupted mid-write never leaves a torn file."""
+"""Checkpoint files: written atomically (:mod:`netsim.atomic`), read back whole."""
 
 from __future__ import annotations
 
-import os
-import tempfile
 import zipfile
 from pathlib import Path
 
 import numpy as np
 
+from netsim import atomic
 from netsim.errors import NetsimError
 
 
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def _mkstemp(path: Path) -> tuple[int, str]:
-    # mkstemp makes 0600 files; give them the mode a plain open() would.
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.fchmod(fd, 0o666 & ~_umask())
-    return fd, tmp
-
-
 def save(path, arrays: dict[str, np.ndarray]) -> None:
-    """``numpy.savez`` to a temp file in the same folder, then ``os.replace``.
+    """Write a checkpoint's arrays atomically (:func:`netsim.atomic.save_npz`).
 
     Examples
     --------
@@ -36,19 +22,8 @@ def save(path, arrays: dict[str, np.ndarray]) -> None:
     >>> with np.load(path) as z:
     ...     z["u"].tolist(), int(z["n"])
     ([0.0, 1.0, 2.0], 7)
-    >>> [p.name for p in path.parent.iterdir()]  # no temp file left beside it
-    ['state.npz']
     """
-    path = Path(path)
-    fd, tmp = _mkstemp(path)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            np.savez(fh, **arrays)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic.save_npz(path, arrays)
 
 
 def load(path) -> dict[str, np.ndarray]:
@@ -76,27 +51,3 @@ def load(path) -> dict[str, np.ndarray]:
             return {k: z[k] for k in z.files}
     except (OSError, ValueError, zipfile.BadZipFile) as exc:
         raise NetsimError(f"not a readable checkpoint: {exc}", file=str(path)) from None
-
-
-def write_text_atomic(path, text: str) -> None:
-    """Write ``text`` (UTF-8) to a temp file in the same folder, then ``os.replace``.
-
-    Examples
-    --------
-    >>> import tempfile
-    >>> path = Path(tempfile.mkdtemp()) / "result.json"
-    >>> write_text_atomic(path, '{"steps": 3}')
-    >>> write_text_atomic(path, '{"steps": 5}')  # replaces the whole file
-    >>> path.read_text(encoding="utf-8"), [p.name for p in path.parent.iterdir()]
-    ('{"steps": 5}', ['result.json'])
-    """
-    path = Path(path)
-    fd, tmp = _mkstemp(path)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise

@@ -439,7 +439,7 @@ def write_schema(kind: str, path) -> None:
     """
     from pathlib import Path
 
-    from netsim.simulate.checkpoint import write_text_atomic
+    from netsim import atomic
 
     path = Path(path)
-    write_text_atomic(path, schema_text(kind))
+    atomic.write_text(path, schema_text(kind))

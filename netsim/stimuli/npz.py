@@ -10,12 +10,12 @@ are not stored: a loaded object is named after the file's stem.
 from __future__ import annotations
 
 import os
-import tempfile
 import zipfile
 from pathlib import Path
 
 import numpy as np
 
+from netsim import atomic
 from netsim.errors import NetsimError, closest
 from netsim.stimuli.sequence import ImageSequence
 from netsim.stimuli.tracks import Tracks
@@ -190,31 +190,6 @@ def load_tracks(path: PathLike) -> Tracks:
         raise exc.located(file=file) from None
 
 
-def _write_atomically(path: PathLike, arrays: dict[str, np.ndarray]) -> None:
-    """``np.savez`` to a temporary file beside ``path``, then rename it over ``path``.
-
-    os.replace within one directory is atomic, so readers see the old file or the new one,
-    never a half-written archive, even if the writer is killed.
-    """
-    file = os.fspath(path)
-    folder = os.path.dirname(os.path.abspath(file))
-    if not os.path.isdir(folder):
-        raise NetsimError(f"directory {folder!r} does not exist", file=file)
-    fd, tmp = tempfile.mkstemp(dir=folder, prefix=f".{os.path.basename(file)}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            np.savez(handle, **arrays)
-        # mkstemp makes the file private (0600); give it the mode a plain open() would.
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, file)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
 def save_image_sequence(seq: ImageSequence, path: PathLike) -> None:
     """Write ``seq`` to ``path`` (used as given; no suffix added), atomically.
 
@@ -235,7 +210,7 @@ def save_image_sequence(seq: ImageSequence, path: PathLike) -> None:
         value = getattr(seq, key)
         if value is not None:
             arrays[key] = np.asarray(value)
-    _write_atomically(path, arrays)
+    atomic.save_npz(path, arrays)
 
 
 def save_tracks(tracks: Tracks, path: PathLike) -> None:
@@ -253,4 +228,4 @@ def save_tracks(tracks: Tracks, path: PathLike) -> None:
     arrays = {"positions": tracks.positions, "velocities": tracks.velocities}
     if tracks.labels is not None:
         arrays["labels"] = tracks.labels
-    _write_atomically(path, arrays)
+    atomic.save_npz(path, arrays)

@@ -16,6 +16,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from scipy import ndimage  # noqa: E402
 
+from netsim import atomic
 from netsim.viz.maps import _label, plot_flow  # noqa: E402
 
 
@@ -216,7 +217,7 @@ def figure4(sim, out_dir, *, prefix: str = "fig4") -> list[Path]:
     def save(fig, name):
         path = out_dir / f"{prefix}_{name}.png"
         fig.tight_layout()
-        fig.savefig(path, dpi=110)
+        atomic.save_figure(fig, path, dpi=110)
         plt.close(fig)
         paths.append(path)
 

@@ -10,6 +10,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from netsim import atomic  # noqa: E402
+
 
 def plot_field(values: np.ndarray, *, title: str = "", axes: tuple = (), ax=None,
                cmap: str = "viridis"):
@@ -121,8 +123,8 @@ def plot_population(pop, field: str | None, path: str | Path, *, step: int | Non
         plot_field(pop.state[pop.index[field]], title=f"{label}: {field}", axes=pop.axes,
                    ax=ax)
     fig.tight_layout()
-    tmp = path.with_name(f".{path.name}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    tmp.replace(path)
+    try:
+        atomic.save_figure(fig, path, dpi=110)
+    finally:
+        plt.close(fig)
     return path
