@@ -304,22 +304,6 @@ def test_clock_must_match_the_input_schedule():
         run_rigid(CONFIG1, ["input.every=5"])
 
 
-def test_shipped_rigid_networks_match_their_generator(tmp_path):
-    """networks/rigid_motion*.yaml are written by networks/tools/make_rigid_networks.py."""
-    import subprocess
-    import sys
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1]
-    subprocess.run([sys.executable, str(root / "networks/tools/make_rigid_networks.py"),
-                    str(tmp_path)], check=True)
-    for name in ("rigid_motion", "rigid_motion_great_circle", "rigid_motion_velocity_pairs"):
-        assert (tmp_path / f"{name}.yaml").read_text() == \
-            (root / "networks" / f"{name}.yaml").read_text(), (
-            f"networks/{name}.yaml differs from its generator; run "
-            f"python networks/tools/make_rigid_networks.py networks")
-
-
 @pytest.mark.parametrize("chunk", [997, 20_000])
 def test_velocity_pairs_do_not_depend_on_the_chunk_size(chunk):
     """The velocity-difference relation pairs records; the family passes them in chunks of

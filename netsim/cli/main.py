@@ -28,7 +28,11 @@ def _parser() -> argparse.ArgumentParser:
     v = sub.add_parser("validate", help="validate network and config files")
     v.add_argument("paths", nargs="+", metavar="PATH",
                    help="network or config files, or names of shipped ones (foe, tta_plane)")
-    v.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
+    v.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V",
+                   help="override a config or network value by key path")
+    v.add_argument("--expand", action="store_true",
+                   help="print the network with foreach and extends expanded (and --set "
+                        "applied) as plain YAML, instead of the summary")
 
     r = sub.add_parser("run", help="run a config into a run directory")
     r.add_argument("config", help="a config file, or the name of a shipped config "
@@ -144,6 +148,9 @@ def cmd_validate(args) -> int:
         if _is_network(path):
             overrides = [(*parse_set(o), ("--set", None)) for o in args.overrides]
             spec = load_network(path, overrides)
+            if args.expand:
+                _print_expanded(spec, path)
+                continue
             if spec.retina is not None or not any(
                     p.kind == "retinotopic" and p.shape is None
                     for p in spec.populations.values()):
@@ -153,6 +160,9 @@ def cmd_validate(args) -> int:
                   + _decomposition_text(spec))
         else:
             exp = load_config(path, args.overrides)
+            if args.expand:
+                _print_expanded(exp.network, path)
+                continue
             sim = simulator_for(exp)
             m = sim.model
             print(f"ok {path}: config '{exp.name}' -> network '{exp.network.name}': "
@@ -160,6 +170,15 @@ def cmd_validate(args) -> int:
                   f"state; pipeline depth {max(m.pipeline_depth().values(), default=0)}"
                   + _decomposition_text(exp.network))
     return 0
+
+
+def _print_expanded(spec, path: str) -> None:
+    from netsim.spec.schema import thawed
+    from netsim.spec.yamlio import dump_yaml
+
+    print(f"# network '{spec.name}' from {path}, expanded: foreach and extends resolved, "
+          f"overrides applied")
+    print(dump_yaml(thawed(spec.declared)), end="")
 
 
 def _decomposition_text(spec) -> str:

@@ -19,6 +19,7 @@ from typing import Any
 import yaml
 
 from netsim.errors import NetsimError, closest
+from netsim.spec.expand import expand_network
 from netsim.spec.network import DEFAULT_MAX_BYTES, NetworkSpec, check_size, network_from_data
 from netsim.spec.schema import Context, List, Map, Obj, Scalar, Tagged, check, frozen
 from netsim.spec.yamlio import KeyPath, LineMap, Loader, format_path, load_yaml, parse_path
@@ -255,7 +256,7 @@ def load_network(path: str | Path, overrides: Sequence[tuple[KeyPath, Any, tuple
     if not isinstance(data, dict):
         raise NetsimError("expected a mapping of network keys at the top", file=str(path),
                           line=1)
-    data = copy.deepcopy(data)
+    data, lines = expand_network(data, lines, str(path))
     for kp, value, origin in overrides:
         set_path(data, kp, value, origin, lines)
     return network_from_data(data, lines, str(path))
@@ -301,6 +302,7 @@ def load_config(path: str | Path, overrides: Sequence[str] = ()) -> ExperimentSp
         net_data = copy.deepcopy(cfg["network"])
         sub = LineMap(str(path), {k[1:]: v for k, v in lines.lines.items()
                                   if k[:1] == ("network",)})
+        net_data, sub = expand_network(net_data, sub, str(path))
         for kp, value, origin in net_overrides:
             set_path(net_data, kp, value, origin, sub)
         network = network_from_data(net_data, sub, str(path))

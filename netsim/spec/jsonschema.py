@@ -277,7 +277,7 @@ def json_schema(node: Node, *, variant_doc: VariantDoc = default_variant_doc) ->
         return _annotate(array, node, node.default)
     if isinstance(node, Map):
         out = {"type": _types(["object"], node.nullable),
-               "propertyNames": {"pattern": node.key_pattern},
+               "propertyNames": {"pattern": node.editor_key_pattern or node.key_pattern},
                "additionalProperties": convert(node.value)}
         return _annotate(out, node, node.default)
     if isinstance(node, Obj):
@@ -307,8 +307,8 @@ def document_schema(kind: str) -> dict:
     Examples
     --------
     >>> s = document_schema("network")
-    >>> s["$schema"], sorted(s["required"])
-    ('https://json-schema.org/draft/2020-12/schema', ['name', 'populations'])
+    >>> s["$schema"], sorted(s["required"]), s["else"]
+    ('https://json-schema.org/draft/2020-12/schema', ['name'], {'required': ['populations']})
     >>> "p_unit" in s["properties"]["populations"]["additionalProperties"][
     ...     "properties"]["unit"]["properties"]["function"]["enum"]
     True
@@ -317,6 +317,12 @@ def document_schema(kind: str) -> dict:
 
     _ensure_builtins()
     body = json_schema(_root(kind))
+    if kind == "network":
+        # A network that extends another may leave its populations to the base
+        # (netsim.spec.expand); the loader checks the merged network.
+        body["required"] = [k for k in body["required"] if k != "populations"]
+        body["if"] = {"required": ["extends"]}
+        body["else"] = {"required": ["populations"]}
     return {
         "$schema": DIALECT,
         "title": f"netsim {kind} file",

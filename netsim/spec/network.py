@@ -22,6 +22,7 @@ from netsim.registry import (
     _ensure_builtins,
     link_kind_names,
 )
+from netsim.spec.expand import expand_network
 from netsim.spec.schema import (
     Context,
     List,
@@ -81,6 +82,14 @@ SITE = Obj(
     },
     doc="A named input port of the units.",
 )
+# foreach and extends are resolved before validation (netsim.spec.expand); they are in the
+# schema so that editors know them.
+FOREACH = Map(List(Scalar("any", doc="A value: a name or a number."), min_items=1),
+              default=None, nullable=True,
+              doc="Repeat this entry once per value (per combination of values, for several "
+                  "variables): <var> in its name and in its strings is replaced by the value, "
+                  "e.g. foreach: {k: [x, y, z]} with the name T<k>.")
+TEMPLATE_NAME = r"^([A-Za-z_]|<[A-Za-z_][A-Za-z0-9_]*>)([A-Za-z0-9_]|<[A-Za-z_][A-Za-z0-9_]*>)*$"
 _POP_COMMON = {
     "fields": List(NAME, default=None, min_items=1, nullable=True,
                    doc="Named state fields of each unit (a variable record). Default: "
@@ -91,6 +100,7 @@ _POP_COMMON = {
     "unit": UNIT,
     "sites": Map(SITE, default={}, doc="Named sites (input ports)."),
     "doc": Scalar("str", default="", doc="Free text."),
+    "foreach": FOREACH,
 }
 POPULATION = Tagged(
     "kind",
@@ -117,6 +127,7 @@ LINK = Tagged(
                      doc="Target 'population.site' (for mask: a link family name; a readout "
                          "has none)."),
         "doc": Scalar("str", default="", doc="Free text."),
+        "foreach": FOREACH,
     },
     doc="A family of links declared once.",
     tag_doc="Name of a registered link kind.",
@@ -130,8 +141,14 @@ NETWORK = Obj(
         "retina": Scalar("any", default="input",
                          doc="[H, W] of retinotopic populations, or 'input' to take it from "
                              "the stimulus."),
-        "populations": Map(POPULATION, doc="The populations, by name."),
-        "links": Map(LINK, default={}, doc="The link families, by name."),
+        "extends": Scalar("str", default=None, nullable=True,
+                          doc="A network file (read from this file's folder) that this one "
+                              "extends: an entry here replaces the base's entry of that name "
+                              "whole, null removes one, other keys replace the base's."),
+        "populations": Map(POPULATION, doc="The populations, by name.",
+                           editor_key_pattern=TEMPLATE_NAME),
+        "links": Map(LINK, default={}, doc="The link families, by name.",
+                     editor_key_pattern=TEMPLATE_NAME),
     },
     doc="A netsim network file.",
 )
@@ -184,6 +201,9 @@ class NetworkSpec:
     file: str | None = None
     # Line numbers of the network's keys, so build-time errors can name a line too.
     lines: LineMap | None = field(default=None, compare=False, repr=False)
+    # The data as declared (foreach and extends expanded, overrides applied, no defaults
+    # filled in): what `netsim validate --expand` prints.
+    declared: Mapping[str, Any] | None = field(default=None, compare=False, repr=False)
 
     def shape_of(self, pop: str, retina: tuple[int, int] | None = None) -> tuple[int, ...]:
         p = self.populations[pop]
@@ -222,8 +242,14 @@ def network_from_data(data: Any, lines: LineMap | None = None, file: str | None 
     >>> spec.shape_of("a")
     (4, 4)
     """
+    data, lines = expand_network(data, lines, file)
     ctx = Context(lines, file)
     d = check(data, NETWORK, (), ctx)
+    # Resolved above: not part of the network any more.
+    d.pop("extends", None)
+    for section in ("populations", "links"):
+        for entry in d[section].values():
+            entry.pop("foreach", None)
     retina = d["retina"]
     if retina != "input":
         if (not isinstance(retina, list) or len(retina) != 2
@@ -316,7 +342,7 @@ def network_from_data(data: Any, lines: LineMap | None = None, file: str | None 
         links[name] = LinkSpec(name, link["kind"], src, target, site, frozen(params))
 
     spec = NetworkSpec(d["name"], d["dtype"], retina, MappingProxyType(pops),
-                       MappingProxyType(links), frozen(d), file, lines)
+                       MappingProxyType(links), frozen(d), file, lines, frozen(data))
     # Kind-specific checks (field names, shapes, weight lengths) belong to each link kind.
     for name, link in links.items():
         cls = LINK_KINDS[link.kind].cls

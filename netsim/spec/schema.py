@@ -67,6 +67,9 @@ class Map(Node):
     default: Any = REQUIRED
     key_pattern: str = r"^[A-Za-z_][A-Za-z0-9_]*$"
     nullable: bool = False
+    # The names an editor accepts, when the file may hold more than the loader checks
+    # (a foreach template's 'T<k>' is expanded before validation): None = key_pattern.
+    editor_key_pattern: str | None = None
 
 
 @dataclass(frozen=True)

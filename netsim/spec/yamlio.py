@@ -23,6 +23,8 @@ class LineMap:
     lines: dict[KeyPath, int] = field(default_factory=dict)
     # Paths whose value came from elsewhere (a config's overrides, --set): (file, line).
     origins: dict[KeyPath, tuple[str, int | None]] = field(default_factory=dict)
+    # Paths whose line is in another file than ``file`` (a network's ``extends`` base).
+    files: dict[KeyPath, str] = field(default_factory=dict)
 
     def where(self, path: KeyPath) -> tuple[str, int | None]:
         """(file, line) of ``path``, or of its closest ancestor that has one."""
@@ -32,7 +34,7 @@ class LineMap:
                 return self.origins[path[:n]]
         while path:
             if path in self.lines:
-                return self.file, self.lines[path]
+                return self.files.get(path, self.file), self.lines[path]
             path = path[:-1]
         return self.file, self.lines.get((), None)
 
@@ -40,27 +42,62 @@ class LineMap:
         return self.where(path)[1]
 
 
+MERGE_TAG = "tag:yaml.org,2002:merge"
+
+
 def _walk(node: yaml.Node, path: KeyPath, out: dict) -> Any:
-    """Turn a composed node into Python data and record the line of each path."""
+    """Turn a composed node into Python data and record the line of each path.
+
+    Merge keys (``<<: *anchor`` or ``<<: [*a, *b]``) insert the anchored mappings' keys at
+    their place; keys written in the mapping itself win, and of several merged mappings the
+    first wins (YAML's merge-key rules).  A merged key's line is where the anchor wrote it.
+    """
     out.setdefault(path, node.start_mark.line + 1)
     if isinstance(node, yaml.MappingNode):
+        explicit = {_key(k, path) for k, _ in node.value if k.tag != MERGE_TAG}
         result: dict = {}
         for key_node, value_node in node.value:
-            key = yaml.load(yaml.serialize(key_node), Loader=Loader) if not isinstance(
-                key_node, yaml.ScalarNode) else _scalar(key_node)
-            if isinstance(key, (dict, list)):
-                raise NetsimError("a key must be a plain name, not a mapping or list",
-                                  line=key_node.start_mark.line + 1, key=format_path(path))
-            key = str(key)
-            if key in result:
+            if key_node.tag == MERGE_TAG:
+                for key, key_line, sub in _merged(value_node, path):
+                    if key not in explicit and key not in result:
+                        out[path + (key,)] = key_line
+                        result[key] = _walk(sub, path + (key,), out)
+                continue
+            key = _key(key_node, path)
+            if key in result and key in explicit:
                 raise NetsimError("duplicate key", line=key_node.start_mark.line + 1,
                                   key=format_path(path + (key,)))
             out[path + (key,)] = key_node.start_mark.line + 1
+            result.pop(key, None)
             result[key] = _walk(value_node, path + (key,), out)
         return result
     if isinstance(node, yaml.SequenceNode):
         return [_walk(item, path + (i,), out) for i, item in enumerate(node.value)]
     return _scalar(node)
+
+
+def _key(key_node: yaml.Node, path: KeyPath) -> str:
+    key = yaml.load(yaml.serialize(key_node), Loader=Loader) if not isinstance(
+        key_node, yaml.ScalarNode) else _scalar(key_node)
+    if isinstance(key, (dict, list)):
+        raise NetsimError("a key must be a plain name, not a mapping or list",
+                          line=key_node.start_mark.line + 1, key=format_path(path))
+    return str(key)
+
+
+def _merged(value_node: yaml.Node, path: KeyPath):
+    """(key, line, value node) of the mappings a merge key names, first mapping first."""
+    sources = value_node.value if isinstance(value_node, yaml.SequenceNode) else [value_node]
+    for src in sources:
+        if not isinstance(src, yaml.MappingNode):
+            raise NetsimError("a merge key (<<) takes a mapping or a list of mappings, "
+                              "e.g. <<: *anchor", line=src.start_mark.line + 1,
+                              key=format_path(path + ("<<",)))
+        for key_node, sub in src.value:
+            if key_node.tag == MERGE_TAG:  # a merge inside the merged mapping
+                yield from _merged(sub, path)
+            else:
+                yield _key(key_node, path), key_node.start_mark.line + 1, sub
 
 
 class Loader(yaml.SafeLoader):
