@@ -8,7 +8,7 @@ paper_figure: Figure 4
 seed: 0
 stimulus: {kind: motorcycle, foe: [80.0, 55.0], speed: 20.0, scale: 4}
 input: {population: flow, fields: [u, v], source: flow}
-run: {steps: 4, progress: false}
+run: {steps: 5, progress: false}      # pipeline depth 5: lines, peaks, coarse FOE votes, its peak, fine votes
 figures:
   - {population: flow}
   - {population: foe, field: output}

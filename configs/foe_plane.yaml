@@ -8,7 +8,7 @@ paper_figure: Figure 4
 seed: 0
 stimulus: {kind: plane_approach, size: 128, depth: 1000.0, speed: 20.0, foe: [70.0, 58.0]}
 input: {population: flow, fields: [u, v], source: flow}
-run: {steps: 4, progress: false}      # pipeline depth 4: lines, peaks, FOE votes, FOE peak
+run: {steps: 5, progress: false}      # pipeline depth 5: lines, peaks, coarse FOE votes, its peak, fine votes
 figures:
   - {population: flow}
   - {population: lines, field: output}

@@ -7,6 +7,6 @@ paper_figure: Section 3 (time to adjacency)
 seed: 0
 stimulus: {kind: plane_approach, size: 128, depth: 1000.0, speed: 20.0, foe: [70.0, 58.0]}
 input: {population: flow, fields: [u, v], source: flow}
-run: {steps: 6, progress: false}      # 4 for the FOE, 1 for the t votes, 1 spare
+run: {steps: 7, progress: false}      # 5 for the FOE, 1 for the coarse t votes, 1 for the fine
 figures:
   - {population: tta, field: output}

@@ -110,13 +110,14 @@ def simulator_for(exp: ExperimentSpec) -> Simulator:
     from netsim.stimuli.tracks import Tracks
 
     is_tracks = isinstance(seq, Tracks)  # N variable records: a retina of (1, N)
-    retina = ((1, seq.n_points) if is_tracks else tuple(seq.frames.shape[1:])) \
+    retina = ((1, seq.n_points) if is_tracks else tuple(seq.shape)) \
         if seq is not None else None
     if cfg["metrics"] is not None and getattr(seq, "flow", None) is None:
         # Checked before the run: a Tracks stimulus or an npz without flow has no truth.
         what = " (it holds 3-d flow tracks, not an image sequence)" if is_tracks else ""
         raise exp.error(("metrics",), f"stimulus '{seq.name}' has no true flow to compare "
                         f"with{what}")
+    exp = sized_to(exp, seq, retina)
     net = exp.network
     if net.retina is not None and retina is not None and tuple(net.retina) != retina:
         raise exp.error(("stimulus",), f"stimulus frames are {list(retina)} but the network's "
@@ -141,6 +142,9 @@ def simulator_for(exp: ExperimentSpec) -> Simulator:
                                 f"found {len(fields)}")
             frames = np.moveaxis(seq.flow, -1, 1).astype(np.dtype(net.dtype))
         else:
+            if seq.frames is None:
+                raise exp.error(("input", "source"), f"stimulus '{seq.name}' has flow but no "
+                                f"frames; set input.source: flow, or give the npz 'frames'")
             frames = seq.frames.astype(np.dtype(net.dtype), copy=False)
         T = frames.shape[0]
         window = 1 if stacked else len(fields)
@@ -164,6 +168,37 @@ def simulator_for(exp: ExperimentSpec) -> Simulator:
     sim.experiment = exp
     sim.stimulus = seq
     return sim
+
+
+def sized_to(exp: ExperimentSpec, stimulus, retina: tuple[int, int] | None
+             ) -> ExperimentSpec:
+    """``exp`` with the axis ranges that name stimulus quantities resolved for
+    ``stimulus`` (:func:`netsim.spec.network.resolve_network`); ``exp`` when none do.
+
+    Examples
+    --------
+    >>> from netsim.spec.config import load_config
+    >>> exp = load_config("configs/foe_plane.yaml", ["stimulus.size=64"])
+    >>> exp.network.populations["lines"].axes[0]["range"]
+    ('-diagonal', 'diagonal')
+    >>> sized = sized_to(exp, make_stimulus(exp), (64, 64))
+    >>> [round(v, 2) for v in sized.network.populations["lines"].axes[0]["range"]]
+    [-90.51, 90.51]
+    """
+    import dataclasses
+
+    from netsim.spec.network import resolve_network
+    from netsim.stimuli.quantities import stimulus_quantities
+
+    if not exp.network.sized_from_data:
+        return exp
+    if stimulus is None and retina is None and exp.network.retina is None:
+        raise exp.error(("network",), "the network sizes axes from the data "
+                        f"({exp.network.sized_from_data[0][0]}) but the config has no "
+                        "stimulus")
+    net = resolve_network(exp.network, stimulus_quantities(
+        stimulus, retina or exp.network.retina))
+    return dataclasses.replace(exp, network=net)
 
 
 def truth_frame(sim: Simulator) -> int:
@@ -219,7 +254,7 @@ def flow_metrics_for(sim: Simulator) -> dict:
     truth = seq.flow[t]
     out = {"truth_frame": int(t), "border": int(m["border"])}
     all_px = flow_metrics(est, truth, border=m["border"])
-    if m["gradient_threshold"] is not None:
+    if m["gradient_threshold"] is not None and seq.frames is not None:
         mask = gradient_mask(seq.frames[t], threshold=m["gradient_threshold"])
         sel = flow_metrics(est, truth, border=m["border"], mask=mask)
         out.update(sel)

@@ -84,7 +84,7 @@ def run_experiment(exp: ExperimentSpec, out: str | Path, *, steps: int | None = 
     atomic.write_text(out / "config.resolved.yaml",
                            "# Written by netsim run: every value used. Run it again with\n"
                            f"#   netsim run {out / 'config.resolved.yaml'}\n"
-                           + dump_yaml(resolved_config(exp)))
+                           + dump_yaml(resolved_config(sim.experiment)))
     stop = {"flag": False}
 
     def on_sigint(signum, frame):

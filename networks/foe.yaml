@@ -7,10 +7,14 @@
 # paper's tan(theta) = u/v measures theta from the line's direction); see
 # docs/constraint-transforms.md.  The FOE space is parametrised in pixels,
 # (foe_x, foe_y) = origin + (2a, 2b) (relation parameter parametrisation: foe).
-# Sized for flow fields up to 181 x 181 px (r covers +-256 px in 0.5 px bins) and FOEs in
-# [0, 191] px (0.5 px bins).
-# Pipeline: step 1 votes into (r, theta), step 2 its peaks, step 3 votes into the FOE
-# space, step 4 its peak; the readout foe_star then holds the FOE.
+# Sized from the data (netsim.spec.quantities): r covers +-diagonal, the coarse FOE space the
+# image and 1.25 image sizes beyond every edge, at bins that keep their count (so their size
+# follows the image: 1.2 px for 128 px, 9.3 px for 1024 px); a finer space re-centred on the
+# coarse maximum (the paper's rescaling, Figure 7b) takes every flow vector's line again
+# (foe_from_flow) over +-3 % of the diagonal, and its readout foe_star reads the FOE as the
+# coarse maximum plus the fine offset (offset_by).
+# Pipeline: step 1 votes into (r, theta), step 2 its peaks, step 3 votes into the coarse FOE
+# space, step 4 its peak, step 5 the fine votes; after 5 steps foe_star holds the FOE.
 name: foe
 description: Focus of expansion by two Hough levels, flow -> (r, theta) -> (foe_x, foe_y).
 retina: input
@@ -22,7 +26,7 @@ populations:
     kind: parameter
     doc: H(r, theta); radial flow puts its maxima on a circle through the origin.
     axes:
-      - {name: r, range: [-256, 256], bins: 1025, units: px}
+      - {name: r, range: [-diagonal, diagonal], bins: 1025, units: px}
       - {name: theta, range: [-1.5707963267948966, 1.5620696805349010], bins: 360, units: rad}
     unit: {function: accumulator, mode: integrate}
     sites: {votes: {function: sum}}
@@ -31,7 +35,7 @@ populations:
     doc: Local maxima of C(r, theta) (winner-take-all); the other units fall silent.
     fields: [output]
     axes:
-      - {name: r, range: [-256, 256], bins: 1025, units: px}
+      - {name: r, range: [-diagonal, diagonal], bins: 1025, units: px}
       - {name: theta, range: [-1.5707963267948966, 1.5620696805349010], bins: 360, units: rad}
     unit: {function: winner_take_all, radius: 1}
     sites: {input: {function: sum}}
@@ -39,18 +43,26 @@ populations:
     kind: parameter
     doc: H(foe_x, foe_y) from the lines; its maximum is the focus of expansion.
     axes:
-      - {name: foe_x, range: [-0.5, 191.5], bins: 385, units: px}
-      - {name: foe_y, range: [-0.5, 191.5], bins: 385, units: px}
+      - {name: foe_x, range: [-1.25 * width, 2.25 * width], bins: 385, units: px}
+      - {name: foe_y, range: [-1.25 * height, 2.25 * height], bins: 385, units: px}
     unit: {function: accumulator, mode: replace}   # re-voted from the current peaks
     sites: {votes: {function: sum}}
   foe_peaks:
     kind: parameter
     fields: [output]
     axes:
-      - {name: foe_x, range: [-0.5, 191.5], bins: 385, units: px}
-      - {name: foe_y, range: [-0.5, 191.5], bins: 385, units: px}
+      - {name: foe_x, range: [-1.25 * width, 2.25 * width], bins: 385, units: px}
+      - {name: foe_y, range: [-1.25 * height, 2.25 * height], bins: 385, units: px}
     unit: {function: winner_take_all, radius: 2}
     sites: {input: {function: sum}}
+  foe_fine:
+    kind: parameter
+    doc: H(d_foe_x, d_foe_y) around the coarse maximum; every flow vector votes along its line.
+    axes:
+      - {name: d_foe_x, range: [-0.03 * diagonal, 0.03 * diagonal], bins: 241, units: px}
+      - {name: d_foe_y, range: [-0.03 * diagonal, 0.03 * diagonal], bins: 241, units: px}
+    unit: {function: accumulator, mode: replace}   # re-voted as the coarse readout settles
+    sites: {votes: {function: sum}}
 links:
   line_votes:
     kind: constraint
@@ -70,9 +82,24 @@ links:
     delta: 0.5
     params: {origin: [0, 0], parametrisation: foe}
   foe_wta: {kind: one_to_one, from: foe, to: foe_peaks.input}
-  foe_star:
+  foe_coarse_star:
     kind: readout
     from: foe_peaks
     values_from: foe          # refine on the accumulator, not the silent WTA neighbours
+    refine: centroid
+    radius: 2
+  foe_fine_votes:
+    kind: constraint
+    from: flow
+    fields: [u, v]
+    to: foe_fine.votes
+    relation: foe_from_flow
+    readouts: [foe_coarse_star]
+    delta: 0.5
+    params: {min_speed: 1.0e-6, centre: [foe_coarse_star]}
+  foe_star:                   # the FOE: the coarse maximum plus the fine offset
+    kind: readout
+    from: foe_fine
+    offset_by: foe_coarse_star
     refine: centroid
     radius: 2

@@ -17,8 +17,8 @@ from netsim.stimuli.scenes import plane_approach, random_points, translation_flo
 CONFIGS = ["configs/foe_plane.yaml", "configs/foe_points.yaml", "configs/foe_motorcycle.yaml"]
 
 
-def run_foe(config, flow=None, steps=4):
-    """FOE readout after the network's 4-step pipeline; ``flow`` replaces the input."""
+def run_foe(config, flow=None, steps=5):
+    """FOE readout after the network's 5-step pipeline; ``flow`` replaces the input."""
     sim = netsim.load(config)
     if flow is not None:
         pop = sim.model.populations["flow"]
@@ -113,7 +113,7 @@ def test_baselines_find_the_foe_on_clean_data_and_least_squares_breaks_on_outlie
 
 def test_time_to_adjacency_within_two_percent_for_the_plane():
     sim = netsim.load("configs/tta_plane.yaml")
-    sim.step(6)
+    sim.step(7)
     t = sim.model.readouts["tta_star"].read().best[0]
     truth = sim.stimulus.meta["truth"]["t"]
     assert truth == pytest.approx((1000.0 - 20.0) / 20.0)

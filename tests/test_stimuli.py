@@ -230,10 +230,18 @@ def test_image_sequence_validates_on_construction():
     assert info.value.key == "depth"
     assert "(3, 4, 4)" in str(info.value) and "(2, 4, 4)" in str(info.value)
     flow = np.zeros((1, 4, 4, 2))
-    flow[0, 1, 1, 0] = np.nan
-    with pytest.raises(NetsimError, match="non-finite") as info:
+    flow[0, 1, 1, 0] = np.inf
+    with pytest.raises(NetsimError, match="infinite") as info:
         ImageSequence(np.zeros((2, 4, 4)), flow=flow)
     assert info.value.key == "flow"
+    # NaN marks an unknown value in flow or depth (issue 11); in frames it is refused.
+    flow[0, 1, 1, 0] = np.nan
+    assert np.isnan(ImageSequence(np.zeros((2, 4, 4)), flow=flow).flow[0, 1, 1, 0])
+    frames = np.zeros((2, 4, 4))
+    frames[1, 2, 2] = np.nan
+    with pytest.raises(NetsimError, match="non-finite") as info:
+        ImageSequence(frames)
+    assert info.value.key == "frames"
     frames = np.zeros((2, 3, 3), dtype=np.float32)
     seq = ImageSequence(frames)
     assert seq.frames.dtype == np.float64 and frames.dtype == np.float32

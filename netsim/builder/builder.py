@@ -38,8 +38,9 @@ class Model:
             g.add_edge(m.source.name, m.family.target.name, key=m.name, kind="mask")
         for name, link in self.links.items():  # b1* of a decomposition reaches the target
             for r in getattr(link, "readouts", {}).values():
-                g.add_edge(r.source.name, link.target.name, key=f"{r.name}>{name}",
-                           kind="readout")
+                for pop in sorted(r.peak_sources):
+                    g.add_edge(pop, link.target.name, key=f"{r.name}>{name}",
+                               kind="readout")
         return g
 
     def pipeline_depth(self) -> dict[str, int]:
@@ -116,6 +117,10 @@ def build(spec: NetworkSpec, retina: tuple[int, int] | None = None,
             vf = ls.params.get("values_from")
             readouts[name] = LINK_KINDS[ls.kind].cls(ls, pops[ls.source],
                                                      pops[vf] if vf else None)
+    for name, ro in readouts.items():  # coarse-to-fine: a readout of offsets reads its base
+        base = spec.links[name].params.get("offset_by")
+        if base is not None:
+            ro.offset_by = readouts[base]
     for name, ls in spec.links.items():
         if LINK_KINDS[ls.kind].targets_link or LINK_KINDS[ls.kind].no_target:
             continue

@@ -248,14 +248,22 @@ def foe_from_lines(src: Sources, space: Space, params: dict) -> Votes:
     return _line_points(nx, ny, c, space)
 
 
-@relation("foe_from_flow", inputs=("u", "v"),
-          params={"min_speed": MIN_SPEED})
+CENTRE = List(Scalar("str"), default=[], max_items=1,
+              doc="Coarse-to-fine: vote into offsets (d_x, d_y) around this readout's FOE "
+                  "(the paper's rescaling around a maximum); empty: absolute positions.")
+
+
+@relation("foe_from_flow", inputs=("u", "v"), readouts=None,
+          params={"min_speed": MIN_SPEED, "centre": CENTRE})
 def foe_from_flow(src: Sources, space: Space, params: dict) -> Votes:
     """The focus of expansion in one transform: a flow vector to every FOE on its line.
 
     <(x, y, u, v), (x_F, y_F), (x_F - x) v - (y_F - y) u = 0>: under pure translation the
     FOE lies on the line through (x, y) along (u, v) (Section 3's two levels composed).
-    Axes in pixels, x-like first.
+    Axes in pixels, x-like first.  With ``centre: [readout]`` the axes are offsets
+    ``(x_F - c_x, y_F - c_y)`` around that readout's FOE ``c``: a finer space re-centred
+    on a coarse winner, so an image of any size gets sub-pixel FOEs from a coarse space
+    sized to it (``networks/foe.yaml``); no readout yet, no vote.
 
     Example network: ``networks/foe_direct.yaml``.
 
@@ -291,4 +299,10 @@ def foe_from_flow(src: Sources, space: Space, params: dict) -> Votes:
         nx = np.where(ok, -v / speed, np.nan)
         ny = np.where(ok, u / speed, np.nan)
     c = nx * src.coords[0] + ny * src.coords[1]
+    if params["centre"]:
+        r = src.readouts.get(params["centre"][0])
+        if r is None or not r.found:
+            c = np.full_like(c, np.nan)
+        else:
+            c = c - nx * r.best[0] - ny * r.best[1]
     return _line_points(nx, ny, c, space)

@@ -6,16 +6,19 @@ import numpy as np
 
 from netsim.relations import Sources, Space, Votes, relation
 from netsim.relations.lines import MIN_SPEED, ORIGIN
-from netsim.spec.schema import Scalar
+from netsim.spec.schema import List, Scalar
 
 
-@relation("time_to_adjacency", inputs=("u", "v"), readouts=1, params={
+@relation("time_to_adjacency", inputs=("u", "v"), readouts=None, params={
     "origin": ORIGIN,
     "foe_scale": Scalar("float", default=1.0, exclusive_minimum=0.0,
                         doc="The FOE in pixels is origin + foe_scale * readout value: 1 for "
                             "a readout in pixels (parametrisation: foe), 2 for the paper's "
                             "(a, b)."),
     "min_speed": MIN_SPEED,
+    "centre": List(Scalar("str"), default=[], max_items=1,
+                   doc="Coarse-to-fine: vote for t - t* around this readout's time (the "
+                       "paper's rescaling around a maximum); empty: t itself."),
 })
 def time_to_adjacency(src: Sources, space: Space, params: dict) -> Votes:
     """<(FOE_x, FOE_y, x, y, u, v), (t), t = d / |v|>, d the image distance to the FOE.
@@ -26,7 +29,8 @@ def time_to_adjacency(src: Sources, space: Space, params: dict) -> Votes:
     the flow as a displacement per frame, t is in frames: for a camera approaching a
     point at depth Z by T_z per frame, d / |flow| = (Z - T_z) / T_z, the number of frames
     from the second frame of the pair until contact.  No votes while the readout has no
-    peak.
+    peak.  The first readout the link names is the FOE; with ``centre: [tta_coarse_star]``
+    the votes are offsets ``t - t*`` from that readout's time, into a finer space.
 
     Example network: ``networks/time_to_adjacency.yaml``.
 
@@ -65,4 +69,7 @@ def time_to_adjacency(src: Sources, space: Space, params: dict) -> Votes:
     d = np.hypot(src.coords[0] - fx, src.coords[1] - fy)
     with np.errstate(divide="ignore", invalid="ignore"):
         t = np.where(speed > params["min_speed"], d / speed, np.nan)
+    if params.get("centre"):
+        coarse = src.readouts.get(params["centre"][0])
+        t = t - coarse.best[0] if coarse is not None and coarse.found else np.full(n, np.nan)
     return Votes((t[:, None],), distinct=True)

@@ -114,6 +114,9 @@ def _scalar(node: Scalar) -> dict:
             out["enum"] = sorted(names, key=str) + ([None] if node.nullable else [])
     elif t == "int":
         out["type"] = _types(["integer"], node.nullable)
+    elif t == "quantity":
+        # A number, a fraction string, or an expression over stimulus quantities.
+        out["type"] = _types(["number", "string"], node.nullable)
     elif t == "float":
         # A number, or a string such as "1/6": `pattern` applies to strings only and the
         # bounds to numbers only, so one schema states both.
@@ -121,7 +124,7 @@ def _scalar(node: Scalar) -> dict:
         out["pattern"] = FRACTION_PATTERN
     else:  # pragma: no cover - schema bug
         raise AssertionError(f"unknown scalar type {t}")
-    if t in ("int", "float"):
+    if t in ("int", "float", "quantity"):
         if node.minimum is not None:
             out["minimum"] = node.minimum
         if node.exclusive_minimum is not None:

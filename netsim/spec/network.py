@@ -41,8 +41,15 @@ DEFAULT_MAX_BYTES = 2 * 1024**3
 # ----------------------------------------------------------------------------- schema
 
 NAME = Scalar("str", doc="A name: letters, digits and _.")
-RANGE = List(Scalar("float"), min_items=2, max_items=2,
-             doc="[low, high] of the axis; bin centres run from low to high inclusive.")
+RANGE = List(Scalar("quantity", doc="A number, or an expression over stimulus quantities "
+                                     "(width, height, diagonal, focal_length, n_frames, "
+                                     "n_records, speed_max, distance_max), e.g. "
+                                     "2 * width, resolved when the network is built for a "
+                                     "stimulus."),
+             min_items=2, max_items=2,
+             doc="[low, high] of the axis; bin centres run from low to high inclusive. "
+                 "Either may be an expression over stimulus quantities "
+                 "(docs/your-data.md): the space then follows the data.")
 AXIS = Obj(
     {
         "name": Scalar("str", doc="Axis name, e.g. omega_y (used in plots and readouts)."),
@@ -205,6 +212,13 @@ class NetworkSpec:
     # filled in): what `netsim validate --expand` prints.
     declared: Mapping[str, Any] | None = field(default=None, compare=False, repr=False)
 
+    @property
+    def sized_from_data(self) -> list[tuple[str, int]]:
+        """``(population, axis index)`` of every axis whose range is an expression over
+        stimulus quantities, still to be resolved (:func:`resolve_network`)."""
+        return [(name, i) for name, p in self.populations.items()
+                for i, a in enumerate(p.axes) if any(isinstance(v, str) for v in a["range"])]
+
     def shape_of(self, pop: str, retina: tuple[int, int] | None = None) -> tuple[int, ...]:
         p = self.populations[pop]
         if p.kind == "retinotopic":
@@ -297,6 +311,8 @@ def network_from_data(data: Any, lines: LineMap | None = None, file: str | None 
         for i, a in enumerate(axes):
             lo, hi = a["range"]
             apath = path + (("axes", i) if p["kind"] == "parameter" else ("axis",))
+            if isinstance(lo, str) or isinstance(hi, str):
+                continue  # sized from the data: checked when resolved (resolve_network)
             if not hi > lo:
                 raise ctx.error(apath + ("range",), f"expected low < high, found [{lo}, {hi}]")
         names = [a["name"] for a in axes]
@@ -351,6 +367,57 @@ def network_from_data(data: Any, lines: LineMap | None = None, file: str | None 
             check_fn(spec, link, lambda key, msg, _n=name: ctx.error(("links", _n) + key, msg))
     _check_site_fields(spec, ctx)
     return spec
+
+
+def resolve_network(spec: NetworkSpec, quantities: Mapping[str, float | None]
+                    ) -> NetworkSpec:
+    """``spec`` with every axis range that names stimulus quantities evaluated for
+    ``quantities`` (:mod:`netsim.spec.quantities`); ``spec`` itself when there are none.
+
+    An expression that names a quantity the stimulus lacks, or a range that comes out
+    empty, is a one-line error naming the axis's line.
+
+    Examples
+    --------
+    >>> spec = network_from_data({"name": "n", "populations": {"foe": {
+    ...     "kind": "parameter", "axes": [
+    ...         {"name": "x", "range": ["-width", "2 * width"], "bins": 5}]}}})
+    >>> spec.sized_from_data
+    [('foe', 0)]
+    >>> resolve_network(spec, {"width": 64}).populations["foe"].axes[0]["range"]
+    (-64.0, 128.0)
+    >>> resolve_network(spec, {"width": 0})
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: populations.foe.axes.0.range: sized from the data as ...
+    """
+    from netsim.spec.quantities import evaluate, names_in
+    from netsim.spec.schema import thawed
+
+    todo = spec.sized_from_data
+    if not todo:
+        return spec
+    data = thawed(spec.declared if spec.declared is not None else spec.raw)
+    ctx = Context(spec.lines, spec.file)
+    for pop, i in todo:
+        p = spec.populations[pop]
+        path = ("populations", pop) + (("axes", i) if p.kind == "parameter" else ("axis",))
+        axis = data["populations"][pop]["axes"][i] if p.kind == "parameter" \
+            else data["populations"][pop]["axis"]
+        exprs = list(p.axes[i]["range"])
+        try:
+            values = [evaluate(e, quantities) if isinstance(e, str) else float(e)
+                      for e in exprs]
+        except ValueError as exc:
+            raise ctx.error(path + ("range",), f"sized from the data as {exprs}: "
+                            f"{exc}") from None
+        if not values[1] > values[0]:
+            used = sorted({n for e in exprs if isinstance(e, str) for n in names_in(e)})
+            given = ", ".join(f"{n}={quantities.get(n)!r}" for n in used)
+            raise ctx.error(path + ("range",), f"sized from the data as {exprs} = "
+                            f"{values} for this stimulus ({given}); expected low < high")
+        axis["range"] = values
+    return network_from_data(data, spec.lines, spec.file)
 
 
 def _check_site_fields(spec: NetworkSpec, ctx: Context) -> None:

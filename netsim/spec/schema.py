@@ -33,7 +33,9 @@ class Scalar(Node):
     """A leaf value.
 
     ``type`` is one of ``"int"``, ``"float"`` (an int, a float, or a fraction string such
-    as ``"1/6"``), ``"str"``, ``"bool"``, ``"any"``.  ``choices`` is a tuple or a callable
+    as ``"1/6"``), ``"quantity"`` (a float, or an expression over stimulus quantities such
+    as ``"2 * width"``, resolved at build time: :mod:`netsim.spec.quantities`), ``"str"``,
+    ``"bool"``, ``"any"``.  ``choices`` is a tuple or a callable
     returning the allowed names (a registry).
     """
 
@@ -167,6 +169,10 @@ def _check_scalar(value: Any, node: Scalar, path: KeyPath, ctx: Context) -> Any:
     t = node.type
     if t == "any":
         return value
+    if t == "quantity" and isinstance(value, str) and to_float(value) is None:
+        return _check_quantity(value, path, ctx)
+    if t == "quantity":
+        t = "float"
     if t == "bool":
         if not isinstance(value, bool):
             raise ctx.error(path, f"expected true or false, found {_describe(value)}")
@@ -204,6 +210,18 @@ def _check_scalar(value: Any, node: Scalar, path: KeyPath, ctx: Context) -> Any:
     if node.maximum is not None and value > node.maximum:
         raise ctx.error(path, f"expected a number <= {node.maximum}, found {value!r}")
     return value
+
+
+def _check_quantity(value: str, path: KeyPath, ctx: Context) -> str:
+    """An expression over stimulus quantities (:mod:`netsim.spec.quantities`), kept as
+    text until a stimulus resolves it."""
+    from netsim.spec.quantities import names_in
+
+    try:
+        names_in(value)
+    except ValueError as exc:
+        raise ctx.error(path, str(exc)) from None
+    return value.strip()
 
 
 def _check_fields(data: dict, fields: Mapping[str, Node], path: KeyPath, ctx: Context,

@@ -1,7 +1,9 @@
 """Reading and writing image sequences and 3-D tracks as ``.npz`` archives.
 
-Image sequences: ``frames (T, H, W)`` (required, T >= 2), optional ``flow (T-1, H, W, 2)``,
-``depth (T, H, W)`` and scalar ``focal_length``.  Tracks: ``positions (T, N, 3)``,
+Image sequences: ``frames (T, H, W)`` (T >= 2; optional when the network reads flow),
+``flow (T-1, H, W, 2)``, ``depth (T, H, W)`` or a static ``(H, W)``, and scalar
+``focal_length``; NaN in flow or depth marks where they are unknown (a hole in a disparity
+map: no vote there).  Tracks: ``positions (T, N, 3)``,
 ``velocities (T, N, 3)``, optional integer ``labels (N,)``.  Any other key is an error, so
 that a misspelt ``dpeth`` is reported rather than silently ignored.  ``name`` and ``meta``
 are not stored: a loaded object is named after the file's stem.
@@ -106,10 +108,14 @@ def load_image_sequence(path: PathLike) -> ImageSequence:
     (2, 4, 4)
     """
     file = os.fspath(path)
-    arrays = _read_npz(file, SEQUENCE_KEYS, ("frames",))
+    arrays = _read_npz(file, SEQUENCE_KEYS, ())
+    if "frames" not in arrays and "flow" not in arrays:
+        raise NetsimError("missing required key 'frames' (or 'flow', for a network that "
+                          "reads flow); the file has: " + (", ".join(arrays) or "no arrays"),
+                          file=file, key="frames")
     try:
         return ImageSequence(
-            arrays["frames"],
+            arrays.get("frames"),
             flow=arrays.get("flow"),
             depth=arrays.get("depth"),
             focal_length=arrays.get("focal_length"),
@@ -205,7 +211,7 @@ def save_image_sequence(seq: ImageSequence, path: PathLike) -> None:
     100.0
     """
     seq.validate()
-    arrays = {"frames": seq.frames}
+    arrays = {} if seq.frames is None else {"frames": seq.frames}
     for key in ("flow", "depth", "focal_length"):
         value = getattr(seq, key)
         if value is not None:

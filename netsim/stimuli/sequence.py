@@ -67,11 +67,19 @@ class ImageSequence:
     def __post_init__(self) -> None:
         # frozen=True forbids normal assignment; object.__setattr__ is the documented way
         # to normalise fields of a frozen dataclass during construction.
-        object.__setattr__(self, "frames", _as_float_array(self.frames, "frames"))
+        if self.frames is not None:
+            object.__setattr__(self, "frames", _as_float_array(self.frames, "frames"))
+        elif self.flow is None:
+            raise NetsimError("an image sequence needs frames (T, H, W), or at least flow "
+                              "(T-1, H, W, 2) for a network that reads flow", key="frames")
         for key in ("flow", "depth"):
             value = getattr(self, key)
             if value is not None:
                 object.__setattr__(self, key, _as_float_array(value, key))
+        if self.depth is not None and self.depth.ndim == 2:  # a static depth map
+            t = self.n_frames if self.frames is not None or self.flow is None \
+                else self.flow.shape[0] + 1
+            object.__setattr__(self, "depth", np.broadcast_to(self.depth, (t, *self.depth.shape)))
         if self.focal_length is not None:
             focal = np.asarray(self.focal_length)
             if focal.shape != () or not np.issubdtype(focal.dtype, np.number):
@@ -84,12 +92,16 @@ class ImageSequence:
 
     @property
     def n_frames(self) -> int:
-        """Number of frames T."""
+        """Number of frames T (of the flow plus one, when there are no frames)."""
+        if self.frames is None:
+            return self.flow.shape[0] + 1 if self.flow.ndim == 4 else 0
         return self.frames.shape[0]
 
     @property
     def shape(self) -> tuple[int, int]:
         """Image shape ``(H, W)``."""
+        if self.frames is None:
+            return self.flow.shape[1], self.flow.shape[2]
         return self.frames.shape[1], self.frames.shape[2]
 
     def validate(self) -> None:
@@ -109,13 +121,19 @@ class ImageSequence:
 (T-1, H, W, 2) = (1, 3, 3, 2)
         """
         frames = self.frames
-        if frames.ndim != 3 or frames.shape[0] < 2:
-            raise NetsimError(
-                shape_message("frames", frames.shape, "(T, H, W) with T >= 2"), key="frames"
-            )
-        t, h, w = frames.shape
+        if frames is None:
+            if self.flow.ndim != 4 or self.flow.shape[-1] != 2 or self.flow.shape[0] < 1:
+                raise NetsimError(shape_message("flow", self.flow.shape,
+                                                "(T-1, H, W, 2) with T >= 2"), key="flow")
+            t, h, w = self.flow.shape[0] + 1, *self.flow.shape[1:3]
+        else:
+            if frames.ndim != 3 or frames.shape[0] < 2:
+                raise NetsimError(
+                    shape_message("frames", frames.shape, "(T, H, W) with T >= 2"),
+                    key="frames")
+            t, h, w = frames.shape
         expected = {"flow": (t - 1, h, w, 2), "depth": (t, h, w)}
-        patterns = {"flow": "(T-1, H, W, 2)", "depth": "(T, H, W)"}
+        patterns = {"flow": "(T-1, H, W, 2)", "depth": "(T, H, W) or (H, W)"}
         for key in ("frames", "flow", "depth"):
             value = getattr(self, key)
             if value is None:
@@ -124,9 +142,15 @@ class ImageSequence:
                 raise NetsimError(
                     shape_message(key, value.shape, patterns[key], expected[key]), key=key
                 )
-            if not np.isfinite(value).all():
-                bad = int(np.size(value) - np.count_nonzero(np.isfinite(value)))
-                raise NetsimError(f"key '{key}' has {bad} non-finite values (NaN or inf)", key=key)
+            # NaN in flow or depth means "not known there" (a hole in a disparity map):
+            # no record and no vote there.  Frames, and infinities anywhere, must be finite.
+            bad_values = ~np.isfinite(value) if key == "frames" else np.isinf(value)
+            if bad_values.any():
+                what = "non-finite values (NaN or inf)" if key == "frames" \
+                    else "infinite values (NaN marks unknown values; inf is refused)"
+                raise NetsimError(f"key '{key}' has {int(bad_values.sum())} {what}", key=key)
+            if key != "frames" and np.isnan(value).all():
+                raise NetsimError(f"key '{key}' is NaN (unknown) everywhere", key=key)
         if self.focal_length is not None and not (
             math.isfinite(self.focal_length) and self.focal_length > 0
         ):

@@ -291,7 +291,7 @@ class ConstraintLinks(LinkFamily):
     @property
     def upstream(self) -> set[str]:
         """Populations whose state this family reads (the source and readouts' sources)."""
-        return {self.source.name} | {r.source.name for r in self.readouts.values()}
+        return {self.source.name}.union(*(r.upstream for r in self.readouts.values()))
 
     @property
     def n_links(self) -> int:

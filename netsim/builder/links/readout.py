@@ -40,6 +40,11 @@ PARAMS = {
                               "a winner-take-all population; default: the source."),
     "values_field": Scalar("str", default=None, nullable=True,
                            doc="Field of values_from; default: its output."),
+    "offset_by": Scalar("str", default=None, nullable=True,
+                        doc="A readout of a coarser space whose best value this space's "
+                            "axes are offsets from (coarse-to-fine re-centring): the values "
+                            "read are that value plus the offsets, on its axes. No peak "
+                            "there: none here."),
 }
 
 
@@ -124,6 +129,24 @@ class ReadoutLinks:
             if g is not None and g not in other.fields:
                 raise error(("values_field",), f"population '{vf}' has no field '{g}'"
                             + closest(g, other.fields))
+        base = p.get("offset_by")
+        if base is not None:
+            readouts = [n for n, ls in spec.links.items() if ls.kind == "readout"]
+            if base not in readouts or base == link.name:
+                raise error(("offset_by",), f"no other readout named '{base}'; expected one "
+                            f"of {', '.join(r for r in readouts if r != link.name)}"
+                            + closest(base, readouts))
+            seen, name = {link.name}, base
+            while name is not None:  # a chain of offsets must end
+                if name in seen:
+                    raise error(("offset_by",), f"readouts offset each other in a circle "
+                                f"through '{name}'")
+                seen.add(name)
+                name = spec.links[name].params.get("offset_by")
+            other = spec.populations[spec.links[base].source]
+            if len(other.axes) != len(src.axes):
+                raise error(("offset_by",), f"readout '{base}' has {len(other.axes)} axes "
+                            f"but '{src.name}' has {len(src.axes)}; offsets add axis by axis")
 
     def __init__(self, spec, source, values=None):
         self.name = spec.name
@@ -141,10 +164,29 @@ class ReadoutLinks:
         self.refine = p.get("refine", "centroid")
         self.radius = int(p.get("radius", 1))
         self.axes = tuple(a["name"] for a in source.axes)
+        self.offset_by = None  # the coarse readout, wired by the builder (offset_by)
 
     @property
     def n_links(self) -> int:
         return self.source.size
+
+    @property
+    def upstream(self) -> set[str]:
+        """Populations this readout's value depends on (its source, values_from and the
+        readouts it is an offset from)."""
+        out = {self.source.name, self.values_pop.name}
+        if self.offset_by is not None:
+            out |= self.offset_by.upstream
+        return out
+
+    @property
+    def peak_sources(self) -> set[str]:
+        """The populations whose peaks this readout reports (its source, and those of the
+        readouts it is an offset from): the path its value takes through the network."""
+        out = {self.source.name}
+        if self.offset_by is not None:
+            out |= self.offset_by.peak_sources
+        return out
 
     @property
     def reads(self):
@@ -161,10 +203,14 @@ class ReadoutLinks:
         # Peaks depend only on these two arrays: reuse the last answer while they are equal
         # (a relation reading several readouts evaluates them every step).
         last = getattr(self, "_last", None)
-        if last is not None and np.array_equal(last[0], x) and np.array_equal(last[1], vals):
+        base = self.offset_by.read() if self.offset_by is not None else None
+        if last is not None and np.array_equal(last[0], x) and np.array_equal(last[1], vals) \
+                and _same(last[3], base):
             return last[2]
         result = self._peaks(x, vals, centres)
-        self._last = (x.copy(), vals.copy(), result)
+        if self.offset_by is not None:
+            result = _offset(result, base)
+        self._last = (x.copy(), vals.copy(), result, base)
         return result
 
     def _peaks(self, x: np.ndarray, vals: np.ndarray, centres: list) -> ReadoutValue:
@@ -191,6 +237,22 @@ class ReadoutLinks:
         return {"population": self.source.name, "axes": list(r.axes),
                 "values": r.values.tolist(), "confidence": r.confidence.tolist(),
                 "bins": r.bins.tolist()}
+
+
+def _same(a: ReadoutValue | None, b: ReadoutValue | None) -> bool:
+    if a is None or b is None:
+        return a is b
+    return np.array_equal(a.values, b.values)
+
+
+def _offset(fine: ReadoutValue, base: ReadoutValue) -> ReadoutValue:
+    """``fine``'s offsets added to ``base``'s best value, on ``base``'s axes."""
+    if not base.found:
+        ndim = len(base.axes)
+        return ReadoutValue(base.axes, np.zeros((0, ndim)), np.zeros(0),
+                            np.zeros((0, ndim), int))
+    return ReadoutValue(base.axes, fine.values + base.best[None, :], fine.confidence,
+                        fine.bins)
 
 
 def readout_report(model, stimulus=None) -> dict:
