@@ -125,6 +125,8 @@ def run_experiment(exp: ExperimentSpec, out: str | Path, *, steps: int | None = 
 
         # Winning values of every readout family; errors where the stimulus knows the truth.
         result["readouts"] = _jsonable(readout_report(sim.model, sim.stimulus))
+    if not interrupted:
+        result.update(_jsonable(_answer(sim)))
     if interrupted:
         result["interrupted_at_step"] = sim.n_steps
     if run["settle_tol"] is not None:
@@ -133,6 +135,16 @@ def run_experiment(exp: ExperimentSpec, out: str | Path, *, steps: int | None = 
     result["figures"] = [str(p.name) for p in figures]
     atomic.write_text(out / "result.json", json.dumps(result, indent=2) + "\n")
     return result
+
+
+def _answer(sim: Simulator) -> dict:
+    """``estimate``, ``errors`` and ``warnings`` of result.json
+    (:func:`netsim.analysis.answer.answer`); a network without readouts has none."""
+    from netsim.analysis.answer import answer
+
+    if not sim.model.readouts:
+        return {}
+    return answer(sim)
 
 
 def write_figures(sim: Simulator, out: Path) -> list[Path]:

@@ -221,7 +221,19 @@ def cmd_run(args) -> int:
         f"{result['steps']} steps"
     print(f"{out}: {state} in {result['seconds']:.2f} s" + (": " + ", ".join(bits) if bits
                                                            else ""))
+    _print_answer(result)
     return 1 if result["interrupted"] else 0
+
+
+def _print_answer(result: dict) -> None:
+    """The estimate in physical units, errors against the truth, and warnings (stderr)."""
+    from netsim.analysis.answer import format_answer
+
+    if "estimate" not in result:
+        return
+    for line in format_answer(result):
+        stream = sys.stderr if line.startswith("warning:") else sys.stdout
+        print(("netsim: " + line) if stream is sys.stderr else line, file=stream)
 
 
 def cmd_step(args) -> int:

@@ -307,16 +307,40 @@ def load_config(path: str | Path, overrides: Sequence[str] = ()) -> ExperimentSp
             set_path(net_data, kp, value, origin, sub)
         network = network_from_data(net_data, sub, str(path))
     elif isinstance(cfg["network"], str):
-        net_path = (path.parent / cfg["network"]).resolve()
-        if not net_path.is_file():
+        net_path = _network_path(cfg["network"], path.parent)
+        if net_path is None:
+            from netsim.shipped import shipped_names
+
             raise ctx.error(("network",), f"network file '{cfg['network']}' not found "
-                            f"(looked for {net_path})")
+                            f"(looked for {(path.parent / cfg['network']).resolve()}); a bare "
+                            f"name may name a shipped network: "
+                            f"{', '.join(shipped_names('networks'))}"
+                            + closest(Path(cfg["network"]).stem, shipped_names("networks")))
         network = load_network(net_path, net_overrides)
     else:
         raise ctx.error(("network",), "expected the path of a network file")
     _check_references(cfg, network, ctx)
     name = cfg["name"] or path.stem
     return ExperimentSpec(name, frozen(cfg), network, str(path), path.parent, lines)
+
+
+def _network_path(name: str, folder: Path) -> Path | None:
+    """A config's ``network``: a file relative to the config's folder, or else, for a bare
+    name (``rigid_motion_great_circle``, with or without ``.yaml``), the shipped network
+    of that name; None when neither exists."""
+    candidate = (folder / name).resolve()
+    if candidate.is_file():
+        return candidate
+    bare = Path(name)
+    if len(bare.parts) == 1 and bare.suffix in ("", ".yaml"):
+        if (folder / f"{bare.stem}.yaml").is_file():
+            return (folder / f"{bare.stem}.yaml").resolve()
+        from netsim.shipped import shipped_dir
+
+        shipped = shipped_dir() / "networks" / f"{bare.stem}.yaml"
+        if shipped.is_file():
+            return shipped.resolve()
+    return None
 
 
 def _check_references(cfg: dict, net: NetworkSpec, ctx: Context) -> None:

@@ -1,0 +1,263 @@
+"""What a run found, said in physical units, with its errors and warnings.
+
+:func:`answer` is what ``netsim run`` prints and writes to ``result.json`` beside the raw
+readouts:
+
+``estimate``
+    One entry per *final* readout (one that no link of the network reads: ``foe_star``,
+    ``tta_star``, ...) with its best value on each axis in the axis's units; for a
+    rigid-motion network also ``rigid``: omega, |Omega|, x_b, v_b, the screw axis and the
+    members (:func:`netsim.analysis.rigid.estimate_dict`).
+``errors``
+    Against the stimulus's truth where it has one: per readout axis, and the rigid
+    motion's (:func:`netsim.analysis.rigid.motion_errors`).
+``warnings``
+    A space whose winner sits on the edge of an axis, within the readout's refinement
+    radius of it (the truth may lie outside the range: widen it, or size it from the
+    data), or that holds almost no votes (fewer than ``min_votes``): each names the
+    population, the axis and the setting to change.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+#: A space with fewer votes than this (the sum of its accumulator's H) is "almost empty".
+DEFAULT_MIN_VOTES = 3.0
+
+
+def final_readouts(model) -> list[str]:
+    """Readout families no link reads: the network's answers.
+
+    Examples
+    --------
+    >>> import netsim
+    >>> final_readouts(netsim.load("configs/tta_plane.yaml").model)
+    ['tta_star']
+    """
+    read = set()
+    for link in model.links.values():
+        read |= set(getattr(link, "readouts", {}) or {})
+    for ro in model.readouts.values():
+        if ro.offset_by is not None:
+            read.add(ro.offset_by.name)
+    return [n for n in model.readouts if n not in read]
+
+
+def _axis_units(model, ro) -> list[tuple[str, str]]:
+    base = ro
+    while base.offset_by is not None:  # an offset readout reports on its base's axes
+        base = base.offset_by
+    return [(a["name"], a.get("units", "") or "") for a in base.source.axes]
+
+
+def space_warnings(model, min_votes: float = DEFAULT_MIN_VOTES) -> list[dict]:
+    """Warnings for the spaces behind every readout: a winner on an edge, almost no votes.
+
+    Examples
+    --------
+    >>> import netsim
+    >>> sim = netsim.load("configs/foe_points.yaml", ["populations.foe.axes.0.range=[0, 40]",
+    ...                                              "populations.foe_peaks.axes.0.range=[0, 40]"])
+    >>> sim.step(5)
+    >>> [(w["kind"], w["population"], w["axis"]) for w in space_warnings(sim.model)]
+    [('edge', 'foe_peaks', 'foe_x'), ('edge', 'foe_fine', 'd_foe_x')]
+    """
+    out = []
+    for name, ro in model.readouts.items():
+        pop = ro.values_pop
+        key = "potential" if "potential" in pop.index else pop.fields[ro.values_field]
+        total = float(np.nansum(pop.state[pop.index[key]]))
+        r = ro.read()
+        setting = f"populations.{ro.source.name}.axes"
+        if total < min_votes or not r.found:
+            out.append({
+                "kind": "empty", "readout": name, "population": pop.name, "axis": None,
+                "votes": total,
+                "message": f"space '{pop.name}' (readout {name}) holds "
+                           f"{'no' if total <= 0 else f'only {total:.3g}'} votes"
+                           f"{'' if r.found else ' and no winner'}: the data may lie outside "
+                           f"its ranges ({setting}), or nothing reached it (check the links "
+                           f"into '{pop.name}')"})
+            continue
+        # Within the refinement window of an edge: the window is cut there, and a winner
+        # there is where votes from beyond the range pile up.
+        margin = max(1, ro.radius)
+        for i, (b, a) in enumerate(zip(r.bins[0], ro.source.axes)):
+            if a["bins"] > 2 * margin + 2 and (b <= margin or b >= a["bins"] - 1 - margin):
+                side = "low" if b <= margin else "high"
+                lo, hi = a["range"]
+                out.append({
+                    "kind": "edge", "readout": name, "population": ro.source.name,
+                    "axis": a["name"], "side": side,
+                    "message": f"the winner of '{ro.source.name}' (readout {name}) is on the "
+                               f"{side} edge of axis {a['name']} (range [{lo:g}, {hi:g}]): the "
+                               f"truth may lie outside; widen {setting}.{i}.range, or size "
+                               f"it from the data (docs/your-data.md)"})
+    return out
+
+
+def answer(sim, min_votes: float = DEFAULT_MIN_VOTES) -> dict:
+    """The run's estimate in physical units, its errors against the truth, and warnings.
+
+    Examples
+    --------
+    >>> import netsim
+    >>> sim = netsim.load("configs/foe_points.yaml")
+    >>> sim.step(5)
+    >>> a = answer(sim)
+    >>> a["estimate"]["foe_star"]["units"], a["warnings"]
+    (['px', 'px'], [])
+    >>> round(a["errors"]["foe_star"]["error_norm"], 3)
+    0.012
+    """
+    from netsim.builder.links.readout import readout_report
+
+    report = readout_report(sim.model, getattr(sim, "stimulus", None))
+    estimate: dict = {}
+    errors: dict = {}
+    for name in final_readouts(sim.model):
+        entry = report[name]
+        if not entry["values"]:
+            estimate[name] = None
+            continue
+        axes = _axis_units(sim.model, sim.model.readouts[name])
+        estimate[name] = {"values": dict(zip(entry["axes"], entry["values"][0])),
+                          "units": [u for _, u in axes],
+                          "confidence": entry["confidence"][0]}
+        if "error" in entry:
+            errors[name] = {"error": entry["error"], "error_norm": entry["error_norm"],
+                            "truth": entry["truth"]}
+    from netsim.analysis import rigid
+
+    if rigid.is_rigid(sim.model) and getattr(sim, "stimulus", None) is not None \
+            and hasattr(sim.stimulus, "positions"):
+        k = min(sim.frame, sim.stimulus.n_frames - 1)
+        frame = rigid.snapshot(sim, k)
+        estimate["rigid"] = rigid.estimate_dict(frame)
+        if rigid.has_truth(sim.stimulus):
+            err = rigid.motion_errors(frame, sim.stimulus)
+            errors["rigid"] = {k: v for k, v in err.items() if k != "estimate"}
+        elif frame.members is not None and getattr(sim.stimulus, "labels", None) is not None:
+            from netsim.rigid.filtering import precision_recall
+
+            # Labels alone (a user's tracks): the members against body 0.
+            p, r = precision_recall(frame.members > 0.5, sim.stimulus.labels)
+            errors["rigid"] = {"precision": p, "recall": r}
+    warnings = space_warnings(sim.model, min_votes)
+    if "rigid" in estimate:
+        warnings += coverage_warnings(sim.model, estimate["rigid"], sim.stimulus.n_points)
+    return {"estimate": estimate, "errors": errors, "warnings": warnings}
+
+
+#: Recursive filtering keeping fewer than this fraction of the records suggests that the
+#: motion lies outside the (|Omega|, v_Tk) spaces: their peaks are then crossings of
+#: unrelated lines, not the motion, and (4.6) holds for almost no record.
+MIN_MEMBER_FRACTION = 0.1
+
+
+def coverage_warnings(model, rigid_estimate: dict, n_records: int) -> list[dict]:
+    """A rigid-motion estimate that (4.6) holds for on almost no record: the motion is
+    likely outside the spaces' ranges, which an edge test cannot see (the vote lines still
+    cross inside the space).
+
+    Examples
+    --------
+    >>> import netsim
+    >>> sim = netsim.load("configs/experiment1.yaml")
+    >>> coverage_warnings(sim.model, {"found": "motion", "n_members": 3}, 200)[0]["kind"]
+    'coverage'
+    >>> coverage_warnings(sim.model, {"found": "motion", "n_members": 200}, 200)
+    []
+    """
+    if rigid_estimate.get("found") != "motion" or "n_members" not in rigid_estimate:
+        return []
+    kept = rigid_estimate["n_members"]
+    if kept >= MIN_MEMBER_FRACTION * n_records:
+        return []
+    ranges = []
+    for k in "xyz":
+        pop = model.populations.get(f"T{k}")
+        if pop is not None:
+            (m_lo, m_hi), (v_lo, v_hi) = (a["range"] for a in pop.axes)
+            ranges.append(f"v_T{k} in [{v_lo:g}, {v_hi:g}]")
+    mag = f"|Omega| in [{m_lo:g}, {m_hi:g}] rad/frame, " if ranges else ""
+    return [{
+        "kind": "coverage", "readout": "members", "population": "members", "axis": None,
+        "message": f"recursive filtering kept {kept} of {n_records} records: the motion is "
+                   f"probably outside the spaces ({mag}{', '.join(ranges)} per frame, about "
+                   f"the origin x_b(0)); widen populations.T<k>.axes (and the T<k>_frames "
+                   f"spaces) with --set, or check that the records are 3-d flow of one "
+                   f"rigid body"}]
+
+
+def format_answer(ans: dict) -> list[str]:
+    """The lines ``netsim run`` prints: the estimate in units, errors, warnings.
+
+    Examples
+    --------
+    >>> ans = {"estimate": {"foe_star": {"values": {"foe_x": 70.0012, "foe_y": 57.9988},
+    ...                     "units": ["px", "px"], "confidence": 0.9}},
+    ...        "errors": {"foe_star": {"error_norm": 0.0017}}, "warnings": []}
+    >>> print("\\n".join(format_answer(ans)))
+    foe_star: foe_x = 70.0012 px, foe_y = 57.9988 px (error 0.0017 against the truth)
+    """
+    lines = []
+    for name, est in ans["estimate"].items():
+        if name == "rigid":
+            lines += _rigid_lines(est, ans["errors"].get("rigid"))
+            continue
+        if est is None:
+            lines.append(f"{name}: no winner")
+            continue
+        vals = ", ".join(f"{a} = {_num(v)}{' ' + u if u else ''}"
+                         for (a, v), u in zip(est["values"].items(), est["units"]))
+        err = ans["errors"].get(name)
+        tail = f" (error {_num(err['error_norm'])} against the truth)" if err else ""
+        lines.append(f"{name}: {vals}{tail}")
+    for w in ans["warnings"]:
+        lines.append(f"warning: {w['message']}")
+    return lines
+
+
+def _rigid_lines(est: dict, err: dict | None) -> list[str]:
+    if est.get("found") == "nothing":
+        return ["rigid motion: nothing found (no axis)"]
+    w = est["omega"]
+    lines = [f"rigid motion: axis omega = ({w[0]:.4f}, {w[1]:.4f}, {w[2]:.4f}) "
+             f"(azimuth {est['omega_angles_deg'][0]:.2f} deg, elevation "
+             f"{est['omega_angles_deg'][1]:.2f} deg)"]
+    if est.get("found") == "motion":
+        xb, vb = est["x_b"], est["v_b"]
+        lines.append(f"  |Omega| = {est['magnitude']:.6g} rad/frame "
+                     f"({est['rotation_deg_per_frame']:.4g} deg/frame); x_b = "
+                     f"({xb[0]:.4g}, {xb[1]:.4g}, {xb[2]:.4g}); v_b = ({vb[0]:.4g}, "
+                     f"{vb[1]:.4g}, {vb[2]:.4g}) per frame")
+        p = est["screw_point"]
+        lines.append(f"  screw axis through ({p[0]:.4g}, {p[1]:.4g}, {p[2]:.4g}), sliding "
+                     f"{est['screw_translation']:.4g} per frame along it")
+    if "n_members" in est:
+        lines.append(f"  members (recursive filtering): {est['n_members']} records")
+    if err and "omega_deg" not in err:
+        lines.append(f"  members against the labels: precision {err['precision']:.3f}, "
+                     f"recall {err['recall']:.3f}")
+    elif err:
+        bits = [f"omega {_num(err['omega_deg'])} deg"]
+        if _finite(err.get("magnitude_rel")):
+            bits.append(f"|Omega| {100 * err['magnitude_rel']:+.3f} %")
+        if _finite(err.get("v_T_rel")):
+            bits.append(f"v_T {100 * err['v_T_rel']:.3f} % of the RMS speed")
+        if _finite(err.get("precision")):
+            bits.append(f"precision {err['precision']:.3f}, recall {err['recall']:.3f}")
+        lines.append("  errors against the truth: " + "; ".join(bits))
+    return lines
+
+
+def _finite(x) -> bool:
+    return isinstance(x, (int, float)) and math.isfinite(x)
+
+
+def _num(x) -> str:
+    return f"{x:.6g}" if _finite(x) else "n/a"

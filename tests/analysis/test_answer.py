@@ -1,0 +1,94 @@
+"""`netsim run` says its answer in physical units, writes it to result.json with errors
+against the truth, and warns when a space cannot hold the answer."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from netsim.analysis.rigid import motion_errors, snapshot
+
+
+def _result(out):
+    return json.loads((out / "result.json").read_text())
+
+
+def test_foe_run_prints_and_saves_the_foe_in_pixels(cli, tmp_path):
+    rc, out, err = cli("run", "foe_points", "--out", tmp_path / "r")
+    assert rc == 0, err
+    line = next(l for l in out.splitlines() if l.startswith("foe_star:"))
+    assert "foe_x = " in line and " px" in line and "against the truth" in line
+    res = _result(tmp_path / "r")
+    est = res["estimate"]["foe_star"]
+    assert est["units"] == ["px", "px"]
+    assert np.hypot(est["values"]["foe_x"] - 50.0, est["values"]["foe_y"] - 75.0) < 0.05
+    assert res["errors"]["foe_star"]["error_norm"] == pytest.approx(
+        np.hypot(est["values"]["foe_x"] - 50.0, est["values"]["foe_y"] - 75.0))
+    assert res["warnings"] == []
+    assert list(res["estimate"]) == ["foe_star"]  # the coarse readout is not an answer
+
+
+def test_rigid_run_reports_the_motion_with_the_paper_reproductions_numbers(cli, tmp_path):
+    import netsim
+    from netsim.paper.experiments import run_rigid
+
+    rc, out, err = cli("run", "experiment2", "--out", tmp_path / "r")
+    assert rc == 0, err
+    assert "rigid motion: axis omega = (" in out and "rad/frame" in out
+    res = _result(tmp_path / "r")
+    rigid = res["estimate"]["rigid"]
+    assert rigid["found"] == "motion" and rigid["n_members"] == 200
+    run = run_rigid(netsim.shipped.resolve("experiment2", ("configs",)))
+    want = run.errors()
+    got = res["errors"]["rigid"]
+    for key in ("omega_deg", "magnitude_rel", "v_T_rel", "precision", "recall"):
+        assert got[key] == pytest.approx(want[key], rel=1e-9, abs=1e-12), key
+    assert got["omega_deg"] < 0.1 and abs(got["magnitude_rel"]) < 0.005
+    assert got["v_T_rel"] < 0.005 and got["precision"] >= 0.99 and got["recall"] >= 0.99
+    assert rigid["magnitude"] == pytest.approx(want["estimate"]["magnitude"])
+
+
+def test_rigid_estimate_without_truth_is_still_an_estimate(tmp_path):
+    import netsim
+    from netsim.analysis.answer import answer
+    from netsim.stimuli.npz import save_tracks
+
+    sim = netsim.load("configs/experiment1.yaml")
+    path = tmp_path / "tracks.npz"
+    from netsim.stimuli.tracks import Tracks
+
+    st = sim.stimulus
+    save_tracks(Tracks(st.positions, st.velocities), path)  # no labels, no truth
+    sim = netsim.load("configs/experiment1.yaml", [f"stimulus={{kind: npz, path: {path}}}"])
+    sim.step(54)
+    a = answer(sim)
+    assert "rigid" not in a["errors"]
+    assert a["estimate"]["rigid"]["found"] == "motion"
+    again = netsim.load("configs/experiment1.yaml")
+    again.step(54)
+    truth = motion_errors(snapshot(again, 8), again.stimulus)
+    assert a["estimate"]["rigid"]["magnitude"] == pytest.approx(truth["estimate"]["magnitude"])
+
+
+def test_a_range_too_small_by_hand_gets_the_edge_warning(cli, tmp_path):
+    rc, out, err = cli("run", "foe_points", "--out", tmp_path / "r",
+                       "--set", "populations.foe.axes.0.range=[0, 40]",
+                       "--set", "populations.foe_peaks.axes.0.range=[0, 40]")
+    assert rc == 0
+    assert "warning: the winner of 'foe_peaks'" in err and "high edge of axis foe_x" in err
+    assert "populations.foe_peaks.axes.0.range" in err
+    warnings = _result(tmp_path / "r")["warnings"]
+    assert ("edge", "foe_peaks", "foe_x", "high") in [
+        (w["kind"], w["population"], w["axis"], w.get("side")) for w in warnings]
+
+
+def test_a_space_left_empty_gets_the_empty_warning(cli, tmp_path):
+    rc, out, err = cli("run", "foe_points", "--out", tmp_path / "r",
+                       "--set", "links.foe_fine_votes.params.min_speed=1e9")
+    assert rc == 0
+    assert "warning: space 'foe_fine' (readout foe_star) holds no votes" in err
+    assert "foe_star: no winner" in out
+    kinds = [(w["kind"], w["population"]) for w in _result(tmp_path / "r")["warnings"]]
+    assert ("empty", "foe_fine") in kinds

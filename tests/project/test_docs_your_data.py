@@ -1,0 +1,78 @@
+"""Every code block of docs/your-data.md runs, in order, in an empty folder, and prints
+the answers the page says it prints."""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from conftest import ROOT
+
+PAGE = ROOT / "docs" / "your-data.md"
+
+
+def _blocks():
+    return re.findall(r"```(python|bash)\n(.*?)```", PAGE.read_text(encoding="utf-8"), re.S)
+
+
+def test_the_page_has_its_examples():
+    kinds = [k for k, _ in _blocks()]
+    assert kinds.count("python") >= 3 and kinds.count("bash") >= 3
+
+
+@pytest.fixture(scope="module")
+def ran(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("your_data")
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "PYTHONWARNINGS": "ignore"}
+    netsim = f"{sys.executable} -m netsim.cli.main"
+    outputs = []
+    cwd = os.getcwd()
+    os.chdir(folder)
+    try:
+        namespace: dict = {}
+        for kind, code in _blocks():
+            if kind == "python":
+                exec(compile(code, str(PAGE), "exec"), namespace)  # noqa: S102
+                continue
+            command = re.sub(r"^netsim ", netsim + " ", code.strip(), flags=re.M)
+            proc = subprocess.run(command, shell=True, capture_output=True, text=True,
+                                  env=env, timeout=300)
+            assert proc.returncode == 0, (command, proc.stderr[-2000:])
+            outputs.append(proc.stdout + proc.stderr)
+    finally:
+        os.chdir(cwd)
+    return folder, outputs
+
+
+def test_the_foe_example_prints_its_foe(ran):
+    folder, outputs = ran
+    assert "foe_star: foe_x = 251.3" in outputs[0]
+    est = json.loads((folder / "runs/my_foe/result.json").read_text())["estimate"]["foe_star"]
+    assert np.hypot(est["values"]["foe_x"] - 251.3, est["values"]["foe_y"] - 62.8) < 0.5
+
+
+def test_the_tracks_example_finds_the_body(ran):
+    folder, outputs = ran
+    assert "members (recursive filtering): 150 records" in outputs[1]
+    res = json.loads((folder / "runs/my_body/result.json").read_text())
+    rigid = res["estimate"]["rigid"]
+    Omega = np.array([0.02, -0.04, 0.03])
+    assert abs(rigid["magnitude"] / np.linalg.norm(Omega) - 1) < 0.005
+    angle = np.degrees(np.arccos(np.clip(np.dot(rigid["omega"], Omega / np.linalg.norm(Omega)),
+                                         -1, 1)))
+    assert angle < 0.1
+    p, r = res["errors"]["rigid"]["precision"], res["errors"]["rigid"]["recall"]
+    assert p >= 0.99 and r >= 0.99
+    assert res["warnings"] == []
+
+
+def test_the_frames_example_writes_a_flow_field(ran):
+    folder, _ = ran
+    assert (folder / "runs/my_flow/flow.png").is_file()
+    with np.load(folder / "runs/my_flow/checkpoint.npz") as z:
+        assert "state/flow" in z.files and np.isfinite(z["state/flow"]).all()
