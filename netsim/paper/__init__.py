@@ -79,12 +79,13 @@ def make_paper(out: str | Path = "out/paper", *, progress: bool = True,
     0.044
     """
     from netsim.paper.figures import write_figures
-    from netsim.paper.report import write_report
+    from netsim.paper.report import require_truth, write_report
 
     start = time.perf_counter()
     out = Path(out)
     runs = {name: run_rigid(cfg, progress=progress)
             for name, cfg in find_configs(configs).items()}
+    require_truth(runs)  # before anything is written
     figures = write_figures(runs, out, progress=progress)
     seconds = time.perf_counter() - start
     report = write_report(runs, figures, out, seconds)

@@ -9,6 +9,8 @@ from pathlib import Path
 import numpy as np
 
 from netsim import __version__
+from netsim.analysis.rigid import has_truth
+from netsim.errors import NetsimError
 from netsim.paper.experiments import RigidRun
 
 __all__ = ["ACCEPTANCE", "summary_rows", "write_report"]
@@ -136,6 +138,7 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
     ['experiment1', 'experiment2']
     """
     out = Path(out)
+    require_truth(runs)
     errs = {name: run.errors() for name, run in runs.items()}
     e1, e2 = errs["experiment1"], errs["experiment2"]
     r1, r2 = runs["experiment1"], runs["experiment2"]
@@ -241,6 +244,24 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
     (out / "results.json").write_text(json.dumps(_plain(errs), indent=2) + "\n",
                                       encoding="utf-8")
     return path
+
+
+def require_truth(runs: dict[str, RigidRun]) -> None:
+    """The report scores the paper's claims, so every run's stimulus must carry the
+    generator's truth; a user's own tracks get a one-line error that says what to run.
+
+    Examples
+    --------
+    >>> require_truth({})  # nothing to check
+    """
+    for run in runs.values():
+        if not has_truth(run.stimulus):
+            raise NetsimError("this config's stimulus has no rigid-motion truth (an npz of "
+                              "your own tracks?); netsim figures scores the paper's "
+                              "experiments against their truth. For your own data run "
+                              f"netsim run {run.config}: it prints the estimate (and "
+                              "precision and recall when the archive has labels)",
+                              file=run.config, key="stimulus")
 
 
 def _spread(err: dict) -> float:
