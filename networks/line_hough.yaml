@@ -4,7 +4,7 @@
 # Edge pixels of a binary image vote along their sinusoids.  With sampling: bins, delta
 # 0.5 and these axes (r: -D..D in 1 px steps with D = ceil(hypot(H, W)), theta: the 180
 # angles of skimage.transform.hough_line) H(r, theta) equals hough_line's accumulator for
-# a 128 x 128 image (tests/test_hough_line.py).  Lines are the maxima: a winner-take-all
+# a 128 x 128 image (tests/relations/test_hough_line.py).  Lines are the maxima: a winner-take-all
 # population keeps them and a readout reports the best three.
 name: line_hough
 description: Straight-line Hough transform of a binary edge image.

@@ -1,7 +1,13 @@
-"""Shared helpers: the repository root, an in-process CLI runner, test unit functions."""
+"""Shared helpers: the repository root, an in-process CLI runner, test unit functions, tiny
+networks written as YAML, the kitchen-sink config and finished runs.
+
+The only conftest under tests/ (the subject folders have none: modules named ``conftest``
+would collide); test files import what they need with ``from conftest import ...``.
+"""
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -10,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from netsim.registry import unit_function
 from netsim.spec.schema import Scalar
@@ -48,6 +55,97 @@ def run_subprocess(*argv, cwd=ROOT, timeout=120) -> subprocess.CompletedProcess:
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
     return subprocess.run([*NETSIM, *map(str, argv)], cwd=cwd, capture_output=True,
                           text=True, timeout=timeout, env=env)
+
+
+def load_npz(path) -> dict:
+    """Every array of an ``.npz`` file, read eagerly."""
+    with np.load(path, allow_pickle=False) as z:
+        return {k: z[k] for k in z.files}
+
+
+def meta(ckpt: dict) -> dict:
+    """The JSON ``meta`` record of a checkpoint read by :func:`load_npz`."""
+    return json.loads(str(ckpt["meta"]))
+
+
+def assert_same_npz(a, b) -> None:
+    """Two ``.npz`` files hold the same keys and bit-identical arrays."""
+    a, b = load_npz(a), load_npz(b)
+    assert set(a) == set(b)
+    for k in a:
+        assert np.array_equal(a[k], b[k]), k
+
+
+# ----------------------------------------------------------- tiny networks in YAML
+
+
+def make_sim(tmp_path, text: str, *, probes=(), seed: int = 0, name="net.yaml"):
+    """Write a network file, load, build and return a simulator at step 0."""
+    from netsim.builder.builder import build
+    from netsim.simulate import Simulator
+    from netsim.spec.config import load_network
+
+    path = write(tmp_path / name, text)
+    return Simulator(build(load_network(path)), seed=seed, probes=probes)
+
+
+def set_field(sim, pop: str, field: str, value) -> None:
+    """Set one field of a population's current state."""
+    p = sim.model.populations[pop]
+    p.state[p.index[field]] = value
+
+
+def out(sim, pop: str, field: str = "output") -> np.ndarray:
+    """A copy of one field of a population's current state."""
+    return np.array(sim[pop].field(field))
+
+
+def dump(data: dict) -> str:
+    """A network given as a dict, as YAML text."""
+    return yaml.safe_dump(data, sort_keys=False)
+
+
+AVG8 = ([[-1, 0], [1, 0], [0, -1], [0, 1], [-1, -1], [-1, 1], [1, -1], [1, 1]],
+        [1 / 6] * 4 + [1 / 12] * 4)
+
+
+def mask_net(rule: str) -> str:
+    """x -> y (a mean over the 8-neighbour Horn-Schunck stencil AVG8) with a mask link from
+    ``marks`` cutting those links by ``rule``, on a 6 x 7 retina."""
+    offsets, weights = AVG8
+    return dump({
+        "name": "masked", "retina": [6, 7],
+        "populations": {
+            "x": {"kind": "retinotopic", "fields": ["output"]},
+            "marks": {"kind": "retinotopic", "fields": ["output"]},
+            "y": {"kind": "retinotopic", "fields": ["output"], "unit": {"function": "test_copy"},
+                  "sites": {"input": {"function": "mean"}}},
+        },
+        "links": {
+            "avg": {"kind": "stencil", "from": "x", "to": "y.input", "offsets": offsets,
+                    "weights": weights},
+            "cut": {"kind": "mask", "from": "marks", "to": "avg", "rule": rule},
+        }})
+
+
+def line_network(shape, theta, sampling="bins"):
+    """An edges -> lines network voting by line_through_point (relations and kernels tests),
+    in hough_line's layout: r centres -D..D (step 1), D = ceil(hypot(H, W)); its thetas."""
+    offset = int(np.ceil(np.hypot(*shape)))
+    from netsim.spec.network import network_from_data
+
+    return network_from_data({"name": "lines", "retina": list(shape), "populations": {
+        "edges": {"kind": "retinotopic", "fields": ["edge"]},
+        "lines": {"kind": "parameter", "axes": [
+            {"name": "r", "range": [-offset, offset], "bins": 2 * offset + 1},
+            {"name": "theta", "range": [float(theta[0]), float(theta[-1])],
+             "bins": len(theta)}],
+            "unit": {"function": "accumulator", "normalise": False},
+            "sites": {"votes": {"function": "sum"}}}},
+        "links": {"votes": {"kind": "constraint", "from": "edges", "to": "lines.votes",
+                            "relation": "line_through_point", "weight": "edge",
+                            "delta": 0.5, "rounding": "half_away",
+                            "params": {"sampling": sampling}}}})
 
 
 # ----------------------------------------------------------- unit functions for tests
@@ -134,3 +232,35 @@ def kitchen_sink(tmp_path) -> Path:
     """A config (in tmp_path) exercising rng, schedule, masks and probes; 50 steps."""
     write(tmp_path / "kitchen_sink.yaml", KITCHEN_SINK_NETWORK)
     return write(tmp_path / "kitchen_sink_config.yaml", KITCHEN_SINK_CONFIG)
+
+
+@pytest.fixture
+def finished_run(cli, kitchen_sink, tmp_path) -> Path:
+    """The run directory of the kitchen-sink config after its 50 steps."""
+    d = tmp_path / "done"
+    rc, out, err = cli("run", kitchen_sink, "--out", d)
+    assert rc == 0, err
+    return d
+
+
+HS = (ROOT / "networks/horn_schunck.yaml").as_posix()
+
+
+def hs_config(tmp_path, extra: str = "") -> str:
+    """A 3-step Horn-Schunck config on a 24 x 24 square (in tmp_path); ``extra`` adds keys."""
+    return str(write(tmp_path / "hs.yaml", f"""
+        network: {HS}
+        stimulus: {{kind: square, shape: [24, 24], side: 8, n_frames: 3}}
+        input: {{population: image, fields: [f0, f1]}}
+        run: {{steps: 3, progress: false}}
+        {extra}
+        """))
+
+
+@pytest.fixture
+def hs_run(cli, tmp_path) -> Path:
+    """The run directory of :func:`hs_config` after its 3 steps."""
+    d = tmp_path / "run"
+    rc, out, err = cli("run", hs_config(tmp_path), "--out", d)
+    assert rc == 0, err
+    return d

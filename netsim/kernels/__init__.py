@@ -2,7 +2,7 @@
 
 As Brian2's code-generation targets, the choice of kernels changes how a step is
 computed, never what it computes: every compiled kernel has a numpy reference that gives
-the same numbers bit for bit (``tests/test_kernels.py``).
+the same numbers bit for bit (``tests/kernels/test_kernels.py``).
 
 * ``numpy``: the reference, always available.
 * ``numba``: compiled loops (``pip install 'netsim[fast]'``); today the constraint

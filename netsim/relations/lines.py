@@ -1,6 +1,6 @@
 """Line relations: the Hough line transform and the focus of expansion (Section 3).
 
-Angle convention (tested in ``tests/test_foe.py``)
+Angle convention (tested in ``tests/relations/test_foe.py``)
 --------------------------------------------------
 A line is ``(r, theta)`` with ``r = (x - x0) cos(theta) + (y - y0) sin(theta)``: (cos, sin)
 of theta is the line's unit *normal* and r its signed distance from the origin
@@ -70,7 +70,7 @@ def line_through_point(src: Sources, space: Space, params: dict) -> Votes:
     votes along its sinusoid r(theta).  With ``sampling: bins``, ``delta: 0.5`` and
     ``rounding: half_away`` on axes laid out as ``hough_line``'s (r centres
     -D..D in steps of 1, D = ceil(hypot(H, W)); its theta samples) the accumulator is
-    identical to ``skimage.transform.hough_line`` (``tests/test_hough_line.py``).
+    identical to ``skimage.transform.hough_line`` (``tests/relations/test_hough_line.py``).
 
     Example network: ``networks/line_hough.yaml``.
 

@@ -1,5 +1,0 @@
-network: ../../networks/horn_schunck.yaml
-stimulus: {kind: sinusoid1}
-input: {population: image, fields: [f0, f1]}
-probes:
-  - {population: flwo, every: 5}

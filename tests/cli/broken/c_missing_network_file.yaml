@@ -1,0 +1,2 @@
+description: the network file is not there
+network: ../../../networks/no_such_network.yaml

@@ -1,0 +1,5 @@
+network: ../../../networks/horn_schunck.yaml
+stimulus: {kind: sinusoid1}
+input: {population: image, fields: [f0, f1]}
+overrides:
+  populations.flwo.unit.lambda: 1.0

@@ -1,0 +1,6 @@
+network: ../../../networks/horn_schunck.yaml
+stimulus: {kind: sinusoid1}
+input: {population: image, fields: [f0, f1]}
+probes:
+  - population: flow
+    every: 0

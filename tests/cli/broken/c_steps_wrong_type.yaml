@@ -1,0 +1,5 @@
+network: ../../../networks/horn_schunck.yaml
+stimulus: {kind: sinusoid1}
+input: {population: image, fields: [f0, f1]}
+run:
+  steps: ten
