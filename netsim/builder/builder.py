@@ -28,19 +28,12 @@ class Model:
     masks: list[MaskLinks] = field(default_factory=list)
     readouts: dict[str, object] = field(default_factory=dict)
 
-    def graph(self) -> nx.DiGraph:
-        """Populations as nodes, link families as edges (source -> target)."""
-        g = nx.MultiDiGraph()
-        g.add_nodes_from(self.populations)
-        for name, link in self.links.items():
-            g.add_edge(link.source.name, link.target.name, key=name, kind=link.spec.kind)
-        for m in self.masks:
-            g.add_edge(m.source.name, m.family.target.name, key=m.name, kind="mask")
-        for name, link in self.links.items():  # b1* of a decomposition reaches the target
-            for r in getattr(link, "readouts", {}).values():
-                g.add_edge(r.source.name, link.target.name, key=f"{r.name}>{name}",
-                           kind="readout")
-        return g
+    def graph(self) -> nx.MultiDiGraph:
+        """Populations as nodes, link families as edges (source -> target), with unit and
+        link counts: :func:`netsim.builder.graph.network_graph` of the built model."""
+        from netsim.builder.graph import network_graph
+
+        return network_graph(self.spec, model=self)
 
     def pipeline_depth(self) -> dict[str, int]:
         """Steps after an input change before each population can reflect it.

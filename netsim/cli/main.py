@@ -1,4 +1,4 @@
-"""``netsim``: validate, run, step, inspect and plot networks.
+"""``netsim``: validate, run, step, inspect, plot, list and graph networks.
 
 Exit codes: 0 success, 2 invalid input (config, data, arguments; one line on stderr),
 1 anything else (a netsim bug keeps its traceback).
@@ -23,12 +23,15 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="netsim", description="Feldman-Ballard connectionist network simulator.")
+    p.add_argument("--version", action="version", version=_version(),
+                   help="print netsim's version and exit")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     v = sub.add_parser("validate", help="validate network and config files")
     v.add_argument("paths", nargs="+", metavar="PATH",
                    help="network or config files, or names of shipped ones (foe, tta_plane)")
-    v.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
+    v.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V",
+                   help="override a config or network value by key path (repeatable)")
 
     r = sub.add_parser("run", help="run a config into a run directory")
     r.add_argument("config", help="a config file, or the name of a shipped config "
@@ -44,23 +47,28 @@ def _parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("step", help="step a config, printing a summary of a population")
     s.add_argument("config", help="a config file, or the name of a shipped config")
-    s.add_argument("--steps", type=_nonneg, default=1)
-    s.add_argument("--show", required=True, metavar="POP", action="append")
-    s.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
+    s.add_argument("--steps", type=_nonneg, default=1, help="steps to take (default: 1)")
+    s.add_argument("--show", required=True, metavar="POP", action="append",
+                   help="population to summarise after every step (repeatable)")
+    s.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V",
+                   help="override a config or network value by key path (repeatable)")
 
     i = sub.add_parser("inspect", help="print one unit of a finished run")
-    i.add_argument("run_dir")
-    i.add_argument("--unit", required=True, metavar="POP[i,j]")
+    i.add_argument("run_dir", help="a run directory written by netsim run")
+    i.add_argument("--unit", required=True, metavar="POP[i,j]",
+                   help="the unit: population name and index, e.g. 'flow[50,50]'")
 
     pl = sub.add_parser("plot", help="plot a population of a finished run")
-    pl.add_argument("run_dir")
-    pl.add_argument("--population", required=True)
-    pl.add_argument("--field", default=None)
-    pl.add_argument("--out", required=True, metavar="PNG")
+    pl.add_argument("run_dir", help="a run directory written by netsim run")
+    pl.add_argument("--population", required=True, metavar="POP",
+                    help="the population to draw")
+    pl.add_argument("--field", default=None,
+                    help="the field to draw (default: flow as arrows, else the output)")
+    pl.add_argument("--out", required=True, metavar="PNG", help="the .png file to write")
 
     sc = sub.add_parser("schema", help="print or write the JSON Schema of network or config "
                         "files (for editors)")
-    sc.add_argument("kind", choices=("network", "config"))
+    sc.add_argument("kind", choices=("network", "config"), help="network or config files")
     sc.add_argument("--out", default=None, metavar="FILE",
                     help="write the schema to FILE atomically (default: print it)")
     sc.add_argument("--import", dest="imports", action="append", default=[],
@@ -68,8 +76,8 @@ def _parser() -> argparse.ArgumentParser:
                     "the unit functions, link kinds and relations it registers appear")
 
     n = sub.add_parser("new", help="write a commented starting network or config file")
-    n.add_argument("kind", choices=("network", "config"))
-    n.add_argument("name")
+    n.add_argument("kind", choices=("network", "config"), help="which file to start")
+    n.add_argument("name", help="its name (also the file's, by default)")
     n.add_argument("--network", default=None, metavar="FILE",
                    help="the network file the new config runs (required for config)")
     n.add_argument("--out", default=None, metavar="FILE",
@@ -84,6 +92,7 @@ def _parser() -> argparse.ArgumentParser:
     fg.add_argument("--configs", default=None, metavar="DIR",
                     help="folder of experiment1.yaml and experiment2.yaml (default: ./configs, "
                          "else the shipped configs)")
+    _add_list_and_graph(sub)
     return p
 
 
@@ -102,7 +111,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return {"validate": cmd_validate, "run": cmd_run, "step": cmd_step,
                 "inspect": cmd_inspect, "plot": cmd_plot, "schema": cmd_schema,
-                "new": cmd_new, "figures": cmd_figures}[args.command](args) or 0
+                "new": cmd_new, "figures": cmd_figures, "list": cmd_list,
+                "graph": cmd_graph}[args.command](args) or 0
     except NetsimError as exc:
         sys.stderr.write(f"netsim: error: {exc.one_line()}\n")
         return 2
@@ -150,7 +160,7 @@ def cmd_validate(args) -> int:
                 check_size(spec, spec.retina, DEFAULT_MAX_BYTES)
             print(f"ok {path}: network '{spec.name}': {len(spec.populations)} populations, "
                   f"{len(spec.links)} link families" + _size_text(spec, spec.retina)
-                  + _decomposition_text(spec))
+                  + _decomposition_text(spec) + _graph_text(spec))
         else:
             exp = load_config(path, args.overrides)
             sim = simulator_for(exp)
@@ -158,7 +168,7 @@ def cmd_validate(args) -> int:
             print(f"ok {path}: config '{exp.name}' -> network '{exp.network.name}': "
                   f"{m.n_units:,} units, {m.n_links:,} links, {m.state_bytes:,} bytes of "
                   f"state; pipeline depth {max(m.pipeline_depth().values(), default=0)}"
-                  + _decomposition_text(exp.network))
+                  + _decomposition_text(exp.network) + _graph_text(exp.network, m))
     return 0
 
 
@@ -179,6 +189,13 @@ def _size_text(spec, retina) -> str:
         return f", {spec.unit_count(retina):,} units, {spec.state_bytes(retina):,} bytes"
     except ValueError:
         return " (retina from the input)"
+
+
+def _graph_text(spec, model=None) -> str:
+    # Nodes and edges as `netsim graph` writes them, cycles, what nothing feeds or reads.
+    from netsim.builder.graph import graph_report, graph_text, network_graph
+
+    return "; " + graph_text(graph_report(network_graph(spec, model=model)))
 
 
 def cmd_run(args) -> int:
@@ -350,6 +367,88 @@ def cmd_figures(args) -> int:
               f"speed, precision/recall {e['precision']:.3f}/{e['recall']:.3f}")
     print(f"wrote {result['report']} and {len(result['figures'])} figures in "
           f"{result['seconds']:.1f} s")
+    return 0
+
+
+# ------------------------------------------------------------- list, graph, --version
+
+
+def _version() -> str:
+    from netsim import __version__
+
+    return f"netsim {__version__}"
+
+
+def _add_list_and_graph(sub) -> None:
+    sub.add_parser("list", help="list the shipped networks and configs with their "
+                   "descriptions")
+    g = sub.add_parser("graph", help="write a network's graph: populations as nodes, link "
+                       "families as edges (GraphML, GEXF, PNG or SVG)")
+    g.add_argument("path", metavar="NETWORK|CONFIG",
+                   help="a network or config file, or the name of a shipped one")
+    g.add_argument("--out", required=True, metavar="FILE",
+                   help="the file to write: .graphml, .gexf, .png or .svg")
+    g.add_argument("--units", action="store_true",
+                   help="one node per unit and one edge per link instead (small networks)")
+    g.add_argument("--max-units", type=_nonneg, default=None, metavar="N",
+                   help="the most units --units draws (default: 2000)")
+    g.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V",
+                   help="override a config or network value by key path (repeatable)")
+
+
+def cmd_list(args) -> int:
+    from netsim.spec.config import load_config, load_network
+
+    for kind in ("networks", "configs"):
+        folder = shipped.shipped_dir() / kind
+        names = shipped.shipped_names(kind)
+        print(f"{kind} ({folder}):")
+        width = max(map(len, names), default=0)
+        for name in names:
+            if kind == "networks":
+                spec = load_network(folder / f"{name}.yaml")
+                text = str(spec.raw.get("description") or "")
+            else:
+                exp = load_config(folder / f"{name}.yaml")
+                text = str(exp.config.get("description") or "")
+                text += f" [network {exp.network.name}]"
+            print(f"  {name:<{width}}  {text.strip()}")
+    return 0
+
+
+def cmd_graph(args) -> int:
+    from netsim.builder.builder import build
+    from netsim.builder.graph import DEFAULT_MAX_UNITS, network_graph, unit_graph
+    from netsim.experiment import simulator_for
+    from netsim.spec.config import load_config, load_network, parse_set
+    from netsim.viz.graph import GRAPH_SUFFIXES, save_graph
+
+    out = Path(args.out)
+    if out.suffix.lower() not in GRAPH_SUFFIXES:
+        raise NetsimError(f"expected a file name ending {', '.join(GRAPH_SUFFIXES)}, found "
+                          f"'{out.name}'", key="--out")
+    if not out.parent.is_dir():
+        raise NetsimError("folder does not exist", key="--out", file=str(out.parent))
+    path = str(shipped.resolve(args.path))
+    if _is_network(path):
+        spec = load_network(path, [(*parse_set(o), ("--set", None)) for o in args.overrides])
+        model = None
+        if args.units:
+            if any(p.kind == "retinotopic" and p.shape is None and spec.retina is None
+                   for p in spec.populations.values()):
+                raise NetsimError("the network takes its retina from the input; give a "
+                                  "config that runs it, for --units", key="--units",
+                                  file=path)
+            model = build(spec)
+    else:
+        model = simulator_for(load_config(path, args.overrides)).model
+        spec = model.spec
+    if args.units:
+        g = unit_graph(model, DEFAULT_MAX_UNITS if args.max_units is None else args.max_units)
+    else:
+        g = network_graph(spec, model=model)
+    save_graph(g, out)
+    print(f"wrote {out}: {g.number_of_nodes():,} nodes, {g.number_of_edges():,} edges")
     return 0
 
 

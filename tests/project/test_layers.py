@@ -203,7 +203,10 @@ def test_every_row_of_the_map_is_a_folder_or_module(layers):
 
 def test_the_map_says_what_each_row_imports(layers, graph):
     real = row_imports(graph, layers)
-    wrong = {row: ", ".join(sorted(real[row])) or "—" for row in layers.layer
+    def text(rows):  # as the map writes them: lowest layer first
+        return ", ".join(sorted(rows, key=lambda r: (layers.layer[r], r))) or "—"
+
+    wrong = {row: text(real[row]) for row in layers.layer
              if real[row] != set(layers.imports[row])}
     assert not wrong, f"correct the imports column of {MAP}: {wrong}"
 
