@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from itertools import islice
+from typing import TYPE_CHECKING
 
 import networkx as nx
 import numpy as np
@@ -30,11 +31,15 @@ from netsim.errors import NetsimError
 from netsim.registry import LINK_KINDS, _ensure_builtins
 from netsim.spec.network import NetworkSpec
 
+if TYPE_CHECKING:
+    from netsim.builder.builder import Model
+
 #: ``netsim graph --units`` refuses networks with more units than this (``--max-units``).
 DEFAULT_MAX_UNITS = 2000
 
 
-def _shape(spec: NetworkSpec, name: str, retina, model) -> tuple[int, ...] | None:
+def _shape(spec: NetworkSpec, name: str, retina, model: Model | None
+           ) -> tuple[int, ...] | None:
     if model is not None:
         return tuple(model.populations[name].shape)
     try:
@@ -44,7 +49,7 @@ def _shape(spec: NetworkSpec, name: str, retina, model) -> tuple[int, ...] | Non
 
 
 def network_graph(spec: NetworkSpec, retina: tuple[int, int] | None = None,
-                  model=None) -> nx.MultiDiGraph:
+                  model: Model | None = None) -> nx.MultiDiGraph:
     """Populations as nodes, link families as edges (see the module docstring).
 
     Node attributes: ``kind``, ``function`` (the unit function, ``""`` for an input),
@@ -159,7 +164,7 @@ def _unit_name(pop: str, index) -> str:
     return f"{pop}[{','.join(str(int(i)) for i in index)}]"
 
 
-def unit_graph(model, max_units: int = DEFAULT_MAX_UNITS) -> nx.MultiDiGraph:
+def unit_graph(model: Model, max_units: int = DEFAULT_MAX_UNITS) -> nx.MultiDiGraph:
     """One node per unit (``"pop[i,j]"``) and one edge per single link, of a small network.
 
     The links are those :meth:`netsim.Simulator.inspect` lists (``LinkFamily.incoming``)

@@ -13,6 +13,7 @@ stays true when an import is added or removed.
 from __future__ import annotations
 
 import ast
+import functools
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -86,6 +87,11 @@ class Import:
 
 def module_sources(package: Path = PACKAGE) -> dict[str, tuple[str, bool]]:
     """Every module of the package: dotted name -> (source, is a package ``__init__``)."""
+    return dict(_module_sources(package))
+
+
+@functools.cache
+def _module_sources(package: Path) -> tuple:
     out = {}
     for path in sorted(package.rglob("*.py")):
         parts = list(path.relative_to(package.parent).with_suffix("").parts)
@@ -93,7 +99,7 @@ def module_sources(package: Path = PACKAGE) -> dict[str, tuple[str, bool]]:
         if is_pkg:
             parts = parts[:-1]
         out[".".join(parts)] = (path.read_text(encoding="utf-8"), is_pkg)
-    return out
+    return tuple(out.items())
 
 
 def _lazy_nodes(tree: ast.AST) -> set[int]:
@@ -134,9 +140,14 @@ def imports_of(module: str, source: str, is_package: bool, known: set[str]) -> l
 
 def import_graph(sources: dict[str, tuple[str, bool]]) -> list[Import]:
     """Every import between the modules of ``sources`` (see :func:`module_sources`)."""
-    known = set(sources)
+    known = frozenset(sources)
     return [imp for name, (src, is_pkg) in sources.items()
-            for imp in imports_of(name, src, is_pkg, known)]
+            for imp in _imports_of(name, src, is_pkg, known)]
+
+
+@functools.cache
+def _imports_of(module: str, source: str, is_package: bool, known: frozenset) -> tuple:
+    return tuple(imports_of(module, source, is_package, set(known)))
 
 
 def row_of(module: str, rows) -> str | None:
