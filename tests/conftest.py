@@ -76,6 +76,18 @@ def assert_same_npz(a, b) -> None:
         assert np.array_equal(a[k], b[k]), k
 
 
+def small_image_sequence():
+    """Two 10 x 10 frames with flow 0.5, depth 3 and a focal length of 250."""
+    from netsim.stimuli import ImageSequence
+
+    return ImageSequence(
+        np.arange(2 * 10 * 10, dtype=float).reshape(2, 10, 10),
+        flow=np.full((1, 10, 10, 2), 0.5),
+        depth=np.full((2, 10, 10), 3.0),
+        focal_length=250.0,
+    )
+
+
 # ----------------------------------------------------------- tiny networks in YAML
 
 
