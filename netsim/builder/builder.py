@@ -109,6 +109,10 @@ def build(spec: NetworkSpec, retina: tuple[int, int] | None = None,
             vf = ls.params.get("values_from")
             readouts[name] = LINK_KINDS[ls.kind].cls(ls, pops[ls.source],
                                                      pops[vf] if vf else None)
+    for name, ro in readouts.items():  # coarse-to-fine: a readout of offsets reads its base
+        base = spec.links[name].params.get("offset_by")
+        if base is not None:
+            ro.offset_by = readouts[base]
     for name, ls in spec.links.items():
         if LINK_KINDS[ls.kind].targets_link or LINK_KINDS[ls.kind].no_target:
             continue

@@ -15,7 +15,8 @@ Edges, keyed by the family's name:
   family's target (the state that decides which links carry), attribute ``masks``;
 * a ``readout`` has no target of its own: its values reach every constraint family that
   names it in ``readouts`` (decomposition, Section 4), an edge ``READOUT>FAMILY`` from the
-  readout's source to that family's target for each.
+  readout's source to that family's target for each (and ``READOUT(POP)>FAMILY`` from
+  each population of the coarser readouts it is an offset from, ``offset_by``).
 """
 
 from __future__ import annotations
@@ -101,9 +102,21 @@ def network_graph(spec: NetworkSpec, retina: tuple[int, int] | None = None,
         g.add_edge(ls.source, ls.target, key=name, **attrs)
     for name, ls in spec.links.items():
         for r in (ls.params.get("readouts") or ()) if ls.kind == "constraint" else ():
-            g.add_edge(spec.links[r].source, ls.target, key=f"{r}>{name}",
-                       name=f"{r}>{name}", kind="readout", relation="", readout=r)
+            for pop in sorted(_peak_sources(spec, r)):
+                key = f"{r}>{name}" if pop == spec.links[r].source else f"{r}({pop})>{name}"
+                g.add_edge(pop, ls.target, key=key, name=key, kind="readout", relation="",
+                           readout=r)
     return g
+
+
+def _peak_sources(spec: NetworkSpec, readout: str) -> set[str]:
+    """The populations whose peaks a readout reports: its source, and those of the
+    readouts it is an offset from (``offset_by``, coarse-to-fine re-centring)."""
+    ls = spec.links[readout]
+    out = {ls.source}
+    if ls.params.get("offset_by"):
+        out |= _peak_sources(spec, ls.params["offset_by"])
+    return out
 
 
 def graph_report(g: nx.MultiDiGraph, max_cycles: int = 5) -> dict:

@@ -39,12 +39,18 @@ def test_graph_of_every_shipped_network(cli, tmp_path, network):
     for name, p in spec.populations.items():
         assert g.nodes[name]["kind"] == p.kind
         assert g.nodes[name]["function"] == (p.unit.function if p.unit else "")
+    def chain(r):  # a readout and the coarser readouts it is an offset from
+        offset = spec.links[r].params.get("offset_by")
+        return [r, *(chain(offset) if offset else [])]
+
     seen, readout_uses = set(), 0
     for a, b, key, d in g.edges(keys=True, data=True):
         if d["kind"] == "readout":
             readout_uses += 1
             r, fam = key.split(">")
-            assert (a, b) == (spec.links[r].source, spec.links[fam].target)
+            r = r.split("(")[0]
+            assert a in {spec.links[c].source for c in chain(r)}
+            assert b == spec.links[fam].target and d["readout"] == r
             continue
         ls = spec.links[key]
         target = spec.links[ls.target].target if ls.kind == "mask" else ls.target
@@ -52,8 +58,9 @@ def test_graph_of_every_shipped_network(cli, tmp_path, network):
         assert d["relation"] == str(ls.params.get("relation") or "")
         seen.add(key)
     assert seen == {n for n, ls in spec.links.items() if ls.kind != "readout"}
-    assert readout_uses == sum(len(ls.params.get("readouts") or ()) for ls in
-                               spec.links.values() if ls.kind == "constraint")
+    assert readout_uses == sum(len({spec.links[c].source for c in chain(r)})
+                               for ls in spec.links.values() if ls.kind == "constraint"
+                               for r in ls.params.get("readouts") or ())
     rc, out, err = cli("graph", path, "--out", tmp_path / "g.png")
     assert rc == 0, err
     assert (tmp_path / "g.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

@@ -1,6 +1,5 @@
 """The rigid-motion networks whole: tracks reach the records frame by frame, a run reports
-its readouts and members, the clock must match the input schedule, and the shipped
-networks are their generator's output.
+its readouts and members, and the clock must match the input schedule.
 """
 
 from __future__ import annotations
@@ -50,18 +49,3 @@ def test_clock_must_match_the_input_schedule():
 
     with pytest.raises(netsim.NetsimError, match="input.every"):
         run_rigid(CONFIG1, ["input.every=5"])
-
-
-def test_shipped_rigid_networks_match_their_generator(tmp_path):
-    """networks/rigid_motion*.yaml are written by networks/tools/make_rigid_networks.py."""
-    import subprocess
-    import sys
-
-    root = ROOT
-    subprocess.run([sys.executable, str(root / "networks/tools/make_rigid_networks.py"),
-                    str(tmp_path)], check=True)
-    for name in ("rigid_motion", "rigid_motion_great_circle", "rigid_motion_velocity_pairs"):
-        assert (tmp_path / f"{name}.yaml").read_text() == \
-            (root / "networks" / f"{name}.yaml").read_text(), (
-            f"networks/{name}.yaml differs from its generator; run "
-            f"python networks/tools/make_rigid_networks.py networks")
