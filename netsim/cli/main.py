@@ -177,7 +177,7 @@ def cmd_validate(args) -> int:
             print(f"ok {path}: config '{exp.name}' -> network '{exp.network.name}': "
                   f"{m.n_units:,} units, {m.n_links:,} links, {m.state_bytes:,} bytes of "
                   f"state; pipeline depth {max(m.pipeline_depth().values(), default=0)}"
-                  + _decomposition_text(exp.network) + _graph_text(exp.network, m))
+                  + _decomposition_text(exp.network) + _graph_text(m.spec, m))
     return 0
 
 
