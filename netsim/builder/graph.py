@@ -204,9 +204,9 @@ def unit_graph(model: Model, max_units: int = DEFAULT_MAX_UNITS) -> nx.MultiDiGr
     """
     n = model.n_units
     if n > max_units:
-        raise NetsimError(f"--units draws one node per unit and network "
-                          f"'{model.spec.name}' has {n:,} units; at most {max_units:,} "
-                          f"(--max-units), e.g. a smaller stimulus", key="--units")
+        raise NetsimError(f"one node per unit, and network '{model.spec.name}' has "
+                          f"{n:,} units; at most {max_units:,} (raise --max-units, or give "
+                          f"a smaller stimulus)", key="--units")
     g = nx.MultiDiGraph(name=model.spec.name)
     for name, pop in model.populations.items():
         for index in np.ndindex(*pop.shape):
