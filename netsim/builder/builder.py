@@ -142,9 +142,12 @@ def build(spec: NetworkSpec, retina: tuple[int, int] | None = None,
         site.links.append(family)
         tgt.sources.update(getattr(family, "upstream", {src.name}))
         links[name] = family
-    for ls in spec.links.values():
+    for name, ls in spec.links.items():
         if LINK_KINDS[ls.kind].targets_link:
-            masks.append(LINK_KINDS[ls.kind].cls(ls, pops[ls.source], links[ls.target]))
+            try:
+                masks.append(LINK_KINDS[ls.kind].cls(ls, pops[ls.source], links[ls.target]))
+            except NetsimError as exc:
+                raise _located(exc, spec, ("links", name)) from None
     return Model(spec, pops, links, masks, readouts)
 
 

@@ -59,6 +59,8 @@ class UnitReport:
     sites: dict[str, tuple[float, ...]]
     links: list[IncomingLink] = field(default_factory=list)
     position: dict[str, float] = field(default_factory=dict)
+    #: This unit's own bit in each masked family it is a source of (one bit per source).
+    source_bits: dict[str, bool] = field(default_factory=dict)
 
     def __str__(self) -> str:
         idx = ", ".join(map(str, self.index))
@@ -80,6 +82,15 @@ class UnitReport:
                 lines.append(f"    {link.family} -> {link.site}: from {link.source}[{src}] "
                              f"weight={link.weight:.6g} enabled={int(link.enabled)} "
                              f"source=({out})")
+            kinds = {}
+            for link in self.links:
+                kinds.setdefault("per source" if link.per_source else "per link",
+                                 []).append(link.family)
+            lines.append("  enabled bits: " + "; ".join(
+                f"{k} for {', '.join(dict.fromkeys(v))}" for k, v in sorted(kinds.items())))
+        if self.source_bits:
+            lines.append("  masked families it feeds (its bit per source): " + ", ".join(
+                f"{k} enabled={int(v)}" for k, v in self.source_bits.items()))
         return "\n".join(lines)
 
 
@@ -265,10 +276,13 @@ class Simulator:
                 sites[name] = tuple(float(v) for v in value[(slice(None),) + index])
             for link in site.links:
                 links.extend(link.incoming(index))
-        # Masks act on links: their effect shows in each link's enabled bit.
+        # Masks act on links: their effect shows in each link's enabled bit, and for the
+        # families with a bit per source unit, in this unit's bit as a source.
         position = {a["name"]: float(centres[i])
                     for a, centres, i in zip(pop.axes, pop.axis_centres(), index)}
-        return UnitReport(pop.name, index, self.n_steps, fields, sites, links, position)
+        bits = {m.family.name: bool(m.family.enabled[index]) for m in self.model.masks
+                if m.per_source and m.family.source is pop}
+        return UnitReport(pop.name, index, self.n_steps, fields, sites, links, position, bits)
 
     def summary(self, population: str) -> list[dict[str, Any]]:
         """min, max, mean and argmax of every field of a population."""

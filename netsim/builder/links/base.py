@@ -29,6 +29,9 @@ class IncomingLink:
     weight: float
     enabled: bool
     source_output: tuple[float, ...]
+    #: True when ``enabled`` is the bit of the source unit (constraint, one_to_one and
+    #: weights families), False when it is the bit of this one link (stencil families).
+    per_source: bool = False
 
 
 class LinkFamily:
@@ -37,7 +40,16 @@ class LinkFamily:
     Subclasses implement :meth:`evaluate` (reading only ``source.state``, the previous
     state) and :meth:`incoming`.  ``reads`` and ``writes`` declare what the family touches,
     as a Nengo operator does.
+
+    ``enabled`` holds the family's enabled bits, which a ``mask`` sets.  By default there
+    is one bit per *source unit* (``enabled.shape == source.shape``, ``per_source``): a
+    disabled source sends nothing along any of its links (a constraint source casts no
+    vote).  :class:`~netsim.builder.links.stencil.StencilLinks` overrides this with one
+    bit per link.
     """
+
+    #: Whether ``enabled`` has one bit per source unit (False: one per link).
+    per_source = True
 
     def __init__(self, spec: LinkSpec, source: Population, target: Population) -> None:
         self.name = spec.name
@@ -54,6 +66,8 @@ class LinkFamily:
             self._rows = slice(idx[0], idx[0] + len(idx))
         else:
             self._rows = idx
+        self.enabled = np.ones(source.shape, bool)
+        self.masked = False  # True once a mask has cleared any bit
 
     @property
     def reads(self) -> tuple[str, ...]:
@@ -66,6 +80,36 @@ class LinkFamily:
     @property
     def n_links(self) -> int:
         raise NotImplementedError
+
+    def set_enabled(self, enabled: np.ndarray) -> bool:
+        """Replace the enabled bits; return whether any changed.
+
+        Examples
+        --------
+        >>> from netsim.builder.builder import build
+        >>> from netsim.spec.network import network_from_data
+        >>> axis = {"name": "a", "range": [0, 2], "bins": 3}
+        >>> model = build(network_from_data({"name": "t", "populations": {
+        ...     "x": {"kind": "value", "axis": axis, "fields": ["output"]},
+        ...     "y": {"kind": "value", "axis": axis, "fields": ["output"],
+        ...           "sites": {"input": {}}}},
+        ...     "links": {"xy": {"kind": "one_to_one", "from": "x", "to": "y.input"}}}))
+        >>> family = model.links["xy"]
+        >>> family.set_enabled(np.array([True, False, True])), family.masked
+        (True, True)
+        >>> family.set_enabled(np.array([True, False, True]))  # no change
+        False
+        """
+        enabled = np.asarray(enabled, bool).reshape(self.enabled.shape)
+        if np.array_equal(enabled, self.enabled):
+            return False
+        self.enabled[...] = enabled
+        self.masked = not bool(self.enabled.all())
+        self._bits_changed()
+        return True
+
+    def _bits_changed(self) -> None:
+        """Hook for families that cache something derived from ``enabled``."""
 
     def x(self) -> np.ndarray:
         """The source fields read, ``(n_fields, *source.shape)`` (a view when possible)."""

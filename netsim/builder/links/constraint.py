@@ -343,8 +343,11 @@ class ConstraintLinks(LinkFamily):
             out[name] = ro.read(probe=probe)
         return out
 
-    def sources(self) -> Sources:
-        """The voting sources from the current state (weight above ``min_weight``)."""
+    def sources(self, ignore_mask: bool = False) -> Sources:
+        """The voting sources from the current state: weight above ``min_weight``, finite
+        values and, unless ``ignore_mask``, enabled by the family's masks (one bit per
+        source unit; a disabled source is not among them, so it is not in
+        :meth:`Sources.everyone` either)."""
         state = self.source.state
         n = self.source.size
         values = [state[r].reshape(n) for r in self._value_rows]
@@ -355,6 +358,8 @@ class ConstraintLinks(LinkFamily):
         active = (w > self.min_weight) if self.min_weight > 0 else (w != 0)
         for v in values:
             active &= np.isfinite(v)
+        if self.masked and not ignore_mask:  # a source a mask disabled casts no vote
+            active &= self.enabled.reshape(n)
         idx = np.flatnonzero(active)
         return Sources(tuple(v[idx] for v in values), coords_of(self.source, idx),
                        w[idx], idx, self._readout_values())
@@ -557,25 +562,39 @@ class ConstraintLinks(LinkFamily):
         return self.votes()[None]
 
     def incoming(self, index):
-        """The sources whose votes reach parameter unit ``index`` (first 1000)."""
-        src = self.sources()
+        """The sources whose votes reach parameter unit ``index`` (first 1000).
+
+        Enabled sources are listed with the votes they cast (they add up to the unit's
+        votes).  Sources a mask disabled are listed too, with ``enabled=False`` and the
+        weight they would cast were they enabled (the relation evaluated over the
+        unmasked sources); they add nothing.
+        """
         flat_t = int(np.ravel_multi_index(tuple(index), self.space.shape))
         out = []
-        for k in range(src.n):
-            one = _take(src, slice(k, k + 1))
-            w = 0.0
-            for flat, weight, order in self.bins(one):
-                hit = flat == _flat_in(flat_t, order, self.space.shape)
-                w += float(weight[hit].sum()) if weight is not None else float(hit.sum())
-            if w:
-                s_idx = tuple(int(i) for i in np.unravel_index(int(src.index[k]),
-                                                                self.source.shape))
-                x = self.source.state[(self._value_rows,) + s_idx] if self._value_rows \
-                    else np.zeros(0)
-                out.append(IncomingLink(self.name, self.site, self.source.name, s_idx, w,
-                                        True, tuple(np.atleast_1d(x).tolist())))
-                if len(out) >= 1000:
-                    break
+        groups = [(self.sources(), True)]
+        if self.masked:
+            every = self.sources(ignore_mask=True)
+            off = ~self.enabled.reshape(-1)[every.index]
+            groups.append((every, off))
+        for src, which in groups:
+            for k in range(src.n):
+                if which is not True and not which[k]:
+                    continue
+                one = _take(src, slice(k, k + 1))
+                w = 0.0
+                for flat, weight, order in self.bins(one):
+                    hit = flat == _flat_in(flat_t, order, self.space.shape)
+                    w += float(weight[hit].sum()) if weight is not None else float(hit.sum())
+                if w:
+                    s_idx = tuple(int(i) for i in np.unravel_index(int(src.index[k]),
+                                                                    self.source.shape))
+                    x = self.source.state[(self._value_rows,) + s_idx] \
+                        if self._value_rows else np.zeros(0)
+                    out.append(IncomingLink(self.name, self.site, self.source.name, s_idx, w,
+                                            which is True, tuple(np.atleast_1d(x).tolist()),
+                                            per_source=True))
+                    if len(out) >= 1000:
+                        return out
         return out
 
 

@@ -208,6 +208,8 @@ class StencilLinks(LinkFamily):
           weights: [1/6, 1/6, 1/6, 1/6, 1/12, 1/12, 1/12, 1/12]
     """
 
+    per_source = False  # one enabled bit per unit and offset: a mask cuts single links
+
     @staticmethod
     def check_spec(spec, link, error):
         LinkFamily.check_fields(spec, link, error)

@@ -47,6 +47,10 @@ def _load_matrix(spec_file: str | None, params, key: str) -> sp.csr_matrix:
 class WeightLinks(LinkFamily):
     """Links given by a matrix ``W[target_unit, source_unit]`` (dense or scipy.sparse).
 
+    A ``mask`` sets one enabled bit per source unit: a disabled source's column sends
+    nothing (it is left out of sums, of a ``mean``'s weights and of ``max``/``min``/
+    ``product``).
+
     Example (YAML)::
 
         lateral: {kind: weights, from: a, to: b.input, matrix: [[0, 1], [1, 0]]}
@@ -96,24 +100,35 @@ class WeightLinks(LinkFamily):
     def n_links(self) -> int:
         return int(self.W.nnz)
 
+    def _bits_changed(self) -> None:
+        on = self.enabled.reshape(-1)
+        W = self.W if not self.masked else self.W @ sp.diags(on.astype(self.W.dtype))
+        self._Weff = W.tocsr()
+        self._den_eff = np.asarray(W.sum(axis=1)).reshape(self.target.shape).astype(
+            self.target.dtype)
+        self._live = on[self._cols_s]
+
     def evaluate(self, function, normalise):
         nf = len(self.fields)
         x = self.x().reshape(nf, -1)
         shape = (nf,) + self.target.shape
+        W, den = (self._Weff, self._den_eff) if self.masked else (self.W, self._den)
         if function in ("sum", "mean"):
-            num = (self.W @ x.T).T.reshape(shape)
+            num = (W @ x.T).T.reshape(shape)
             if function == "sum":
                 return num
             if normalise:
                 with np.errstate(divide="ignore", invalid="ignore"):
-                    return np.where(self._den != 0, num / np.where(self._den != 0,
-                                                                   self._den, 1), 0.0)
-            return num, self._den
+                    return np.where(den != 0, num / np.where(den != 0, den, 1), 0.0)
+            return num, den
         ident = IDENTITY[function]
         ufunc = {"max": np.maximum, "min": np.minimum, "product": np.multiply}[function]
         out = np.full((nf, self.target.size), ident, self.target.dtype)
+        rows, cols, vals = self._rows_t, self._cols_s, self._vals
+        if self.masked:
+            rows, cols, vals = rows[self._live], cols[self._live], vals[self._live]
         for f in range(nf):
-            ufunc.at(out[f], self._rows_t, self._vals * x[f, self._cols_s])
+            ufunc.at(out[f], rows, vals * x[f, cols])
         return out.reshape(shape)
 
     def incoming(self, index):
@@ -124,5 +139,6 @@ class WeightLinks(LinkFamily):
             src = tuple(int(i) for i in np.unravel_index(int(j), self.source.shape))
             x = self.source.state[(self._rows,) + src]
             out.append(IncomingLink(self.name, self.site, self.source.name, src, float(w),
-                                    True, tuple(np.atleast_1d(x).tolist())))
+                                    bool(self.enabled[src]), tuple(np.atleast_1d(x).tolist()),
+                                    per_source=True))
         return out

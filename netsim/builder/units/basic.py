@@ -152,3 +152,35 @@ def _copy_other_fields(ctx, written) -> None:
     for i in range(ctx.prev.shape[0]):
         if i not in written:
             ctx.out[i] = ctx.prev[i]
+
+
+@unit_function("norm", fields=("output",), sites=("input",), stateless=True)
+def norm(ctx):
+    """Output = the Euclidean norm of the fields its ``input`` site reads, per unit, e.g.
+    the speed |(u, v)| of a flow vector: the marks of a mask that silences slow vectors.
+
+    Example (YAML)::
+
+        speed: {kind: retinotopic, fields: [output], unit: {function: norm},
+                sites: {input: {function: sum}}}
+        speed_in: {kind: one_to_one, from: flow, fields: [u, v], to: speed.input}
+
+    Examples
+    --------
+    >>> from netsim.builder.builder import build
+    >>> from netsim.simulate.simulator import Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "n", "retina": [1, 2], "populations": {
+    ...     "flow": {"kind": "retinotopic", "fields": ["u", "v"]},
+    ...     "speed": {"kind": "retinotopic", "fields": ["output"], "unit": {"function": "norm"},
+    ...               "sites": {"input": {"function": "sum"}}}},
+    ...     "links": {"in": {"kind": "one_to_one", "from": "flow", "to": "speed.input",
+    ...                      "fields": ["u", "v"]}}}))
+    >>> model.populations["flow"].state[:, 0] = [[3.0, 0.0], [4.0, -2.0]]
+    >>> sim = Simulator(model)
+    >>> sim.step()
+    >>> sim["speed"].output.tolist()
+    [[5.0, 2.0]]
+    """
+    x = ctx.site("input")
+    ctx.out[ctx.index("output")] = np.sqrt(np.sum(np.square(x), axis=0))
