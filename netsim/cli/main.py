@@ -61,6 +61,16 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--population", required=True)
     pl.add_argument("--field", default=None)
     pl.add_argument("--out", required=True, metavar="PNG")
+    pl.add_argument("--mask", default=None, metavar="NAME",
+                    help="draw what mask NAME cut (links over --population's image, or "
+                         "the disabled sources) instead of the population alone")
+
+    an = sub.add_parser("animate", help="animated GIF of a population's probe records")
+    an.add_argument("run_dir")
+    an.add_argument("--population", required=True)
+    an.add_argument("--field", default=None)
+    an.add_argument("--fps", type=float, default=5.0)
+    an.add_argument("--out", required=True, metavar="GIF")
 
     sc = sub.add_parser("schema", help="print or write the JSON Schema of network or config "
                         "files (for editors)")
@@ -106,7 +116,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return {"validate": cmd_validate, "run": cmd_run, "step": cmd_step,
                 "inspect": cmd_inspect, "plot": cmd_plot, "schema": cmd_schema,
-                "new": cmd_new, "figures": cmd_figures}[args.command](args) or 0
+                "new": cmd_new, "figures": cmd_figures,
+                "animate": cmd_animate}[args.command](args) or 0
     except NetsimError as exc:
         sys.stderr.write(f"netsim: error: {exc.one_line()}\n")
         return 2
@@ -279,9 +290,23 @@ def cmd_plot(args) -> int:
     view = sim[args.population]
     if args.field is not None:
         view.field(args.field)
-    plot_population(sim.model.populations[args.population], args.field, out,
-                    step=sim.n_steps)
+    if args.mask is not None:
+        from netsim.viz.masks import save_mask_figure
+
+        save_mask_figure(sim.model, args.mask, out, field=args.field, step=sim.n_steps)
+    else:
+        plot_population(sim.model.populations[args.population], args.field, out,
+                        step=sim.n_steps)
     print(f"wrote {out}")
+    return 0
+
+
+def cmd_animate(args) -> int:
+    from netsim.viz.animate import animate_run
+
+    out, n = animate_run(args.run_dir, args.population, args.out, field=args.field,
+                         fps=args.fps)
+    print(f"wrote {out} ({n} frames)")
     return 0
 
 
