@@ -306,3 +306,68 @@ def test_parameter_mask_onto_retinotopic_stencil_is_refused_with_unknown_retina(
                                           "of 'avg' are retinotopic"):
         network_from_data(net)
 
+
+
+# ------------------------------------------------- a readout's winner drives a mask
+
+from netsim.relations import Votes, relation  # noqa: E402
+from netsim.spec.schema import Scalar  # noqa: E402
+
+
+@relation("test_value_bin", inputs=("x",))
+def _value_bin(src, space, params):
+    """Each record votes for its value."""
+    return Votes((src.values[0][:, None],), distinct=True)
+
+
+@relation("test_near_winner", inputs=("x",), readouts=1,
+          params={"tolerance": Scalar("float", default=0.5)})
+def _near_winner(src, space, params):
+    """A record votes for its own index when its value is within tolerance of the
+    readout's winning value (a toy of rigid_membership's test (4.6))."""
+    best = src.readout(0).best
+    x = src.values[0]
+    if best is None:
+        return Votes((np.full((src.n, 1), np.nan),), distinct=True)
+    near = np.abs(x - best[0]) <= params["tolerance"]
+    return Votes((np.where(near, src.index.astype(float), np.nan)[:, None],), distinct=True)
+
+
+def test_a_readout_winner_masks_its_records_out_of_the_votes():
+    """Backward masking in miniature: the records near the histogram's winner (a value
+    population filled through a readout) are masked out of the histogram's votes, which
+    re-accumulate from the rest, whose winner is the second cluster."""
+    rng = np.random.default_rng(2)
+    x = np.concatenate([np.full(12, 3.0), np.full(8, 7.0), rng.choice([0.0, 5.0, 9.0], 6)])
+    n = x.size
+    hist_axis = {"name": "x", "range": [0, 9], "bins": 10}
+    rec_axis = {"name": "record", "range": [0, n - 1], "bins": n}
+    acc = {"function": "accumulator", "normalise": False, "mode": "replace"}
+    model = build(network_from_data({"name": "backward", "populations": {
+        "rec": {"kind": "value", "axis": rec_axis, "fields": ["x"]},
+        "hist": {"kind": "value", "axis": hist_axis, "unit": acc,
+                 "sites": {"votes": {"function": "sum"}}},
+        "members": {"kind": "value", "axis": rec_axis, "unit": acc,
+                    "sites": {"votes": {"function": "sum"}}}},
+        "links": {
+            "hist_votes": {"kind": "constraint", "from": "rec", "to": "hist.votes",
+                           "relation": "test_value_bin"},
+            "winner": {"kind": "readout", "from": "hist", "field": "potential",
+                       "refine": "none"},
+            "member_votes": {"kind": "constraint", "from": "rec", "to": "members.votes",
+                             "relation": "test_near_winner", "readouts": ["winner"]},
+            "found_out": {"kind": "mask", "from": "members", "field": "potential",
+                          "to": "hist_votes", "invert": True}}}))
+    model.populations["rec"].state[0] = x
+    sim = Simulator(model)
+    sim.step(2)  # 1: the histogram; 2: the records near its winner
+    np.testing.assert_array_equal(sim["hist"].field("potential"),
+                                  np.bincount(x.astype(int), minlength=10))
+    np.testing.assert_array_equal(sim["members"].field("potential"), x == 3.0)
+    sim.step(2)  # 3: the mask reads the members; 4: the histogram of the rest
+    assert model.links["hist_votes"].enabled.tolist() == (x != 3.0).tolist()
+    np.testing.assert_array_equal(sim["hist"].field("potential"),
+                                  np.bincount(x[x != 3.0].astype(int), minlength=10))
+    sim.step()  # 5: the next winner's records
+    assert model.readouts["winner"].read().best[0] == 7.0
+    np.testing.assert_array_equal(sim["members"].field("potential"), x == 7.0)
