@@ -26,6 +26,14 @@ from netsim.stimuli.npz import (
 )
 from netsim.stimuli.rigid import rigid_images, rigid_tracks
 from netsim.stimuli.scenes import motorcycle, plane_approach, random_points
+from netsim.stimuli.scenes3d import (
+    motorcycle_camera_scene,
+    motorcycle_scene,
+    one_body,
+    render_scene,
+    three_bodies,
+    two_bodies,
+)
 from netsim.stimuli.sequence import ImageSequence
 from netsim.stimuli.sinusoid import pattern_velocity, sinusoid, sinusoid1, sinusoid2
 from netsim.stimuli.square import interval_coverage, square
@@ -45,6 +53,12 @@ STIMULI: dict[str, Callable[..., ImageSequence | Tracks]] = {
     "npz": load_npz,
     "rigid_tracks": rigid_tracks,
     "rigid_images": rigid_images,
+    "scene3d": render_scene,
+    "one_body": one_body,
+    "two_bodies": two_bodies,
+    "three_bodies": three_bodies,
+    "motorcycle_object": motorcycle_scene,
+    "motorcycle_object_camera": motorcycle_camera_scene,
 }
 
 
@@ -80,7 +94,8 @@ def make_stimulus(kind: str, **params: Any) -> ImageSequence | Tracks:
     ...
     netsim.errors.NetsimError: stimulus.kind: unknown stimulus 'sqare' (did you mean \
 'square'?); known: sinusoid1, sinusoid2, square, camera_translate, camera_rotate, \
-camera_zoom, plane_approach, random_points, motorcycle, npz, rigid_tracks, rigid_images
+camera_zoom, plane_approach, random_points, motorcycle, npz, rigid_tracks, rigid_images, \
+scene3d, one_body, two_bodies, three_bodies, motorcycle_object, motorcycle_object_camera
     """
     if kind not in STIMULI:
         raise NetsimError(
@@ -136,9 +151,13 @@ __all__ = [
     "load_tracks",
     "make_stimulus",
     "motorcycle",
+    "motorcycle_camera_scene",
+    "motorcycle_scene",
+    "one_body",
     "pattern_velocity",
     "plane_approach",
     "random_points",
+    "render_scene",
     "rigid_images",
     "rigid_tracks",
     "save_image_sequence",
@@ -147,4 +166,6 @@ __all__ = [
     "sinusoid1",
     "sinusoid2",
     "square",
+    "three_bodies",
+    "two_bodies",
 ]
