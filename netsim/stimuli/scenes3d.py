@@ -234,7 +234,11 @@ def _motion_truth(centres: np.ndarray, v: np.ndarray, Omega: np.ndarray, label: 
             "screw_point": screw_point, "screw_translation": along}
 
 
-def render_scene(bodies: Sequence[Mapping], *, background: Mapping | None = None,
+DEFAULT_BODIES = ({"shape": "sphere", "size": 1.0, "texture": "gravel",
+                   "angular_velocity": [0.0, 0.05, 0.02], "v_b": [0.01, 0.0, 0.0]},)
+
+
+def render_scene(bodies: Sequence[Mapping] | None = None, *, background: Mapping | None = None,
                  camera_velocity: Sequence[float] = (0.0, 0.0, 0.0), n_frames: int = 3,
                  image_size: Sequence[int] = (128, 128), focal_length: float = 128.0,
                  principal: Sequence[float] | None = None, name: str = "scene3d"
@@ -243,9 +247,10 @@ def render_scene(bodies: Sequence[Mapping], *, background: Mapping | None = None
 
     Parameters
     ----------
-    bodies : sequence of mappings
-        Each with ``shape`` (sphere, ellipsoid, box), ``size`` (radius, semi-axes or
-        half-sides, world units), ``centre`` at t = 0 (paper coordinates; default
+    bodies : sequence of mappings, optional
+        Default: :data:`DEFAULT_BODIES`, one spinning gravel sphere.  Each with
+        ``shape`` (sphere, ellipsoid, box), ``size`` (radius, semi-axes or half-sides,
+        world units), ``centre`` at t = 0 (paper coordinates; default
         ``(0, 0, -3)``, 4 units in front of the centre of projection), ``orientation`` at
         t = 0 (a rotation vector, radians; default none), ``v_b`` (per frame),
         ``angular_velocity`` (rad/frame, about the centre), ``texture`` (a name of
@@ -287,6 +292,7 @@ def render_scene(bodies: Sequence[Mapping], *, background: Mapping | None = None
     c = ((w - 1) / 2.0, (h - 1) / 2.0) if principal is None else \
         tuple(finite_float(v, "principal") for v in principal)
     v_c = _vec3(camera_velocity, "camera_velocity")
+    bodies = DEFAULT_BODIES if bodies is None else bodies
     if isinstance(bodies, (str, bytes, Mapping)) or not isinstance(bodies, Sequence):
         raise NetsimError(f"expected a list of bodies, got {bodies!r}", key="bodies")
     parsed = [_body(b, f"bodies.{i}") for i, b in enumerate(bodies)]
