@@ -96,10 +96,22 @@ def test_depth_puts_each_pixel_on_its_surface(scenes, name):
                 if name.startswith("motorcycle"):
                     _, depth_mm, _ = motorcycle_depth(4)
                     W = P - seq.meta["background"]["x_b"][t]  # camera at -x_b of the bg
-                    if name.endswith("camera"):  # its points lie on the frame-0 surface
+                    if not name.endswith("camera"):
+                        np.testing.assert_allclose(F - W[:, 2],
+                                                   depth_mm[rows, cols] / 1000.0, rtol=1e-12)
                         continue
-                    np.testing.assert_allclose(F - W[:, 2], depth_mm[rows, cols] / 1000.0,
-                                               rtol=1e-12)
+                    # Seen from the moving camera, the points lie on the frame-0 surface:
+                    # their frame-0 pixel's depth (bilinear), away from depth jumps.
+                    d0 = depth_mm / 1000.0
+                    p = project(W, seq.focal_length, seq.meta["principal"])
+                    z0 = ndimage.map_coordinates(d0, [p[:, 1], p[:, 0]], order=1)
+                    flat = (ndimage.maximum_filter(d0, 3) / ndimage.minimum_filter(d0, 3)
+                            < 1.02)
+                    ok = ndimage.map_coordinates(flat.astype(float), [p[:, 1], p[:, 0]],
+                                                 order=0) > 0
+                    ok &= ~seq.meta["unresolved"][t][rows, cols]
+                    assert ok.sum() > 100
+                    np.testing.assert_allclose(F - W[ok, 2], z0[ok], rtol=2e-4)
                 else:  # the wall 8 units in front of the centre of projection
                     np.testing.assert_allclose(P[:, 2], F - 8.0, atol=1e-12)
                 continue
