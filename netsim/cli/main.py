@@ -68,6 +68,19 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--field", default=None,
                     help="the field to draw (default: flow as arrows, else the output)")
     pl.add_argument("--out", required=True, metavar="PNG", help="the .png file to write")
+    pl.add_argument("--mask", default=None, metavar="NAME",
+                    help="draw what mask NAME cut (links over --population's image, or "
+                         "the disabled sources) instead of the population alone")
+
+    an = sub.add_parser("animate", help="animated GIF of a population's probe records")
+    an.add_argument("run_dir", help="a run directory written by netsim run")
+    an.add_argument("--population", required=True, metavar="POP",
+                    help="a probed population")
+    an.add_argument("--field", default=None,
+                    help="the field to show (default: |(u, v)| when both were probed, "
+                         "else the first probed field)")
+    an.add_argument("--fps", type=float, default=5.0, help="frames per second (default 5)")
+    an.add_argument("--out", required=True, metavar="GIF", help="the .gif file to write")
 
     sc = sub.add_parser("schema", help="print or write the JSON Schema of network or config "
                         "files (for editors)")
@@ -115,7 +128,7 @@ def main(argv: list[str] | None = None) -> int:
         return {"validate": cmd_validate, "run": cmd_run, "step": cmd_step,
                 "inspect": cmd_inspect, "plot": cmd_plot, "schema": cmd_schema,
                 "new": cmd_new, "figures": cmd_figures, "list": cmd_list,
-                "graph": cmd_graph}[args.command](args) or 0
+                "graph": cmd_graph, "animate": cmd_animate}[args.command](args) or 0
     except NetsimError as exc:
         sys.stderr.write(f"netsim: error: {exc.one_line()}\n")
         return 2
@@ -307,9 +320,23 @@ def cmd_plot(args) -> int:
     view = sim[args.population]
     if args.field is not None:
         view.field(args.field)
-    plot_population(sim.model.populations[args.population], args.field, out,
-                    step=sim.n_steps)
+    if args.mask is not None:
+        from netsim.viz.masks import save_mask_figure
+
+        save_mask_figure(sim.model, args.mask, out, field=args.field, step=sim.n_steps)
+    else:
+        plot_population(sim.model.populations[args.population], args.field, out,
+                        step=sim.n_steps)
     print(f"wrote {out}")
+    return 0
+
+
+def cmd_animate(args) -> int:
+    from netsim.viz.animate import animate_run
+
+    out, n = animate_run(args.run_dir, args.population, args.out, field=args.field,
+                         fps=args.fps)
+    print(f"wrote {out} ({n} frames)")
     return 0
 
 
