@@ -56,13 +56,23 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V",
                    help="override a config or network value by key path (repeatable)")
 
-    i = sub.add_parser("inspect", help="print one unit of a finished run")
-    i.add_argument("run_dir", help="a run directory written by netsim run")
+    i = sub.add_parser("inspect", help="print one unit of a run or a config at any step")
+    i.add_argument("run_dir", metavar="RUN_DIR|CONFIG",
+                   help="a run directory written by netsim run, or a config (stepped to --step)")
     i.add_argument("--unit", required=True, metavar="POP[i,j]",
-                   help="the unit: population name and index, e.g. 'flow[50,50]'")
+                   help="the unit: population name and index, e.g. 'flow[50,50]', or axis "
+                        "values, e.g. 'foe[foe_x=80.0, foe_y=55.0]' (nearest bin)")
+    i.add_argument("--step", type=_nonneg, default=None, metavar="K",
+                   help="the state after K steps (a run is replayed from its "
+                        "config.resolved.yaml; default: the run's last step, a config's 0)")
+    i.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V",
+                   help="override a config or network value by key path (repeatable)")
 
-    pl = sub.add_parser("plot", help="plot a population of a finished run")
-    pl.add_argument("run_dir", help="a run directory written by netsim run")
+    pl = sub.add_parser("plot", help="plot a population of a run or a config at any step")
+    pl.add_argument("run_dir", metavar="RUN_DIR|CONFIG",
+                    help="a run directory written by netsim run, or a config")
+    pl.add_argument("--step", type=_nonneg, default=None, metavar="K",
+                    help="the state after K steps (as for inspect)")
     pl.add_argument("--population", required=True, metavar="POP",
                     help="the population to draw")
     pl.add_argument("--field", default=None,
@@ -266,6 +276,7 @@ def _print_answer(result: dict) -> None:
 
 
 def cmd_step(args) -> int:
+    from netsim.cli.looking import winners
     from netsim.experiment import load
 
     sim = load(shipped.resolve(args.config, ("configs",)), args.overrides)
@@ -278,33 +289,23 @@ def cmd_step(args) -> int:
                 arg = ",".join(map(str, row["argmax"]))
                 print(f"step {sim.n_steps:4d} {name}.{row['field']}: min={row['min']:.6g} "
                       f"max={row['max']:.6g} mean={row['mean']:.6g} argmax=[{arg}]")
+            for line in winners(sim, name):  # the readouts of the population, in its units
+                print(f"step {sim.n_steps:4d} {name} winner {line}")
     return 0
 
 
 _UNIT = re.compile(r"^\s*([A-Za-z_][A-Za-z0-9_]*)\s*\[\s*(-?\d+(?:\s*,\s*-?\d+)*)\s*,?\s*\]\s*$")
 
 
-def _open_run(run_dir: str):
-    from netsim.experiment import simulator_for
-    from netsim.spec.config import load_config
-
-    d = Path(run_dir)
-    cfg = d / "config.resolved.yaml"
-    if not cfg.is_file() or not (d / "checkpoint.npz").is_file():
-        raise NetsimError("not a run directory: expected config.resolved.yaml and "
-                          "checkpoint.npz (written by netsim run)", file=run_dir)
-    sim = simulator_for(load_config(cfg))
-    sim.restore(d / "checkpoint.npz")
-    return sim
-
-
 def cmd_inspect(args) -> int:
-    m = _UNIT.match(args.unit)
-    if not m:
-        raise NetsimError(f"expected POP[i,j], found '{args.unit}'", key="--unit")
-    sim = _open_run(args.run_dir)
-    index = tuple(int(x) for x in m.group(2).split(",") if x.strip())
-    print(sim.inspect(m.group(1), index))
+    from netsim.cli.looking import open_target, parse_unit
+
+    if not _UNIT.match(args.unit) and "=" not in args.unit:
+        raise NetsimError(f"expected POP[i,j] or POP[axis=value, ...], found '{args.unit}'",
+                          key="--unit")
+    sim = open_target(args.run_dir, args.step, args.overrides)
+    pop, index = parse_unit(args.unit, sim)
+    print(sim.inspect(pop, index))
     return 0
 
 
@@ -316,7 +317,9 @@ def cmd_plot(args) -> int:
         raise NetsimError(f"expected a .png file name, found '{out.name}'", key="--out")
     if not out.parent.is_dir():
         raise NetsimError("folder does not exist", key="--out", file=str(out.parent))
-    sim = _open_run(args.run_dir)
+    from netsim.cli.looking import open_target
+
+    sim = open_target(args.run_dir, args.step)
     view = sim[args.population]
     if args.field is not None:
         view.field(args.field)
