@@ -22,9 +22,55 @@ import numpy as np  # noqa: E402
 from netsim import atomic
 from netsim.paper.experiments import RigidRun  # noqa: E402
 from netsim.relations.rigid import tangent_basis  # noqa: E402
+from netsim.rigid.motion import change_origin  # noqa: E402
 from netsim.rigid.rotation import fold_hemisphere, plane_to_omega  # noqa: E402
 
-__all__ = ["figure_flow", "figure_omega", "figure_translation", "write_figures"]
+__all__ = ["figure_flow", "figure_omega", "figure_translation", "keep_figures",
+           "write_figures"]
+
+
+_KEPT: list | None = None  # figures kept open by keep_figures(), for tests and notebooks
+
+
+class keep_figures:
+    """Collect the figures that the functions of this module draw, instead of closing
+    them (they are still written): ``with keep_figures() as figs: write_figures(...)``.
+
+    Examples
+    --------
+    >>> with keep_figures() as figs:
+    ...     pass
+    >>> figs
+    []
+    """
+
+    def __enter__(self) -> list:
+        global _KEPT
+        self._previous, _KEPT = _KEPT, []
+        return _KEPT
+
+    def __exit__(self, *exc) -> None:
+        global _KEPT
+        _KEPT = self._previous
+
+
+def _finish(fig, path: Path, dpi: int) -> Path:
+    atomic.save_figure(fig, path, dpi=dpi)
+    if _KEPT is not None:
+        _KEPT.append(fig)
+    else:
+        plt.close(fig)
+    return path
+
+
+def _mark(ax, x, y, kind: str) -> None:
+    """The winner (a red plus) or the truth (a cyan ring) of a parameter space."""
+    if kind == "winner":
+        ax.plot([x], [y], "+", color="tab:red", markersize=12, markeredgewidth=1.6,
+                label="winner")
+    else:
+        ax.plot([x], [y], "o", markerfacecolor="none", markeredgecolor="tab:cyan",
+                markersize=11, markeredgewidth=1.4, label="truth")
 
 
 def _centres(axis) -> np.ndarray:
@@ -67,39 +113,54 @@ def figure_flow(run: RigidRun, path: Path, *, title: str, frames=(0, 4, 8),
         colour = "0.55" if highlight else "tab:blue"
         ax.quiver(x[dim, 0], x[dim, 2], x[dim, 1], scale * v[dim, 0], scale * v[dim, 2],
                   scale * v[dim, 1], color=colour, linewidth=0.5, alpha=0.5 if highlight
-                  else 0.9, arrow_length_ratio=0.2)
+                  else 0.9, arrow_length_ratio=0.2,
+                  label="not kept" if highlight else "3-d flow vectors")
         if member.any():
             ax.quiver(x[member, 0], x[member, 2], x[member, 1], scale * v[member, 0],
                       scale * v[member, 2], scale * v[member, 1], color="tab:orange",
-                      linewidth=1.0, arrow_length_ratio=0.2)
-        ax.set_xlabel("x")
-        ax.set_ylabel("z")
-        ax.set_zlabel("y")
+                      linewidth=1.0, arrow_length_ratio=0.2, label="kept: satisfy (4.6)")
+        ax.set_xlabel("x (length units)")
+        ax.set_ylabel("z (length units)")
+        ax.set_zlabel("y (length units)")
+        if highlight:
+            ax.legend(loc="upper left", fontsize=7)
         sub = f"TIME = {k + 1}"
         if highlight:
             sub += f": {int(member.sum())} of {len(x)} kept"
         ax.set_title(sub, fontsize=9)
     fig.suptitle(title + f" (velocities x{scale:g})")
     fig.tight_layout()
-    atomic.save_figure(fig, path, dpi=110)
-    plt.close(fig)
-    return path
+    return _finish(fig, path, 110)
 
 
-def _omega_panel(ax, h: np.ndarray, axes, title: str, vmax=None):
+OY_LABEL = "OY: omega_y (unit axis component)"
+OZ_LABEL = "OZ: omega_z (unit axis component)"
+
+
+def _omega_panel(ax, h: np.ndarray, axes, title: str, vmax=None, winner=None, truth=None):
     y, z = _centres(axes[0]), _centres(axes[1])
-    # H[i, j] is (omega_y[i], omega_z[j]): OZ horizontal, OY vertical as the paper's labels.
-    im = ax.pcolormesh(_edges(z), _edges(y), h, cmap="gray", vmin=0, vmax=vmax,
+    # H[i, j] is (omega_y[i], omega_z[j]); the first axis (OY) is drawn horizontally.
+    im = ax.pcolormesh(_edges(y), _edges(z), h.T, cmap="gray", vmin=0, vmax=vmax,
                        shading="flat")
+    ax.figure.colorbar(im, ax=ax, label="C (fraction of the votes)", shrink=0.8)
     ax.set_aspect("equal")
-    ax.set_xlabel("OZ")
-    ax.set_ylabel("OY")
+    ax.set_xlabel(OY_LABEL)
+    ax.set_ylabel(OZ_LABEL)
+    if truth is not None:
+        _mark(ax, truth[1], truth[2], "truth")
+    if winner is not None:
+        _mark(ax, winner[0], winner[1], "winner")
+    if winner is not None or truth is not None:
+        ax.legend(loc="lower right", fontsize=7)
     ax.set_title(title, fontsize=9)
     return im
 
 
-def _fine_panel(ax, h: np.ndarray, axes, centre_plane: np.ndarray, title: str):
-    """The rescaled space drawn at its own (omega_y, omega_z) (a curvilinear grid)."""
+def _fine_panel(ax, h: np.ndarray, axes, centre_plane: np.ndarray, title: str,
+                winner=None, truth=None):
+    """The rescaled space drawn at its own (omega_y, omega_z) (a curvilinear grid): only
+    the bins around the maximum are drawn, on a white background, since the rest of the
+    tangent space holds no votes."""
     w0 = fold_hemisphere(plane_to_omega(centre_plane)[0])[0]  # as the relations centre it
     e1, e2 = tangent_basis(w0)
     # Show the 41 x 41 bins around the maximum (the whole space is mostly empty).
@@ -117,10 +178,17 @@ def _fine_panel(ax, h: np.ndarray, axes, centre_plane: np.ndarray, title: str):
     w *= np.sign(w @ fold_hemisphere(w0)[0])[..., None]
     from matplotlib.colors import PowerNorm
 
-    ax.pcolormesh(w[..., 2], w[..., 1], h, cmap="gray", shading="flat",
-                  norm=PowerNorm(0.5, vmin=0, vmax=float(h.max()) or 1.0))
-    ax.set_xlabel("OZ")
-    ax.set_ylabel("OY")
+    im = ax.pcolormesh(w[..., 1], w[..., 2], h, cmap="gray", shading="flat",
+                       norm=PowerNorm(0.5, vmin=0, vmax=float(h.max()) or 1.0))
+    ax.figure.colorbar(im, ax=ax, label="C (fraction of the votes, square-root scale)",
+                       shrink=0.8)
+    ax.set_xlabel(OY_LABEL)
+    ax.set_ylabel(OZ_LABEL)
+    if truth is not None:
+        _mark(ax, truth[1], truth[2], "truth")
+    if winner is not None:
+        _mark(ax, winner[1], winner[2], "winner")
+    ax.legend(loc="lower right", fontsize=7)
     ax.set_title(title, fontsize=9)
 
 
@@ -133,36 +201,61 @@ def figure_omega(run: RigidRun, path: Path, *, title: str, overexpose: bool = Fa
     >>> from netsim.paper import run_rigid
     >>> run = run_rigid("configs/experiment1.yaml", ["stimulus.n_frames=3"])
     >>> path = figure_omega(run, Path(tempfile.mkdtemp()) / "omega.png", title="Figure 7")
-    >>> path.name, plt.imread(path).shape  # three panels, 13 x 4.4 inches at 110 dpi
-    ('omega.png', (484, 1430, 4))
+    >>> path.name, plt.imread(path).shape  # three panels, 14.5 x 4.6 inches at 110 dpi
+    ('omega.png', (506, 1595, 4))
     """
     frames = run.frames
     first = next((f for f in frames if f.estimate.omega_folded is not None), frames[-1])
     last = frames[-1]
-    fig, axs = plt.subplots(1, 3, figsize=(13, 4.4))
+    fig, axs = plt.subplots(1, 3, figsize=(14.5, 4.6))
     ax_c = run.axes["omega"]
     vmax = None
     if overexpose:
         vmax = max(float(np.percentile(last.spaces["omega"][last.spaces["omega"] > 0], 60)),
                    1e-12) if np.any(last.spaces["omega"] > 0) else None
-    _omega_panel(axs[0], first.spaces["omega"], ax_c,
-                 f"(a) TIME = {first.index + 1}: frames 1-{first.index + 1}", vmax)
-    _omega_panel(axs[1], last.spaces["omega"], ax_c,
-                 f"TIME = {last.index + 1}: frames 1-{last.index + 1}", vmax)
+    truth = _true_axis(run, last.index)
     centre = None
     ro = run.sim.model.readouts["omega_star"].read()
     if ro.found:
         centre = ro.best
+    for ax, f, label in ((axs[0], first, "(a) "), (axs[1], last, "")):
+        w = f.estimate.omega_folded
+        _omega_panel(ax, f.spaces["omega"], ax_c,
+                     f"{label}TIME = {f.index + 1}: frames 1-{f.index + 1}", vmax,
+                     winner=None if w is None else (w[1], w[2]), truth=truth)
     if centre is not None and "omega_fine" in last.spaces:
         fa = run.axes["omega_fine"][0]
         width = np.degrees((fa["range"][1] - fa["range"][0]) / (fa["bins"] - 1))
         _fine_panel(axs[2], last.spaces["omega_fine"], run.axes["omega_fine"], centre,
-                    f"(b) TIME = {last.index + 1}, rescaled ({width:.3f} deg bins)")
+                    f"(b) TIME = {last.index + 1}, rescaled ({width:.3f} deg bins)",
+                    winner=last.estimate.omega_folded, truth=truth)
+    else:
+        axs[2].set_axis_off()
     fig.suptitle(title)
     fig.tight_layout()
-    atomic.save_figure(fig, path, dpi=110)
-    plt.close(fig)
-    return path
+    return _finish(fig, path, 110)
+
+
+def _true_axis(run: RigidRun, k: int) -> np.ndarray | None:
+    """The true axis folded as the relations fold it, when the stimulus knows it."""
+    truth = (run.stimulus.meta or {}).get("truth") or {}
+    if "Omega" not in truth:
+        return None
+    W = np.asarray(truth["Omega"][k], float)
+    return fold_hemisphere(W / np.linalg.norm(W))[0]
+
+
+def _true_translation(run: RigidRun, k: int, advanced: bool) -> np.ndarray | None:
+    """(signed |Omega|, v_Tx, v_Ty, v_Tz) true at frame ``k``: about the viewer's origin
+    (a), or at the origin advanced by (4.2), where v_T = v_b (b)."""
+    truth = (run.stimulus.meta or {}).get("truth") or {}
+    if not all(key in truth for key in ("Omega", "x_b", "v_b")):
+        return None
+    W = np.asarray(truth["Omega"][k], float)
+    x_b, v_b = np.asarray(truth["x_b"][k], float), np.asarray(truth["v_b"][k], float)
+    sign = fold_hemisphere(W / np.linalg.norm(W))[1]  # |Omega| signed along the folded axis
+    v = v_b if advanced else change_origin(x_b, v_b, W, np.zeros(3))
+    return np.r_[sign * np.linalg.norm(W), v]
 
 
 def figure_translation(run: RigidRun, path: Path, *, title: str, frame: int = 2) -> Path:
@@ -190,16 +283,22 @@ def figure_translation(run: RigidRun, path: Path, *, title: str, frame: int = 2)
             axes = run.axes[name]
             m, v = _centres(axes[0]), _centres(axes[1])
             h = f.spaces[name]
-            ax.pcolormesh(_edges(m), _edges(v), h.T, cmap="gray", vmin=0,
-                          vmax=float(h.max()) or None, shading="flat")
-            ax.set_xlabel("|OMEGA| (rad/frame)")
-            ax.set_ylabel(f"V_T{k.upper()}")
+            im = ax.pcolormesh(_edges(m), _edges(v), h.T, cmap="gray", vmin=0,
+                               vmax=float(h.max()) or None, shading="flat")
+            fig.colorbar(im, ax=ax, label="C (fraction of the votes)")
+            ax.set_xlabel("|Omega| (rad/frame, signed along the folded axis)")
+            ax.set_ylabel(f"v_T{k} (length units/frame)")
+            true = _true_translation(run, f.index, advanced=bool(suffix))
+            if true is not None:
+                _mark(ax, true[0], true[1 + "xyz".index(k)], "truth")
+            if h.max() > 0:
+                i, j = np.unravel_index(int(np.argmax(h)), h.shape)
+                _mark(ax, m[i], v[j], "winner")
+            ax.legend(loc="upper right", fontsize=7)
             ax.set_title(f"{label}: (|Omega|, v_T{k})", fontsize=9)
     fig.suptitle(title)
     fig.tight_layout()
-    atomic.save_figure(fig, path, dpi=100)
-    plt.close(fig)
-    return path
+    return _finish(fig, path, 100)
 
 
 def write_figures(runs: dict[str, RigidRun], out: Path, progress: bool = False) -> dict:

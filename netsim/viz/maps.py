@@ -41,16 +41,18 @@ def plot_field(values: np.ndarray, *, title: str = "", axes: tuple = (), ax=None
     extent = None
     origin = "upper"
     if len(axes) >= 2:
-        # rows: first axis, columns: second (as the population's index order)
-        extent = (axes[1]["range"][0], axes[1]["range"][1], axes[0]["range"][0],
-                  axes[0]["range"][1])
+        # A parameter space with its first axis horizontal (the paper's orientation, and
+        # an FOE space lies as the image it comes from): values[i, j] at (a0[i], a1[j]).
+        values = values.T
+        extent = (axes[0]["range"][0], axes[0]["range"][1], axes[1]["range"][0],
+                  axes[1]["range"][1])
         origin = "lower"
     im = ax.imshow(values, cmap=cmap, extent=extent, origin=origin, aspect="auto"
                    if extent else "equal", interpolation="nearest")
     plt.colorbar(im, ax=ax)
     if len(axes) >= 2:
-        ax.set_ylabel(_label(axes[0]))
-        ax.set_xlabel(_label(axes[1]))
+        ax.set_xlabel(_label(axes[0]))
+        ax.set_ylabel(_label(axes[1]))
     else:
         ax.set_xlabel("x (column)")
         ax.set_ylabel("y (row)")

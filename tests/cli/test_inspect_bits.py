@@ -84,9 +84,9 @@ def test_inspect_prints_link_and_source_bits(cli, tmp_path):
         rc, out, err = cli("inspect", d, "--unit", f"edges[{r},{c}]")
         assert f"masked families it feeds (its bit per source): votes enabled={bit}" in out
     # A line through a masked pixel lists it with enabled=0, beside the enabled voters.
-    from netsim.cli.main import _open_run
+    from netsim.cli.looking import open_target
 
-    sim = _open_run(d)
+    sim = open_target(str(d))
     fam = sim.model.links["votes"]
     every = fam.sources(ignore_mask=True)
     on_votes, all_votes = fam.votes(), fam.votes(every)

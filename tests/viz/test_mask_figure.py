@@ -25,11 +25,11 @@ def test_plot_mask_cut_links_from_the_cli(cli, kitchen_sink, tmp_path):
 
 
 def test_cut_links_are_the_disabled_existing_links(cli, kitchen_sink, tmp_path):
-    from netsim.cli.main import _open_run
+    from netsim.cli.looking import open_target
 
     d = tmp_path / "run"
     assert cli("run", kitchen_sink, "--out", d)[0] == 0
-    sim = _open_run(d)
+    sim = open_target(str(d))
     fam = sim.model.links["avg"]
     ck = load_npz(d / "checkpoint.npz")
     cut = fam.exists & ~ck["enabled/avg"]
