@@ -4,13 +4,30 @@
 ``DIR/result.json`` (metrics, steps, whether it was interrupted), ``DIR/probes.npz``,
 ``DIR/checkpoint.npz`` (full state; ``--resume DIR`` continues from it) and figures.
 Every file is written atomically; nothing is written before the whole input validated.
+
+A run folder holds one run:
+
+- a new run refuses an existing non-empty folder unless ``force`` (``--force``), which
+  empties it first (only a run folder: a folder netsim did not write is never emptied);
+- a lock (``DIR/.netsim.lock``, ``fcntl.flock``) keeps a second run, or a resume, out of a
+  folder while one writes into it; the kernel releases it when the process dies;
+- ``checkpoint.npz`` is written at step 0 and every ``run.checkpoint_every`` steps, and
+  ``result.json`` after it, so ``result.json`` never claims more steps than the checkpoint;
+- ``--resume DIR`` runs the folder's own ``config.resolved.yaml``
+  (:func:`resume_config`): only the keys in :data:`RESUMABLE` may change;
+- stale temp files of killed writers (:data:`netsim.atomic.TEMP_GLOB`) are removed when a
+  run takes the lock.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
+import shutil
 import signal
 import time
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -19,9 +36,17 @@ from netsim import __version__, atomic
 from netsim.errors import NetsimError
 from netsim.experiment import flow_metrics_for, simulator_for, truth_frame
 from netsim.simulate import Simulator
-from netsim.spec.config import ExperimentSpec
+from netsim.spec.config import ExperimentSpec, load_config, parse_set
 from netsim.spec.schema import thawed
-from netsim.spec.yamlio import dump_yaml
+from netsim.spec.yamlio import dump_yaml, format_path
+
+#: Config keys a resume may change (``--set``): they decide how long and how visibly the run
+#: goes on, not what it computes (``run.kernels``: the kernels give the same bits).
+RESUMABLE = ("run.steps", "run.progress", "run.checkpoint_every", "run.kernels")
+#: The lock file of a run folder (``fcntl.flock``; the kernel drops it when its process dies).
+LOCK_NAME = ".netsim.lock"
+#: Files a run folder may hold besides figures, which ``--force`` and resume recognise.
+RUN_FILES = ("config.resolved.yaml", "result.json", "probes.npz", "checkpoint.npz")
 
 
 def resolved_config(exp: ExperimentSpec) -> dict:
@@ -53,38 +78,92 @@ def resolved_config(exp: ExperimentSpec) -> dict:
 
 
 def run_experiment(exp: ExperimentSpec, out: str | Path, *, steps: int | None = None,
-                   resume: bool = False, progress: bool | None = None) -> dict:
+                   resume: bool = False, progress: bool | None = None,
+                   force: bool = False) -> dict:
     """Run ``exp`` into ``out``; return the result dict (also written as result.json).
+
+    ``out`` must be new or empty unless ``resume`` (continue its checkpoint; ``exp`` should
+    come from :func:`resume_config`) or ``force`` (empty the old run folder first).
 
     Examples
     --------
     >>> import tempfile
     >>> from netsim.spec.config import load_config
     >>> exp = load_config("configs/hs_sinusoid1.yaml", ["stimulus.shape=[20, 24]", "run.steps=3"])
-    >>> out = Path(tempfile.mkdtemp())
+    >>> out = Path(tempfile.mkdtemp()) / "run"
     >>> result = run_experiment(exp, out, progress=False)
     >>> result["steps"], result["interrupted"], result["n_units"], result["figures"]
     (3, False, 1440, ['flow.png'])
     >>> sorted(p.name for p in out.iterdir())
-    ['checkpoint.npz', 'config.resolved.yaml', 'flow.png', 'probes.npz', 'result.json']
-    >>> again = run_experiment(exp, out, steps=2, resume=True, progress=False)
+    ['.netsim.lock', 'checkpoint.npz', 'config.resolved.yaml', 'flow.png', 'probes.npz', \
+'result.json']
+    >>> again = run_experiment(resume_config(out), out, steps=2, resume=True, progress=False)
     >>> again["steps"], again["steps_this_run"]
     (5, 2)
+    >>> run_experiment(exp, out, progress=False)
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: .../run: --out: holds run 'hs_sinusoid1' (5 steps); ...
     """
     out = Path(out)
+    check_out(out, resume=resume, force=force)  # before anything is built or written
     sim = simulator_for(exp)  # everything is validated and built before out/ is touched
+    created = not out.exists()
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise NetsimError(f"cannot create the run folder: {exc.strerror}", key="--out",
+                          file=str(out)) from None
+    with run_lock(out):
+        try:
+            return _run_locked(exp, sim, out, steps, resume, progress, force)
+        except NetsimError:
+            if created and sim.n_steps == 0:
+                _empty(out)  # a run that never started leaves no folder behind
+                with contextlib.suppress(OSError):
+                    (out / LOCK_NAME).unlink()
+                    out.rmdir()
+            raise
+
+
+def _run_locked(exp, sim, out: Path, steps, resume: bool, progress, force: bool) -> dict:
+    for tmp in out.glob(atomic.TEMP_GLOB):  # of writers killed mid-write
+        with contextlib.suppress(OSError):
+            tmp.unlink()
     if resume:
-        sim.restore(out / "checkpoint.npz")
+        if (out / "checkpoint.npz").exists():
+            sim.restore(out / "checkpoint.npz")
+        # else: killed before its step-0 checkpoint; it starts again from step 0.
+    else:
+        left = _contents(out)
+        if left and not force:  # another run got here between check_out and the lock
+            raise NetsimError("is not empty; give a new --out, or --force to replace the "
+                              "run there", key="--out", file=str(out))
+        _empty(out)
     run = exp.config["run"]
     total = run["steps"]
     todo = steps if steps is not None else max(0, total - sim.n_steps)
-    if out.exists() and not out.is_dir():
-        raise NetsimError("exists and is not a directory", key="--out", file=str(out))
-    out.mkdir(parents=True, exist_ok=True)
     atomic.write_text(out / "config.resolved.yaml",
-                           "# Written by netsim run: every value used. Run it again with\n"
-                           f"#   netsim run {out / 'config.resolved.yaml'}\n"
-                           + dump_yaml(resolved_config(exp)))
+                      "# Written by netsim run: every value used. Run it again with\n"
+                      f"#   netsim run {out / 'config.resolved.yaml'}\n"
+                      "# or continue it with\n"
+                      f"#   netsim run --resume {out}\n"
+                      + dump_yaml(resolved_config(exp)))
+    start = sim.n_steps
+    if not resume or not (out / "checkpoint.npz").exists():
+        sim.save_checkpoint(out / "checkpoint.npz")
+    t0 = time.perf_counter()
+
+    def partial(status: str) -> dict:
+        return {"netsim_version": __version__, "config": exp.name,
+                "network": exp.network.name, "steps": sim.n_steps,
+                "steps_this_run": sim.n_steps - start,
+                "seconds": round(time.perf_counter() - t0, 4), "status": status,
+                "interrupted": status == "interrupted", "n_units": sim.model.n_units,
+                "n_links": sim.model.n_links, "metrics": {}}
+
+    # Until the run ends, result.json says how far the checkpoint got (never further).
+    atomic.write_text(out / "result.json", json.dumps(partial("running"), indent=2) + "\n")
     stop = {"flag": False}
 
     def on_sigint(signum, frame):
@@ -96,8 +175,9 @@ def run_experiment(exp: ExperimentSpec, out: str | Path, *, steps: int | None = 
     def on_step(s: Simulator):
         if every and s.n_steps % every == 0:
             s.save_checkpoint(out / "checkpoint.npz")
+            atomic.write_text(out / "result.json",
+                              json.dumps(partial("running"), indent=2) + "\n")
 
-    t0 = time.perf_counter()
     try:
         done = sim.run(todo, progress=progress if progress is not None else run["progress"],
                        should_stop=lambda: stop["flag"], on_step=on_step,
@@ -115,6 +195,7 @@ def run_experiment(exp: ExperimentSpec, out: str | Path, *, steps: int | None = 
         "steps": sim.n_steps,
         "steps_this_run": done,
         "seconds": round(seconds, 4),
+        "status": "interrupted" if interrupted else "finished",
         "interrupted": bool(interrupted),
         "n_units": sim.model.n_units,
         "n_links": sim.model.n_links,
@@ -133,6 +214,214 @@ def run_experiment(exp: ExperimentSpec, out: str | Path, *, steps: int | None = 
     result["figures"] = [str(p.name) for p in figures]
     atomic.write_text(out / "result.json", json.dumps(result, indent=2) + "\n")
     return result
+
+
+# ---------------------------------------------------------------------- the run folder
+
+
+def _contents(out: Path) -> list[Path]:
+    """What a folder holds besides the lock file and stale temp files."""
+    temps = set(out.glob(atomic.TEMP_GLOB))
+    return [p for p in out.iterdir() if p.name != LOCK_NAME and p not in temps]
+
+
+def _is_run(out: Path) -> bool:
+    return (out / "config.resolved.yaml").is_file()
+
+
+def _empty(out: Path) -> None:
+    for p in _contents(out):
+        if p.is_dir() and not p.is_symlink():
+            shutil.rmtree(p)
+        else:
+            p.unlink()
+
+
+def _describe_run(out: Path) -> str:
+    try:
+        r = json.loads((out / "result.json").read_text(encoding="utf-8"))
+        return f"holds run '{r.get('config')}' ({r.get('steps')} steps)"
+    except (OSError, ValueError, AttributeError):
+        return "holds a run"
+
+
+_PSEUDO = ("/proc", "/sys", "/dev")
+
+
+def check_out(out: str | Path, *, resume: bool = False, force: bool = False) -> Path:
+    """Refuse a run folder that cannot or must not be written, before anything is.
+
+    A new run needs ``out`` new or empty (``force``: a run folder, emptied); a resume needs
+    a run folder.  ``''``, a file, a dangling symbolic link, a folder under ``/proc``,
+    ``/sys`` or ``/dev`` and an unwritable parent are refused.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> check_out(folder / "new") == folder / "new"
+    True
+    >>> (folder / "file").write_text("x") and None
+    >>> check_out(folder / "file")
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: .../file: --out: is a file, not a folder; ...
+    >>> check_out("/proc/run")
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: /proc/run: --out: is under /proc, ...
+    """
+    text = os.fspath(out)
+    if text.strip() == "":
+        raise NetsimError("is empty; give the run folder's name", key="--out")
+    out = Path(text)
+    where = str(out)
+    absolute = Path(os.path.abspath(out))
+    real = Path(os.path.realpath(out))
+    for top in _PSEUDO:
+        if any(p == Path(top) or Path(top) in p.parents for p in (absolute, real)):
+            raise NetsimError(f"is under {top}, a kernel file system, not a place for run "
+                              "folders", key="--out", file=where)
+    if out.is_symlink() and not out.exists():
+        raise NetsimError("is a dangling symbolic link; remove it or give another --out",
+                          key="--out", file=where)
+    if out.exists() and not out.is_dir():
+        raise NetsimError("is a file, not a folder; give a folder for the run", key="--out",
+                          file=where)
+    if resume:
+        if not _is_run(out):
+            raise NetsimError("not a run folder: it has no config.resolved.yaml"
+                              + ("" if (out / "checkpoint.npz").exists() else
+                                 " and no checkpoint.npz") + " (netsim run writes them)",
+                              key="--resume", file=where)
+        if not os.access(out, os.W_OK):
+            raise NetsimError("folder is not writable", key="--resume", file=where)
+        return out
+    if out.is_dir() and _contents(out):
+        if not force:
+            what = _describe_run(out) if _is_run(out) else "is not empty"
+            raise NetsimError(f"{what}; continue it with --resume, replace it with --force, "
+                              "or give another --out", key="--out", file=where)
+        if not _is_run(out):
+            raise NetsimError("is not empty and not a run folder; --force replaces only a "
+                              "folder netsim run wrote", key="--out", file=where)
+    parent = absolute
+    while not parent.exists():
+        parent = parent.parent
+    if not parent.is_dir():
+        raise NetsimError(f"'{parent}' is a file, so the run folder cannot be made under it",
+                          key="--out", file=where)
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise NetsimError(f"cannot write in '{parent}' (permission denied)", key="--out",
+                          file=where)
+    return out
+
+
+@contextlib.contextmanager
+def run_lock(out: Path) -> Iterator[None]:
+    """Hold ``out/.netsim.lock`` (``fcntl.flock``, exclusive, not waiting) for a run.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> folder = Path(tempfile.mkdtemp())
+    >>> with run_lock(folder):
+    ...     with run_lock(folder):
+    ...         pass
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: ...: another netsim run is writing into this folder ...
+    """
+    import fcntl
+
+    fd = os.open(out / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            raise NetsimError("another netsim run is writing into this folder (it holds "
+                              f"{LOCK_NAME}); wait for it or give another --out",
+                              file=str(out)) from None
+        os.ftruncate(fd, 0)
+        os.write(fd, f"{os.getpid()}\n".encode())
+        yield
+    finally:
+        os.close(fd)
+
+
+def resume_config(run_dir: str | Path, config: str | Path | None = None,
+                  overrides: Sequence[str] = ()) -> ExperimentSpec:
+    """The experiment ``netsim run --resume RUN_DIR`` continues: the run's own
+    ``config.resolved.yaml`` with ``overrides`` (``--set``).
+
+    ``config`` (and the overrides on it), when given, must describe the same run: any
+    difference outside :data:`RESUMABLE` is refused, as are overrides outside it.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from netsim.spec.config import load_config
+    >>> sets = ["stimulus.shape=[20, 24]", "run.steps=2", "populations.flow.unit.lambda=1.0"]
+    >>> out = Path(tempfile.mkdtemp()) / "run"
+    >>> _ = run_experiment(load_config("configs/hs_sinusoid1.yaml", sets), out, progress=False)
+    >>> exp = resume_config(out, overrides=["run.steps=5"])
+    >>> exp.network.populations["flow"].unit.params["lambda"], exp.config["run"]["steps"]
+    (1.0, 5)
+    >>> resume_config(out, "configs/hs_sinusoid1.yaml", sets[:2])
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: configs/hs_sinusoid1.yaml: network.populations.flow.unit.lambda: \
+differs from the run's config.resolved.yaml (run: 1.0, here: 0.5); ...
+    """
+    run_dir = Path(run_dir)
+    own = run_dir / "config.resolved.yaml"
+    if not own.is_file():
+        raise NetsimError("not a run folder: expected config.resolved.yaml (written by "
+                          "netsim run)", key="--resume", file=str(run_dir))
+    base = load_config(own)
+    for item in overrides:
+        kp, _ = parse_set(item)
+        key = format_path(kp)
+        if not any(key == k or key.startswith(k + ".") for k in RESUMABLE) and config is None:
+            raise NetsimError(f"may not change on resume (the run's config.resolved.yaml "
+                              f"holds the value it ran with); a resume may set only "
+                              f"{', '.join(RESUMABLE)}", key=f"--set {key}")
+    exp = load_config(config if config is not None else own, overrides)
+    a, b = resolved_config(base), resolved_config(exp)
+    for cfg in (a, b):
+        for key in RESUMABLE:
+            section, name = key.split(".")
+            cfg.get(section, {}).pop(name, None)
+    diff = _first_difference(a, b)
+    if diff is not None:
+        path, was, now = diff
+        where = str(config) if config is not None else "--set"
+        raise NetsimError(f"differs from the run's config.resolved.yaml (run: {was!r}, here: "
+                          f"{now!r}); resume with the run's own config (leave out CONFIG and "
+                          f"the --set), or start a new run with another --out",
+                          file=where, key=format_path(path))
+    return exp
+
+
+def _first_difference(a, b, path=()):
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in list(a) + [k for k in b if k not in a]:
+            if k not in a or k not in b:
+                return path + (k,), a.get(k, "(absent)"), b.get(k, "(absent)")
+            d = _first_difference(a[k], b[k], path + (k,))
+            if d is not None:
+                return d
+        return None
+    if isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+        for i, (x, y) in enumerate(zip(a, b)):
+            d = _first_difference(x, y, path + (i,))
+            if d is not None:
+                return d
+        return None
+    if type(a) is not type(b) and not (isinstance(a, (int, float)) and
+                                       isinstance(b, (int, float))) or a != b:
+        return path, a, b
+    return None
 
 
 def write_figures(sim: Simulator, out: Path) -> list[Path]:

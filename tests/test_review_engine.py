@@ -62,7 +62,8 @@ def test_resume_with_a_different_stencil_is_a_user_error(cli, hs_run, tmp_path):
     rc, _, err = cli("run", hs_config(tmp_path), "--resume", hs_run, "--steps", 1,
                      "--set", "links.avg.offsets=[[0, 1]]", "--set", "links.avg.weights=[1]")
     assert rc == 2 and len(err.splitlines()) == 1
-    assert "enabled/avg" in err and "(8, 24, 24)" in err and "(1, 24, 24)" in err
+    # Refused before the checkpoint is read: the run's own config holds its stencil.
+    assert "links.avg.offsets: differs from the run's config.resolved.yaml" in err
     assert (hs_run / "checkpoint.npz").read_bytes() == before
 
 

@@ -31,15 +31,22 @@ def _parser() -> argparse.ArgumentParser:
     v.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V")
 
     r = sub.add_parser("run", help="run a config into a run directory")
-    r.add_argument("config", help="a config file, or the name of a shipped config "
-                   "(experiment1, foe_plane, hs_sinusoid1, ...)")
-    r.add_argument("--out", default=None, help="run directory (default: runs/<config name>)")
+    r.add_argument("config", nargs="?", default=None,
+                   help="a config file, or the name of a shipped config (experiment1, "
+                   "foe_plane, hs_sinusoid1, ...); with --resume optional (the run's own "
+                   "config.resolved.yaml is used; a CONFIG given must describe the same run)")
+    r.add_argument("--out", default=None, help="run directory (default: runs/<config name>); "
+                   "must be new or empty")
+    r.add_argument("--force", action="store_true",
+                   help="replace the run already in --out (its files are removed first)")
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V",
                    help="override a config or network value by key path")
     r.add_argument("--steps", type=_nonneg, default=None,
                    help="steps to run now (default: the config's run.steps, less any done)")
     r.add_argument("--resume", default=None, metavar="DIR",
-                   help="continue from DIR/checkpoint.npz (writes into DIR)")
+                   help="continue the run in DIR from its checkpoint, with its own "
+                   "config.resolved.yaml; --set may change only run.steps, run.progress, "
+                   "run.checkpoint_every, run.kernels")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     s = sub.add_parser("step", help="step a config, printing a summary of a population")
@@ -182,19 +189,30 @@ def _size_text(spec, retina) -> str:
 
 
 def cmd_run(args) -> int:
-    from netsim.rundir import run_experiment
+    from netsim.rundir import check_out, resume_config, run_experiment
     from netsim.spec.config import load_config
 
-    exp = load_config(shipped.resolve(args.config, ("configs",)), args.overrides)
-    out = args.resume or args.out or str(Path("runs") / exp.name)
-    if args.resume and args.out and Path(args.out) != Path(args.resume):
-        raise NetsimError("--resume writes into the directory it resumes; leave out --out",
-                          key="--out")
-    if args.resume and not (Path(args.resume) / "checkpoint.npz").is_file():
-        raise NetsimError("no checkpoint.npz there; expected a run directory",
-                          key="--resume", file=args.resume)
-    result = run_experiment(exp, out, steps=args.steps, resume=bool(args.resume),
-                            progress=False if args.no_progress else None)
+    if args.resume is not None:
+        if args.out is not None and Path(args.out) != Path(args.resume):
+            raise NetsimError("--resume writes into the directory it resumes; leave out --out",
+                              key="--out")
+        if args.force:
+            raise NetsimError("--force replaces a run, --resume continues one; choose one",
+                              key="--force")
+        out = args.resume
+        check_out(out, resume=True)
+        config = shipped.resolve(args.config, ("configs",)) if args.config else None
+        exp = resume_config(out, config, args.overrides)
+    else:
+        if args.config is None:
+            raise NetsimError("give a CONFIG to run (or --resume RUN to continue one)",
+                              key="CONFIG")
+        if args.out is not None:
+            check_out(args.out, force=args.force)  # before the config is even read
+        exp = load_config(shipped.resolve(args.config, ("configs",)), args.overrides)
+        out = args.out if args.out is not None else _default_out(exp)
+    result = run_experiment(exp, out, steps=args.steps, resume=args.resume is not None,
+                            progress=False if args.no_progress else None, force=args.force)
     metrics = result.get("metrics") or {}
     bits = [f"{k}={metrics[k]:.4g}" for k in ("aae_deg", "epe", "density")
             if isinstance(metrics.get(k), (int, float))]
@@ -203,6 +221,18 @@ def cmd_run(args) -> int:
     print(f"{out}: {state} in {result['seconds']:.2f} s" + (": " + ", ".join(bits) if bits
                                                            else ""))
     return 1 if result["interrupted"] else 0
+
+
+_RUN_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$")
+
+
+def _default_out(exp) -> str:
+    """``runs/<name>``; a name that is not one plain folder name would escape ``runs/``."""
+    if not _RUN_NAME.match(exp.name) or exp.name in (".", ".."):
+        raise exp.error(("name",), f"'{exp.name}' is not a plain folder name (letters, "
+                        "digits, _, - and ., not starting with .); it names the run folder "
+                        "runs/<name>: rename it or give --out")
+    return str(Path("runs") / exp.name)
 
 
 def cmd_step(args) -> int:
