@@ -115,9 +115,11 @@ name: five
 populations:
   a: {kind: retinotopic, fields: [f0]}
   m: {kind: retinotopic, fields: [output], unit: {function: test_noise, scale: 1.0}}
-  t: {kind: retinotopic, fields: [output], unit: {function: test_copy}, sites: {input: {function: mean}}}
+  t: {kind: retinotopic, fields: [output], unit: {function: test_copy},
+      sites: {input: {function: mean}}}
 links:
-  s: {kind: stencil, from: a, fields: [f0], to: t.input, offsets: [[0, 0], [0, 1], [1, 0]], weights: [1, 2, 3]}
+  s: {kind: stencil, from: a, fields: [f0], to: t.input, offsets: [[0, 0], [0, 1], [1, 0]],
+      weights: [1, 2, 3]}
   cut: {kind: mask, from: m, to: s, rule: target, threshold: 0.3}
 """
 
