@@ -43,10 +43,17 @@ def make_stimulus(exp: ExperimentSpec):
     params = {k: v for k, v in params.items() if v is not None}
     if st["kind"] == "npz" and isinstance(params.get("path"), str):
         params["path"] = str((exp.base_dir / params["path"]).resolve())
+        if Path(params["path"]).exists() and not Path(params["path"]).is_file():
+            what = "a folder" if Path(params["path"]).is_dir() else "not a regular file"
+            raise exp.error(("stimulus", "path"), f"{params['path']} is {what}; expected "
+                            "an .npz file")
         if not Path(params["path"]).is_file():
             # The config line naming the file is where the mistake is.
             raise exp.error(("stimulus", "path"), f"file not found: {params['path']} "
                             "(a relative path is read from the config's folder)")
+        _check_npz_size(exp, params["path"])
+    else:
+        _check_stimulus_size(exp, params)
     try:
         seq = _make(st["kind"], **params)
     except NetsimError as exc:
@@ -68,6 +75,74 @@ def make_stimulus(exp: ExperimentSpec):
                         f"array ({exc}); reduce its size, shape, n_frames or n_points") \
             from None
     return seq
+
+
+def _check_truth_frame(exp: ExperimentSpec, seq) -> None:
+    m = exp.config["metrics"]
+    flow = getattr(seq, "flow", None)
+    if m is None or flow is None or m.get("truth_frame") is None:
+        return
+    n = flow.shape[0]
+    if m["truth_frame"] >= n:
+        raise exp.error(("metrics", "truth_frame"), f"frame {m['truth_frame']} is beyond the "
+                        f"stimulus's true flow, which has {n} frame{'s' if n != 1 else ''} "
+                        f"(0 to {n - 1})")
+
+
+#: Bytes per pixel and frame a generated stimulus may hold: frames, depth and the two
+#: flow components in float64.
+_STIMULUS_BYTES_PER_PIXEL = 4 * 8
+
+
+def _check_stimulus_size(exp: ExperimentSpec, params: dict) -> None:
+    """Refuse a generated stimulus whose frames would exceed ``limits.max_bytes`` before
+    generating it: ``shape`` (or ``size`` squared) x ``n_frames`` (and ``n_points`` x
+    ``n_frames`` for tracks), parameters or their defaults."""
+    import inspect
+    import math
+
+    from netsim.stimuli import STIMULI
+
+    kind = exp.config["stimulus"]["kind"]
+    fn = STIMULI.get(kind)
+    if fn is None or kind == "npz":
+        return
+    values = {k: p.default for k, p in inspect.signature(fn).parameters.items()
+              if p.default is not inspect.Parameter.empty}
+    values.update(params)
+
+    def whole(x):
+        return x if isinstance(x, int) and not isinstance(x, bool) and x > 0 else None
+
+    shape = values.get("shape")
+    pixels = None
+    if isinstance(shape, (list, tuple)) and shape and all(whole(n) for n in shape):
+        pixels = math.prod(shape)
+    elif whole(values.get("size")):
+        pixels = values["size"] ** 2
+    elif whole(values.get("n_points")):
+        pixels = values["n_points"]
+    frames = whole(values.get("n_frames")) or 2
+    if pixels is None:
+        return
+    need = pixels * frames * _STIMULUS_BYTES_PER_PIXEL
+    limit = exp.config["limits"]["max_bytes"]
+    if need > limit:
+        raise exp.error(("stimulus",), f"stimulus too large: {frames:,} frames of {pixels:,} "
+                        f"values need about {need:,} bytes, over the limit of {int(limit):,} "
+                        f"bytes (limits.max_bytes); reduce its size, shape, n_frames or "
+                        f"n_points")
+
+
+def _check_npz_size(exp: ExperimentSpec, path: str) -> None:
+    from netsim.stimuli.npz import npz_declared_bytes
+
+    limit = exp.config["limits"]["max_bytes"]
+    for key, nbytes in npz_declared_bytes(path).items():
+        if nbytes > limit:
+            raise NetsimError(f"declares {nbytes:,} bytes of data, over the limit of "
+                              f"{int(limit):,} bytes (limits.max_bytes); it was not read",
+                              file=path, key=key)
 
 
 def _plain(x):
@@ -112,6 +187,7 @@ def simulator_for(exp: ExperimentSpec) -> Simulator:
     is_tracks = isinstance(seq, Tracks)  # N variable records: a retina of (1, N)
     retina = ((1, seq.n_points) if is_tracks else tuple(seq.frames.shape[1:])) \
         if seq is not None else None
+    _check_truth_frame(exp, seq)
     if cfg["metrics"] is not None and getattr(seq, "flow", None) is None:
         # Checked before the run: a Tracks stimulus or an npz without flow has no truth.
         what = " (it holds 3-d flow tracks, not an image sequence)" if is_tracks else ""

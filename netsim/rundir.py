@@ -270,24 +270,13 @@ def check_out(out: str | Path, *, resume: bool = False, force: bool = False) -> 
     Traceback (most recent call last):
     ...
     netsim.errors.NetsimError: /proc/run: --out: is under /proc, ...
+    >>> check_out(folder / "new", resume=True)
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: .../new: --resume: not a run folder: ...
     """
-    text = os.fspath(out)
-    if text.strip() == "":
-        raise NetsimError("is empty; give the run folder's name", key="--out")
-    out = Path(text)
+    out = check_folder(out, "--out")
     where = str(out)
-    absolute = Path(os.path.abspath(out))
-    real = Path(os.path.realpath(out))
-    for top in _PSEUDO:
-        if any(p == Path(top) or Path(top) in p.parents for p in (absolute, real)):
-            raise NetsimError(f"is under {top}, a kernel file system, not a place for run "
-                              "folders", key="--out", file=where)
-    if out.is_symlink() and not out.exists():
-        raise NetsimError("is a dangling symbolic link; remove it or give another --out",
-                          key="--out", file=where)
-    if out.exists() and not out.is_dir():
-        raise NetsimError("is a file, not a folder; give a folder for the run", key="--out",
-                          file=where)
     if resume:
         if not _is_run(out):
             raise NetsimError("not a run folder: it has no config.resolved.yaml"
@@ -305,14 +294,51 @@ def check_out(out: str | Path, *, resume: bool = False, force: bool = False) -> 
         if not _is_run(out):
             raise NetsimError("is not empty and not a run folder; --force replaces only a "
                               "folder netsim run wrote", key="--out", file=where)
-    parent = absolute
+    return out
+
+
+def check_folder(out: str | Path, key: str = "--out") -> Path:
+    """Refuse an output folder that cannot be one, before anything is written: ``''``, a
+    file, a dangling symbolic link, a place under ``/proc``, ``/sys`` or ``/dev``, or one
+    whose nearest existing parent is not a writable folder.
+
+    Examples
+    --------
+    >>> check_folder("runs/new")
+    PosixPath('runs/new')
+    >>> check_folder("")
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: --out: is empty; give the folder's name
+    >>> check_folder("/sys/kernel/out", "--out")
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: /sys/kernel/out: --out: is under /sys, ...
+    """
+    text = os.fspath(out)
+    if text.strip() == "":
+        raise NetsimError("is empty; give the folder's name", key=key)
+    out = Path(text)
+    where = str(out)
+    absolute = Path(os.path.abspath(out))
+    real = Path(os.path.realpath(out))
+    for top in _PSEUDO:
+        if any(p == Path(top) or Path(top) in p.parents for p in (absolute, real)):
+            raise NetsimError(f"is under {top}, a kernel file system, not a place for output "
+                              "folders", key=key, file=where)
+    if out.is_symlink() and not out.exists():
+        raise NetsimError("is a dangling symbolic link; remove it or give another folder",
+                          key=key, file=where)
+    if out.exists() and not out.is_dir():
+        raise NetsimError("is a file, not a folder; give a folder", key=key, file=where)
+    parent = real
     while not parent.exists():
         parent = parent.parent
     if not parent.is_dir():
-        raise NetsimError(f"'{parent}' is a file, so the run folder cannot be made under it",
-                          key="--out", file=where)
+        raise NetsimError(f"'{parent}' is a file, so the folder cannot be made under it",
+                          key=key, file=where)
     if not os.access(parent, os.W_OK | os.X_OK):
-        raise NetsimError(f"cannot write in '{parent}' (permission denied)", key="--out",
+        raise NetsimError(f"cannot write in '{parent}' (permission denied)", key=key,
                           file=where)
     return out
 

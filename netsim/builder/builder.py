@@ -142,9 +142,17 @@ def build(spec: NetworkSpec, retina: tuple[int, int] | None = None,
         site.links.append(family)
         tgt.sources.update(getattr(family, "upstream", {src.name}))
         links[name] = family
-    for ls in spec.links.values():
+    for name, ls in spec.links.items():
         if LINK_KINDS[ls.kind].targets_link:
-            masks.append(LINK_KINDS[ls.kind].cls(ls, pops[ls.source], links[ls.target]))
+            src, fam = pops[ls.source], links[ls.target]
+            # Marks and the family's units must line up one to one (known only now when
+            # the retina comes from the input).
+            if ls.kind == "mask" and src.shape != fam.target.shape:
+                raise _located(NetsimError(
+                    f"shape mismatch: '{src.name}' has shape {list(src.shape)} but the units "
+                    f"of '{ls.target}' have shape {list(fam.target.shape)}"), spec,
+                    ("links", name))
+            masks.append(LINK_KINDS[ls.kind].cls(ls, src, fam))
     return Model(spec, pops, links, masks, readouts)
 
 

@@ -1,7 +1,13 @@
 """``netsim``: validate, run, step, inspect and plot networks.
 
 Exit codes: 0 success, 2 invalid input (config, data, arguments; one line on stderr),
-1 anything else (a netsim bug keeps its traceback).
+1 anything else (a netsim bug keeps its traceback) and Ctrl-C (one line, no traceback;
+files are written atomically, so none is left half-written).
+
+Plugins: every command takes ``--import MODULE`` (a module name or a ``.py`` file, may be
+repeated); the environment variable ``NETSIM_IMPORT`` (modules separated by ``:`` or ``,``)
+and installed packages' entry points in the group ``netsim.plugins`` are imported too, so
+the unit functions, link kinds and relations they register can be named in YAML.
 """
 
 from __future__ import annotations
@@ -23,7 +29,18 @@ class _Parser(argparse.ArgumentParser):
 
 def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="netsim", description="Feldman-Ballard connectionist network simulator.")
+    plugins = argparse.ArgumentParser(add_help=False)
+    plugins.add_argument("--import", dest="imports", action="append", default=[],
+                         metavar="MODULE", help="import MODULE (a name or a .py file) first, "
+                         "so the unit functions, link kinds and relations it registers can "
+                         "be used (also: NETSIM_IMPORT, entry points netsim.plugins)")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add = sub.add_parser
+
+    def add_parser(*a, **k):
+        return _add(*a, parents=[plugins], **k)
+
+    sub.add_parser = add_parser
 
     v = sub.add_parser("validate", help="validate network and config files")
     v.add_argument("paths", nargs="+", metavar="PATH",
@@ -70,9 +87,6 @@ def _parser() -> argparse.ArgumentParser:
     sc.add_argument("kind", choices=("network", "config"))
     sc.add_argument("--out", default=None, metavar="FILE",
                     help="write the schema to FILE atomically (default: print it)")
-    sc.add_argument("--import", dest="imports", action="append", default=[],
-                    metavar="MODULE", help="import MODULE (a name or a .py file) first, so "
-                    "the unit functions, link kinds and relations it registers appear")
 
     n = sub.add_parser("new", help="write a commented starting network or config file")
     n.add_argument("kind", choices=("network", "config"))
@@ -105,14 +119,64 @@ def _nonneg(text: str) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
     try:
-        return {"validate": cmd_validate, "run": cmd_run, "step": cmd_step,
-                "inspect": cmd_inspect, "plot": cmd_plot, "schema": cmd_schema,
-                "new": cmd_new, "figures": cmd_figures}[args.command](args) or 0
+        args = _parser().parse_args(argv)
+        try:
+            load_plugins(args.imports)
+            return {"validate": cmd_validate, "run": cmd_run, "step": cmd_step,
+                    "inspect": cmd_inspect, "plot": cmd_plot, "schema": cmd_schema,
+                    "new": cmd_new, "figures": cmd_figures}[args.command](args) or 0
+        except NetsimError as exc:
+            sys.stderr.write(f"netsim: error: {exc.one_line()}\n")
+            return 2
+    except KeyboardInterrupt:
+        # Every file is written atomically: an interrupted write left its target as it was.
+        sys.stderr.write("netsim: interrupted (Ctrl-C); no file was left half-written\n")
+        return 1
+
+
+#: Environment variable naming plugin modules to import (``:`` or ``,`` between them).
+IMPORT_ENV = "NETSIM_IMPORT"
+#: Entry point group of installed plugin packages.
+PLUGIN_GROUP = "netsim.plugins"
+
+
+def load_plugins(imports: list[str] = ()) -> list[str]:
+    """Import the plugin modules: entry points of group ``netsim.plugins``, then
+    ``$NETSIM_IMPORT``, then ``imports`` (``--import``); return the names imported.
+
+    Examples
+    --------
+    >>> import os
+    >>> os.environ.pop("NETSIM_IMPORT", None) and None
+    >>> "netsim.builder.units" in load_plugins(["netsim.builder.units"])
+    True
+    >>> load_plugins(["no_such_plugin_xyz"])
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: --import: cannot import 'no_such_plugin_xyz': ...
+    """
+    import os
+    from importlib.metadata import entry_points
+
+    from netsim.spec.jsonschema import import_modules
+
+    done = []
+    for ep in entry_points(group=PLUGIN_GROUP):
+        try:
+            ep.load()
+        except Exception as exc:  # noqa: BLE001 - a broken installed plugin is named
+            raise NetsimError(f"cannot load plugin '{ep.name}' ({ep.value}) of entry point "
+                              f"group {PLUGIN_GROUP}: {type(exc).__name__}: {exc}",
+                              key="--import") from None
+        done.append(ep.value)
+    env = [m.strip() for m in re.split(r"[,:]", os.environ.get(IMPORT_ENV, "")) if m.strip()]
+    try:
+        import_modules(env)
     except NetsimError as exc:
-        sys.stderr.write(f"netsim: error: {exc.one_line()}\n")
-        return 2
+        raise NetsimError(exc.message, file=exc.file, key=IMPORT_ENV) from None
+    import_modules(list(imports))
+    return done + env + list(imports)
 
 
 # ---------------------------------------------------------------------------- commands
@@ -209,7 +273,12 @@ def cmd_run(args) -> int:
                               key="CONFIG")
         if args.out is not None:
             check_out(args.out, force=args.force)  # before the config is even read
-        exp = load_config(shipped.resolve(args.config, ("configs",)), args.overrides)
+        config = shipped.resolve(args.config, ("configs",))
+        if Path(config).is_file() and _is_network(str(config)):
+            raise NetsimError("is a network file; netsim run takes a config that names it "
+                              "(network: FILE); `netsim new config NAME --network FILE` "
+                              "writes one", file=str(config))
+        exp = load_config(config, args.overrides)
         out = args.out if args.out is not None else _default_out(exp)
     result = run_experiment(exp, out, steps=args.steps, resume=args.resume is not None,
                             progress=False if args.no_progress else None, force=args.force)
@@ -297,9 +366,8 @@ def cmd_plot(args) -> int:
 
 
 def cmd_schema(args) -> int:
-    from netsim.spec.jsonschema import import_modules, schema_text, write_schema
+    from netsim.spec.jsonschema import schema_text, write_schema
 
-    import_modules(args.imports)
     if args.out is None or args.out == "-":
         sys.stdout.write(schema_text(args.kind))
         return 0
@@ -365,10 +433,9 @@ def cmd_new(args) -> int:
 
 def cmd_figures(args) -> int:
     from netsim.paper import make_paper
+    from netsim.rundir import check_folder
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise NetsimError("exists and is not a directory", key="--out", file=str(out))
+    out = check_folder(args.out, "--out")
     from netsim.paper import find_configs
 
     configs = find_configs(args.configs)  # before anything is written

@@ -306,9 +306,17 @@ class Simulator:
         ckpt.save(path, self.checkpoint_arrays())
 
     def restore(self, path) -> None:
-        """Continue from a checkpoint written by :meth:`save_checkpoint`."""
-        arrays = ckpt.load(path)
-        meta = json.loads(str(arrays["meta"]))
+        """Continue from a checkpoint written by :meth:`save_checkpoint`.
+
+        Everything is checked against this network before any state is replaced: the
+        members' shapes and dtypes from their headers (before reading them), then the
+        record (``meta``); a damaged checkpoint is a :class:`NetsimError` naming it."""
+        expected = {f"state/{n}": (p.state.shape, "f")
+                    for n, p in self.model.populations.items()}
+        expected.update({f"enabled/{n}": (link.enabled.shape, "b")
+                         for n, link in self.model.links.items() if hasattr(link, "enabled")})
+        arrays = ckpt.load(path, expected)
+        meta = ckpt.read_meta(arrays, path, self.model.populations)
         if meta["network"] != self.model.spec.name:
             raise NetsimError(f"checkpoint is of network '{meta['network']}', not "
                               f"'{self.model.spec.name}'", file=str(path))
@@ -321,11 +329,21 @@ class Simulator:
                                   file=str(path), key=key)
         for name, pop in self.model.populations.items():
             key = f"state/{name}"
-            if key not in arrays or arrays[key].shape != pop.state.shape:
-                found = arrays[key].shape if key in arrays else "nothing"
-                raise NetsimError(f"checkpoint key '{key}' has shape {found}, expected "
+            if key not in arrays:
+                raise NetsimError(f"checkpoint key '{key}' has shape nothing, expected "
                                   f"{pop.state.shape}", file=str(path), key=key)
-            pop.state[...] = arrays[key]
+        if self.inputs is not None and not 0 <= meta["frame"] <= self.inputs.last_start:
+            raise NetsimError(f"checkpoint record has frame {meta['frame']}, beyond the "
+                              f"input's last window start {self.inputs.last_start}",
+                              file=str(path), key="meta")
+        rng = np.random.default_rng()
+        try:
+            rng.bit_generator.state = meta["rng"]
+        except (TypeError, ValueError, KeyError) as exc:
+            raise NetsimError(f"checkpoint record's rng state is not a generator state: "
+                              f"{exc}", file=str(path), key="meta") from None
+        for name, pop in self.model.populations.items():
+            pop.state[...] = arrays[f"state/{name}"]
             pop.cache.clear()
         for name, link in self.model.links.items():
             key = f"enabled/{name}"

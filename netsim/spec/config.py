@@ -21,7 +21,15 @@ import yaml
 from netsim.errors import NetsimError, closest
 from netsim.spec.network import DEFAULT_MAX_BYTES, NetworkSpec, check_size, network_from_data
 from netsim.spec.schema import Context, List, Map, Obj, Scalar, Tagged, check, frozen
-from netsim.spec.yamlio import KeyPath, LineMap, Loader, format_path, load_yaml, parse_path
+from netsim.spec.yamlio import (
+    KeyPath,
+    LineMap,
+    Loader,
+    check_bounds,
+    format_path,
+    load_yaml,
+    parse_path,
+)
 
 NETWORK_KEYS = ("dtype", "retina", "populations", "links")
 
@@ -54,12 +62,12 @@ CONFIG = Obj(
                        doc="Experiment name; default: the file's stem."),
         "description": Scalar("str", default="", doc="Free text."),
         "paper_figure": Scalar("str", default="", doc="The paper figure this reproduces."),
-        "network": Scalar("any", doc="Path of the network file, relative to this config "
-                                     "(or the network itself, inline, as in "
-                                     "config.resolved.yaml)."),
+        "network": Scalar("any", elsewhere=True,
+                          doc="Path of the network file, relative to this config (or the "
+                              "network itself, inline, as in config.resolved.yaml)."),
         "seed": Scalar("int", default=0, minimum=0,
                        doc="Seed of the simulator's random generator: same seed, same bits."),
-        "overrides": Map(Scalar("any"), default={}, key_pattern=r"^[A-Za-z0-9_.]+$",
+        "overrides": Map(Scalar("any", elsewhere=True), default={}, key_pattern=r"^[A-Za-z0-9_.]+$",
                          doc="Network values to replace, by dotted key path."),
         "stimulus": Tagged("kind", _stimulus_variants, default=None, nullable=True,
                            doc="The input sequence and its parameters.",
@@ -188,7 +196,10 @@ def parse_set(item: str) -> tuple[KeyPath, Any]:
     except ValueError as exc:
         raise NetsimError(str(exc), key="--set") from None
     try:
+        check_bounds(text, "--set")
         value = yaml.load(text, Loader=Loader) if text.strip() else None
+    except NetsimError as exc:
+        raise exc.located(key=key.strip()) from None
     except yaml.YAMLError as exc:
         problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
         raise NetsimError(f"value of {key} is not valid YAML: {problem}: {text!r}",
@@ -317,6 +328,29 @@ def load_config(path: str | Path, overrides: Sequence[str] = ()) -> ExperimentSp
     return ExperimentSpec(name, frozen(cfg), network, str(path), path.parent, lines)
 
 
+FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+
+def _check_figure_files(cfg: dict, ctx: Context) -> None:
+    """A figure's ``file`` is one plain file name: it is written inside the run folder and
+    nowhere else (no folders, no ``..``, not absolute, not hidden)."""
+    import re
+
+    seen: dict[str, int] = {}
+    for i, fig in enumerate(cfg["figures"]):
+        name = fig["file"]
+        if name is None:
+            continue
+        if not re.match(r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$", name) or \
+                not name.lower().endswith(FIGURE_SUFFIXES):
+            raise ctx.error(("figures", i, "file"), f"expected a plain file name ending in "
+                            f"{', '.join(FIGURE_SUFFIXES)} (letters, digits, _, - and .; it is "
+                            f"written inside the run folder), found {name!r}")
+        if name in seen:
+            raise ctx.error(("figures", i, "file"), f"figure {seen[name]} writes {name!r} too")
+        seen[name] = i
+
+
 def _check_references(cfg: dict, net: NetworkSpec, ctx: Context) -> None:
     pops = net.populations
 
@@ -350,5 +384,6 @@ def _check_references(cfg: dict, net: NetworkSpec, ctx: Context) -> None:
         p = pop(("figures", i, "population"), fig["population"])
         if fig["field"] is not None:
             fields(("figures", i), p, [fig["field"]])
+    _check_figure_files(cfg, ctx)
     if net.retina is not None:
         check_size(net, None, cfg["limits"]["max_bytes"])

@@ -35,6 +35,10 @@ from netsim.spec.schema import (
 from netsim.spec.yamlio import LineMap
 
 DTYPES = ("float64", "float32")
+#: How to make a user's own unit function or link kind known (netsim.plugins).
+PLUGIN_HINT = ("; a function of your own: register it with @netsim.unit_function (or "
+               "@netsim.link_kind) in a module and load it with --import MODULE (or "
+               "NETSIM_IMPORT=MODULE)")
 DEFAULT_MAX_BYTES = 2 * 1024**3
 
 # ----------------------------------------------------------------------------- schema
@@ -71,6 +75,7 @@ UNIT = Tagged(
     tag_doc="Name of a registered unit function.",
     default=None,
     nullable=True,
+    unknown_hint=PLUGIN_HINT,
 )
 SITE = Obj(
     {
@@ -120,6 +125,7 @@ LINK = Tagged(
     },
     doc="A family of links declared once.",
     tag_doc="Name of a registered link kind.",
+    unknown_hint=PLUGIN_HINT,
 )
 NETWORK = Obj(
     {

@@ -21,6 +21,13 @@ from netsim.errors import NetsimError, closest
 from netsim.spec.yamlio import KeyPath, LineMap, format_path
 
 REQUIRED = object()  # sentinel: the key has no default
+#: Every number slot's bounds unless its Scalar says otherwise (``magnitude``): a float's
+#: magnitude is 0 or within [FLOAT_TINY, FLOAT_MAX], an int's at most INT_MAX.  Far beyond
+#: any image, bin count or rate netsim models, and small enough that squares and products of
+#: a few such values stay finite in float32 (1e12**3 = 1e36 < 3.4e38).
+FLOAT_MAX = 1e12
+FLOAT_TINY = 1e-30
+INT_MAX = 2**53
 _FRACTION = re.compile(r"^\s*([-+]?[0-9]+(?:\.[0-9]*)?)\s*/\s*([0-9]+(?:\.[0-9]*)?)\s*$")
 
 
@@ -45,6 +52,8 @@ class Scalar(Node):
     exclusive_minimum: float | None = None
     maximum: float | None = None
     nullable: bool = False
+    magnitude: float | None = None  # largest |value|; None: FLOAT_MAX or INT_MAX
+    elsewhere: bool = False  # "any" checked where it lands (overrides): numbers not checked here
 
 
 @dataclass(frozen=True)
@@ -96,6 +105,7 @@ class Tagged(Node):
     tag_doc: str = ""
     tag_default: str | None = None
     nullable: bool = False
+    unknown_hint: str = ""  # appended to an unknown tag's message (how to add one)
 
 
 # --------------------------------------------------------------------------- checking
@@ -145,16 +155,21 @@ def to_float(value: Any) -> float | None:
     (2.0, 0.25, -0.75)
     >>> to_float("1/0"), to_float(True), to_float("x")
     (None, None, None)
+    >>> to_float(10**400), to_float(-10**400)
+    (inf, -inf)
     """
     if isinstance(value, bool):
         return None
-    if isinstance(value, (int, float)):
-        return float(value)
-    if isinstance(value, str):
-        m = _FRACTION.match(value)
-        if m:
-            den = float(m.group(2))
-            return float(m.group(1)) / den if den != 0 else None
+    try:
+        if isinstance(value, (int, float)):
+            return float(value)
+        if isinstance(value, str):
+            m = _FRACTION.match(value)
+            if m:
+                den = float(m.group(2))
+                return float(m.group(1)) / den if den != 0 else None
+    except OverflowError:  # an int of hundreds of digits: too large for any float
+        return math.copysign(math.inf, -1 if str(value).lstrip().startswith("-") else 1)
     return None
 
 
@@ -163,6 +178,8 @@ def _check_scalar(value: Any, node: Scalar, path: KeyPath, ctx: Context) -> Any:
         return None
     t = node.type
     if t == "any":
+        if not node.elsewhere:
+            _check_numbers_in(value, path, ctx)
         return value
     if t == "bool":
         if not isinstance(value, bool):
@@ -179,19 +196,8 @@ def _check_scalar(value: Any, node: Scalar, path: KeyPath, ctx: Context) -> Any:
                 + closest(value, allowed),
             )
         return value
-    if t == "int":
-        if isinstance(value, bool) or not (
-            isinstance(value, int) or (isinstance(value, float) and value.is_integer())
-        ):
-            raise ctx.error(path, f"expected a whole number, found {_describe(value)}")
-        value = int(value)
-    elif t == "float":
-        f = to_float(value)
-        if f is None:
-            raise ctx.error(path, f"expected a number, found {_describe(value)}")
-        if not math.isfinite(f):
-            raise ctx.error(path, f"expected a finite number, found {value!r}")
-        value = f
+    if t in ("int", "float"):
+        value = check_number(value, t, node, path, ctx)
     else:  # pragma: no cover - schema bug
         raise AssertionError(f"unknown scalar type {t}")
     if node.minimum is not None and value < node.minimum:
@@ -203,14 +209,89 @@ def _check_scalar(value: Any, node: Scalar, path: KeyPath, ctx: Context) -> Any:
     return value
 
 
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 24 else f"{text[:10]}...{text[-6:]} ({len(text)} digits)"
+
+
+def check_number(value: Any, t: str, node: Scalar, path: KeyPath = (),
+                 ctx: Context | None = None) -> int | float:
+    """The one check of every number slot: type, finiteness and magnitude.
+
+    ``t`` is ``"int"`` or ``"float"``.  A float must be finite and 0 or of magnitude within
+    [:data:`FLOAT_TINY`, ``node.magnitude`` or :data:`FLOAT_MAX`]; an int at most
+    ``node.magnitude`` or :data:`INT_MAX` in magnitude (a whole float such as ``1e3`` is
+    an int).  The range (``minimum``...) is checked after, by the caller.
+
+    Examples
+    --------
+    >>> check_number("1/4", "float", Scalar("float")), check_number(3.0, "int", Scalar("int"))
+    (0.25, 3)
+    >>> check_number(1e308, "float", Scalar("float"), ("lambda",))
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: lambda: expected a number of magnitude at most 1e+12 (or 0 \
+or at least 1e-30), found 1e+308
+    >>> check_number(10**400, "int", Scalar("int"), ("bins",))
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: bins: expected a whole number of at most 9,007,199,254,740,992 \
+in magnitude, found 1000000000...000000 (401 digits)
+    """
+    ctx = ctx or Context(None, None)
+    if t == "int":
+        if isinstance(value, bool) or not (
+            isinstance(value, int) or (isinstance(value, float) and value.is_integer())
+        ):
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ctx.error(path, f"expected a finite whole number, found {value!r}")
+            raise ctx.error(path, f"expected a whole number, found {_describe(value)}")
+        limit = node.magnitude if node.magnitude is not None else INT_MAX
+        if abs(value) > limit:
+            raise ctx.error(path, f"expected a whole number of at most {int(limit):,} in "
+                            f"magnitude, found {_short(value)}")
+        return int(value)
+    f = to_float(value)
+    if f is None:
+        raise ctx.error(path, f"expected a number, found {_describe(value)}")
+    if math.isnan(f) or (math.isinf(f) and isinstance(value, float)):
+        raise ctx.error(path, f"expected a finite number, found {value!r}")
+    limit = node.magnitude if node.magnitude is not None else FLOAT_MAX
+    if abs(f) > limit or (f != 0 and abs(f) < FLOAT_TINY):
+        raise ctx.error(path, f"expected a number of magnitude at most {limit:g} (or 0 or "
+                        f"at least {FLOAT_TINY:g}), found {_short(value)}")
+    return f
+
+
+_ANY = Scalar("any")
+
+
+def _check_numbers_in(value: Any, path: KeyPath, ctx: Context) -> None:
+    """Numbers inside a free-form value (``any``: stimulus parameters, a constraint's
+    weight) get :func:`check_number` too: finite, and within the default magnitudes."""
+    if isinstance(value, bool):
+        return
+    if isinstance(value, int):
+        check_number(value, "int", _ANY, path, ctx)
+    elif isinstance(value, float):
+        check_number(value, "float", _ANY, path, ctx)
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            _check_numbers_in(v, path + (i,), ctx)
+    elif isinstance(value, dict):
+        for k, v in value.items():
+            _check_numbers_in(v, path + (k,), ctx)
+
+
 def _check_fields(data: dict, fields: Mapping[str, Node], path: KeyPath, ctx: Context,
                   open_: bool = False) -> dict:
     out = {}
     for key in data:
         if key not in fields and not open_:
+            hint = closest(key, fields) or _nested_hint(key, data, fields)
             raise ctx.error(
                 path + (key,),
-                f"unknown key; expected one of {', '.join(fields)}" + closest(key, fields),
+                f"unknown key; expected one of {', '.join(fields)}" + hint,
             )
     for key, sub in fields.items():
         if key in data:
@@ -228,6 +309,27 @@ def _check_fields(data: dict, fields: Mapping[str, Node], path: KeyPath, ctx: Co
             if key not in fields:
                 out[key] = data[key]
     return out
+
+
+def _nested_hint(key: str, data: dict, fields: Mapping[str, Node]) -> str:
+    """``" (did you mean 'unit.lambda'?)"`` when ``key`` is a key of one of the mapping
+    values beside it (``populations.flow.lambda`` for ``populations.flow.unit.lambda``)."""
+    for name, sub in fields.items():
+        value = data.get(name)
+        if not isinstance(value, dict):
+            continue
+        keys: Mapping[str, Node] = {}
+        if isinstance(sub, Obj):
+            keys = sub.fields
+        elif isinstance(sub, Tagged):
+            tag = value.get(sub.tag, sub.tag_default)
+            try:
+                keys = {**sub.common, **sub.variants().get(tag, {})}
+            except TypeError:
+                keys = {}
+        if key in keys:
+            return f" (did you mean '{name}.{key}'?)"
+    return ""
 
 
 def _copy(x: Any) -> Any:
@@ -295,7 +397,7 @@ def check(value: Any, node: Node, path: KeyPath = (), ctx: Context | None = None
             raise ctx.error(
                 path + (node.tag,),
                 f"unknown {node.tag} {tag!r}; expected one of {', '.join(variants)}"
-                + closest(str(tag), variants),
+                + closest(str(tag), variants) + node.unknown_hint,
             )
         fields = {node.tag: Scalar("str", default=tag), **node.common, **variants[tag]}
         return _check_fields(value, fields, path, ctx)

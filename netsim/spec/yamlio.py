@@ -80,6 +80,110 @@ def _scalar(node: yaml.ScalarNode) -> Any:
     return _CONSTRUCTOR.construct_object(node, deep=True)
 
 
+#: Deepest nesting of mappings and lists a netsim file may have (a network is about 6 deep).
+MAX_DEPTH = 100
+#: Most values a file may hold once its aliases are expanded (the billion laughs attack
+#: expands 1 kB of aliases to 10^9 values).
+MAX_NODES = 1_000_000
+#: Explicit tags allowed: the YAML core schema's own; any other (``!!python/...``, ``!x``)
+#: is refused rather than silently ignored.
+#: Most digits a plain integer may have (Python refuses to read more than 4,300).
+MAX_DIGITS = 1000
+_INT_TEXT = re.compile(r"^[-+]?[0-9_]+$")
+CORE_TAGS = tuple(f"tag:yaml.org,2002:{t}" for t in
+                  ("str", "int", "float", "bool", "null", "seq", "map"))
+
+
+def _tag_text(tag: str) -> str:
+    return "!!" + tag[len("tag:yaml.org,2002:"):] if tag.startswith("tag:yaml.org,2002:") \
+        else tag
+
+
+def check_bounds(text: str, file: str = "<string>") -> None:
+    """Refuse YAML that nests deeper than :data:`MAX_DEPTH`, expands (through aliases) to
+    more than :data:`MAX_NODES` values, or carries a tag outside :data:`CORE_TAGS`.
+
+    Runs over the parser's event stream, which is flat, so neither deep nesting nor
+    aliases cost more than the text's length; the errors give the line.
+
+    Examples
+    --------
+    >>> check_bounds("a: &x [1, 2]\\nb: *x\\n")
+    >>> check_bounds("a: " + "[" * 200 + "]" * 200)
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: <string>:1: malformed YAML: nesting deeper than 100 levels
+    >>> check_bounds("a: !!python/tuple [1, 2]")
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: <string>:1: a: tag '!!python/tuple' is not allowed ...
+    """
+    sizes: dict[str, int] = {}   # anchor -> values under it, aliases expanded
+    stack: list[list] = []       # open collections: [anchor, size, key path, is_mapping, n]
+    total = 0
+    path: list = []
+
+    def add(n: int, node: int | None = None) -> None:
+        # n new values in the file; the enclosing collection grows by node (default n).
+        nonlocal total
+        total += n
+        if stack:
+            stack[-1][1] += n if node is None else node
+        if total > MAX_NODES:
+            raise NetsimError(f"malformed YAML: its aliases expand to more than "
+                              f"{MAX_NODES:,} values (an alias bomb?)", file=file, line=line)
+
+    def here() -> str:
+        return format_path(tuple(p for p in path if p is not None))
+
+    for event in yaml.parse(text, Loader=Loader):
+        line = event.start_mark.line + 1 if event.start_mark else None
+        tag = getattr(event, "tag", None)
+        if isinstance(event, (yaml.ScalarEvent, yaml.CollectionStartEvent)):
+            # A key of a mapping: its value's path follows.
+            if stack and stack[-1][3] and stack[-1][4] % 2 == 0:
+                path[-1] = event.value if isinstance(event, yaml.ScalarEvent) else "?"
+            if tag is not None and tag != "!" and tag not in CORE_TAGS:
+                raise NetsimError(f"tag '{_tag_text(tag)}' is not allowed (netsim files "
+                                  "are plain data; remove the tag)", file=file, line=line,
+                                  key=here() or None)
+        if isinstance(event, yaml.AliasEvent):
+            add(sizes.get(event.anchor, 1))
+            _next_item(stack, path)
+        elif isinstance(event, yaml.ScalarEvent):
+            if event.style is None and len(event.value) > MAX_DIGITS and \
+                    _INT_TEXT.match(event.value):
+                raise NetsimError(f"a number of {len(event.value.lstrip('+-'))} digits; "
+                                  f"expected at most {MAX_DIGITS}", file=file, line=line,
+                                  key=here() or None)
+            add(1)
+            if event.anchor:
+                sizes[event.anchor] = 1
+            _next_item(stack, path)
+        elif isinstance(event, yaml.CollectionStartEvent):
+            if len(stack) >= MAX_DEPTH:
+                raise NetsimError(f"malformed YAML: nesting deeper than {MAX_DEPTH} levels",
+                                  file=file, line=line)
+            stack.append([event.anchor, 0, None, isinstance(event, yaml.MappingStartEvent), 0])
+            path.append(None if isinstance(event, yaml.MappingStartEvent) else 0)
+        elif isinstance(event, yaml.CollectionEndEvent):
+            anchor, size, _, _, _ = stack.pop()
+            path.pop()
+            add(1, size + 1)
+            if anchor:
+                sizes[anchor] = size + 1
+            _next_item(stack, path)
+
+
+def _next_item(stack: list, path: list) -> None:
+    if not stack:
+        return
+    top = stack[-1]
+    top[4] += 1
+    if not top[3]:
+        path[-1] = top[4]
+
+
 def parse_yaml(text: str, file: str = "<string>") -> tuple[Any, LineMap]:
     """Parse one YAML document, returning the data and its :class:`LineMap`.
 
@@ -90,6 +194,7 @@ def parse_yaml(text: str, file: str = "<string>") -> tuple[Any, LineMap]:
     ({'a': {'b': 1}}, 2)
     """
     try:
+        check_bounds(text, file)
         node = yaml.compose(text, Loader=Loader)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark

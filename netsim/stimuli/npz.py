@@ -78,6 +78,46 @@ def _read_npz(path: PathLike, allowed: tuple[str, ...], required: tuple[str, ...
     return arrays
 
 
+def npz_declared_bytes(path: PathLike) -> dict[str, int]:
+    """Bytes each member of an ``.npz`` archive declares in its ``.npy`` header, read
+    without inflating the data (a zip bomb or a header claiming petabytes costs nothing).
+
+    Members that are not ``.npy`` files, or whose header cannot be read, are left out
+    (:func:`load_npz` reports them).
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> path = os.path.join(tempfile.mkdtemp(), "s.npz")
+    >>> np.savez_compressed(path, frames=np.zeros((2, 100, 100)))
+    >>> npz_declared_bytes(path), os.path.getsize(path) < 2_000
+    ({'frames': 160000}, True)
+    """
+    import math
+
+    out: dict[str, int] = {}
+    file = os.fspath(path)
+    try:
+        with zipfile.ZipFile(file) as archive:
+            for info in archive.infolist():
+                if not info.filename.endswith(".npy"):
+                    continue
+                try:
+                    with archive.open(info) as fh:
+                        fmt = np.lib.format
+                        version = fmt.read_magic(fh)
+                        read = fmt.read_array_header_1_0 if version == (1, 0) else \
+                            fmt.read_array_header_2_0
+                        shape, _, dtype = read(fh)
+                except Exception:  # noqa: BLE001 - any damage: load_npz names it
+                    continue
+                out[info.filename.removesuffix(".npy")] = \
+                    math.prod(int(n) for n in shape) * dtype.itemsize
+    except (zipfile.BadZipFile, OSError):
+        pass
+    return out
+
+
 def load_image_sequence(path: PathLike) -> ImageSequence:
     """Read an :class:`ImageSequence` from an ``.npz`` file.
 

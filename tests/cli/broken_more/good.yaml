@@ -1,0 +1,5 @@
+# A valid config: the argv cases of expected.yaml break it from the command line.
+network: ../../../networks/horn_schunck.yaml
+stimulus: {kind: sinusoid1, shape: [16, 16]}
+input: {population: image, fields: [f0, f1]}
+run: {steps: 2, progress: false}

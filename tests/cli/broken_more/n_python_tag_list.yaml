@@ -1,0 +1,2 @@
+name: tagged
+populations: !!python/object/apply:os.system [echo hello]

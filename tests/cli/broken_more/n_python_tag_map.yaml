@@ -1,0 +1,3 @@
+name: tagged
+populations:
+  image: !!python/object:collections.OrderedDict {kind: retinotopic}
