@@ -116,7 +116,8 @@ def test_exponent_without_a_dot_is_a_number(tmp_path):
 
 
 @pytest.mark.parametrize("override, word", [
-    ("stimulus.shape=[1000000, 1000000]", "does not fit in memory"),     # MemoryError
+    # Both refused before anything is generated (the stimulus size check, issue 13).
+    ("stimulus.shape=[1000000, 1000000]", "too large"),
     ("stimulus.shape=[100000000000, 100000000000]", "too large"),       # numpy ValueError
 ])
 def test_a_stimulus_too_large_for_memory_is_a_one_line_user_error(cli, tmp_path, override,

@@ -20,7 +20,9 @@ Mapping of the nodes:
 - ``Scalar("int")`` -> ``integer``; ``"float"`` -> a number *or* a fraction string
   (``pattern``); ``"str"`` -> ``string``, with ``enum`` when it has ``choices``;
   ``"bool"`` -> ``boolean``; ``"any"`` -> no constraint.  Bounds become ``minimum``,
-  ``exclusiveMinimum`` and ``maximum``; ``nullable`` adds ``null`` to the types.
+  ``exclusiveMinimum`` and ``maximum``, within the loader's magnitudes (``INT_MAX``,
+  ``FLOAT_MAX``; a float's "0 or at least ``FLOAT_TINY``" is a ``not``); ``nullable`` adds
+  ``null`` to the types.
 - ``List`` -> ``array`` with ``items``, ``minItems`` and ``maxItems`` (``scalar_ok``: or a
   lone item).
 - ``Map`` -> ``object`` with ``propertyNames`` (the name pattern) and
@@ -45,7 +47,19 @@ import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from netsim.spec.schema import _FRACTION, REQUIRED, List, Map, Node, Obj, Scalar, Tagged
+from netsim.spec.schema import (
+    _FRACTION,
+    FLOAT_MAX,
+    FLOAT_TINY,
+    INT_MAX,
+    REQUIRED,
+    List,
+    Map,
+    Node,
+    Obj,
+    Scalar,
+    Tagged,
+)
 
 DIALECT = "https://json-schema.org/draft/2020-12/schema"
 KINDS = ("network", "config")
@@ -122,12 +136,19 @@ def _scalar(node: Scalar) -> dict:
     else:  # pragma: no cover - schema bug
         raise AssertionError(f"unknown scalar type {t}")
     if t in ("int", "float"):
+        # The loader's magnitude bounds (schema.check_number) hold for every number slot.
+        big = node.magnitude if node.magnitude is not None else (
+            INT_MAX if t == "int" else FLOAT_MAX)
         if node.minimum is not None:
-            out["minimum"] = node.minimum
+            out["minimum"] = max(node.minimum, -big)
+        elif node.exclusive_minimum is None:
+            out["minimum"] = -big
         if node.exclusive_minimum is not None:
             out["exclusiveMinimum"] = node.exclusive_minimum
-        if node.maximum is not None:
-            out["maximum"] = node.maximum
+        out["maximum"] = big if node.maximum is None else min(node.maximum, big)
+        if t == "float":  # 0, or a magnitude of at least FLOAT_TINY
+            out["not"] = {"type": "number", "exclusiveMinimum": -FLOAT_TINY,
+                          "exclusiveMaximum": FLOAT_TINY, "not": {"const": 0}}
     return _annotate(out, node, node.default)
 
 
@@ -258,7 +279,8 @@ def json_schema(node: Node, *, variant_doc: VariantDoc = default_variant_doc) ->
     >>> json_schema(Obj({"bins": Scalar("int", exclusive_minimum=0, doc="Bins.")}))
     ... # doctest: +NORMALIZE_WHITESPACE
     {'type': 'object', 'properties': {'bins': {'type': 'integer', 'exclusiveMinimum': 0,
-    'description': 'Bins.'}}, 'required': ['bins'], 'additionalProperties': False}
+    'maximum': 9007199254740992, 'description': 'Bins.'}}, 'required': ['bins'],
+    'additionalProperties': False}
     """
 
     def convert(n: Node) -> dict:
