@@ -396,7 +396,7 @@ def resume_config(run_dir: str | Path, config: str | Path | None = None,
     >>> resume_config(out, "configs/hs_sinusoid1.yaml", sets[:2])
     Traceback (most recent call last):
     ...
-    netsim.errors.NetsimError: configs/hs_sinusoid1.yaml: network.populations.flow.unit.lambda: \
+    netsim.errors.NetsimError: configs/hs_sinusoid1.yaml: populations.flow.unit.lambda: \
 differs from the run's config.resolved.yaml (run: 1.0, here: 0.5); ...
     """
     run_dir = Path(run_dir)
@@ -421,6 +421,8 @@ differs from the run's config.resolved.yaml (run: 1.0, here: 0.5); ...
     diff = _first_difference(a, b)
     if diff is not None:
         path, was, now = diff
+        if path[:1] == ("network",) and len(path) > 1:
+            path = path[1:]  # network keys as --set names them
         where = str(config) if config is not None else "--set"
         raise NetsimError(f"differs from the run's config.resolved.yaml (run: {was!r}, here: "
                           f"{now!r}); resume with the run's own config (leave out CONFIG and "

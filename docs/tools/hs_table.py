@@ -29,7 +29,8 @@ def main(argv=None) -> int:
         for variant in ("original", "modified"):
             exp = load_config(ROOT / "configs" / f"{name}.yaml",
                               [f"populations.gradient.unit.variant={variant}"])
-            r = run_experiment(exp, Path(args.out) / f"{name}_{variant}", progress=False)
+            r = run_experiment(exp, Path(args.out) / f"{name}_{variant}", progress=False,
+                               force=True)  # the table is made again whole
             m = r["metrics"]
             allpx = m.get("all_pixels", m)
             rows.append((name, variant, m["aae_deg"], m["aae_std_deg"], m["epe"],
