@@ -95,8 +95,9 @@ CONFIG = Obj(
                                      doc="Stop early once no state value changes by more "
                                          "than this in one step."),
                 "checkpoint_every": Scalar("int", default=0, minimum=0,
-                                           doc="Write checkpoint.npz every n steps (0: at "
-                                               "the end only)."),
+                                           doc="Write checkpoint.npz (then result.json) "
+                                               "every n steps, besides step 0 and the end "
+                                               "(0: those only)."),
                 "progress": Scalar("bool", default=True, doc="Show a progress bar."),
                 "kernels": Scalar("str", default="auto", choices=("auto", "numpy", "numba"),
                                   doc="How heavy loops run (netsim.kernels): numpy (the "

@@ -118,6 +118,7 @@ def check_bounds(text: str, file: str = "<string>") -> None:
     ...
     netsim.errors.NetsimError: <string>:1: a: tag '!!python/tuple' is not allowed ...
     """
+    _check_flow_depth(text, file)  # before the parser, which is slow on deep [[[...
     sizes: dict[str, int] = {}   # anchor -> values under it, aliases expanded
     stack: list[list] = []       # open collections: [anchor, size, key path, is_mapping, n]
     total = 0
@@ -173,6 +174,30 @@ def check_bounds(text: str, file: str = "<string>") -> None:
             if anchor:
                 sizes[anchor] = size + 1
             _next_item(stack, path)
+
+
+_FLOW = re.compile(r"""'(?:[^']|'')*'|"(?:[^"\\]|\\.)*"|(?:^|(?<=\s))#[^\n]*|[\[\]{}\n]""",
+                   re.M)
+
+
+def _check_flow_depth(text: str, file: str) -> None:
+    """Refuse flow collections (``[[[...``) nested deeper than :data:`MAX_DEPTH` from the
+    text alone (quoted strings and comments skipped): PyYAML's scanner takes time
+    quadratic in that depth."""
+    depth, line = 0, 1
+    for m in _FLOW.finditer(text):
+        c = m.group()
+        if c == "\n":
+            line += 1
+        elif c in "[{":
+            depth += 1
+            if depth > MAX_DEPTH:
+                raise NetsimError(f"malformed YAML: nesting deeper than {MAX_DEPTH} levels",
+                                  file=file, line=line)
+        elif c in "]}":
+            depth = max(0, depth - 1)
+        else:
+            line += c.count("\n")
 
 
 def _next_item(stack: list, path: list) -> None:
