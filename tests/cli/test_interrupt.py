@@ -57,12 +57,18 @@ def test_ctrl_c_during_figures(tmp_path, delay):
 def test_ctrl_c_during_start_up(tmp_path):
     """While the stimulus is made and the network built (before the step loop)."""
     out = tmp_path / "run"
-    proc = _start("run", CAMERA, "--set", "stimulus.size=700", "--out", out, "--no-progress")
-    time.sleep(1.5)
+    proc = _start("run", CAMERA, "--set", "stimulus.size=512", "--set", "stimulus.n_frames=60",
+                  "--out", out, "--no-progress")
+    time.sleep(2.0)
+    assert proc.poll() is None, proc.communicate()  # still making the stimulus
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 1, stderr
-    assert "Traceback" not in stderr and len(stderr.splitlines()) == 1, stderr
+    assert "Traceback" not in stderr, stderr
+    # Before the step loop: "netsim: interrupted"; inside it (a fast machine): the run
+    # stops between steps and says so on stdout.
+    assert stderr.startswith("netsim: interrupted") and len(stderr.splitlines()) == 1 \
+        or "interrupted at step" in stdout, (stdout, stderr)
     _no_half_files(out)
 
 

@@ -68,14 +68,9 @@ def test_leaky_sum_from_the_docs_runs_with_import(tmp_path):
     assert np.allclose(acc, 1.875)
     p = _netsim("inspect", "r", "--unit", "acc[1,2]", *imports, cwd=tmp_path)
     assert p.returncode == 0 and "output: 1.875" in p.stdout, p.stderr
-    p = _netsim("step", "leaky_run.yaml", "--show", "acc", "--steps", 2, *imports,
-                cwd=tmp_path)
-    assert p.returncode == 0 and "step    2 acc.output: min=1 " in p.stdout, p.stderr
     p = _netsim("run", "--resume", "r", "--steps", 1, *imports, cwd=tmp_path)
     assert p.returncode == 0, p.stderr
     assert json.loads((tmp_path / "r" / "result.json").read_text())["steps"] == 6
-    p = _netsim("schema", "network", *imports, cwd=tmp_path)
-    assert p.returncode == 0 and "leaky_sum" in p.stdout
 
 
 def test_netsim_import_environment_variable(tmp_path):

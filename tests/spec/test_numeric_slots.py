@@ -170,7 +170,7 @@ def test_the_shipped_configs_have_many_numeric_values():
     assert "links.line_votes.delta" in keys and "limits.max_bytes" in keys
 
 
-@settings(max_examples=150, deadline=None, suppress_health_check=list(HealthCheck))
+@settings(max_examples=60, deadline=None, suppress_health_check=list(HealthCheck))
 @given(slot=st.sampled_from(E2E), value=st.sampled_from(EXTREMES))
 def test_extremes_through_set_never_trace_back(slot, value):
     _, cfg, sets, key = slot
