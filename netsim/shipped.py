@@ -15,6 +15,8 @@ from pathlib import Path
 from netsim.errors import NetsimError
 
 KINDS = ("configs", "networks")
+#: The shipped sweep files (``netsim sweep NAME``), a folder of the configs.
+SWEEPS = "configs/sweeps"
 
 _PACKAGE = Path(__file__).resolve().parent
 _CHECKOUT = _PACKAGE.parent
@@ -50,8 +52,8 @@ def shipped_names(kind: str = "configs") -> list[str]:
     >>> "foe" in shipped_names("networks")
     True
     """
-    if kind not in KINDS:
-        raise ValueError(f"kind must be one of {KINDS}, not {kind!r}")
+    if kind not in (*KINDS, SWEEPS):
+        raise ValueError(f"kind must be one of {(*KINDS, SWEEPS)}, not {kind!r}")
     return sorted(p.stem for p in (shipped_dir() / kind).glob("*.yaml"))
 
 
@@ -95,6 +97,22 @@ def resolve(arg: str | Path, kinds: tuple[str, ...] = KINDS) -> Path:
     close = difflib.get_close_matches(path.stem, names, n=3, cutoff=0.6)
     hint = f"did you mean {', '.join(repr(c) for c in close)}?" if close else \
         f"shipped: {', '.join(names)}"
-    what = " or ".join(k.rstrip("s") for k in kinds)
+    what = " or ".join(k.split("/")[-1].rstrip("s") for k in kinds)
     raise NetsimError(f"file does not exist, and no shipped {what} has that name; expected "
                       f"a YAML file or a shipped name ({hint})", file=str(arg))
+
+
+def resolve_sweep(arg: str | Path) -> Path:
+    """A sweep file argument as a path: as :func:`resolve`, with the shipped sweep files
+    (``configs/sweeps``) for a bare name.
+
+    Examples
+    --------
+    >>> resolve_sweep("noise_ratio").relative_to(shipped_dir()).as_posix()
+    'configs/sweeps/noise_ratio.yaml'
+    >>> resolve_sweep("noise_rato")
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: noise_rato: file does not exist, and no shipped sweep has that name; ... (did you mean 'noise_ratio', ...?)
+    """
+    return resolve(arg, (SWEEPS,))

@@ -84,7 +84,33 @@ def _parser() -> argparse.ArgumentParser:
     fg.add_argument("--configs", default=None, metavar="DIR",
                     help="folder of experiment1.yaml and experiment2.yaml (default: ./configs, "
                          "else the shipped configs)")
+    _sweep_parser(sub)
     return p
+
+
+def _sweep_parser(sub) -> None:
+    sw = sub.add_parser("sweep", help="run a parameter sweep (restartable) on local cores "
+                        "or a Dask cluster")
+    sw.add_argument("sweep", metavar="SWEEP.yaml", help="a sweep file (docs/sweeps.md), or "
+                    "the name of a shipped one (noise_ratio, foe_outliers, ...)")
+    sw.add_argument("--out", default=None, metavar="DIR",
+                    help="output folder (default: sweeps/<sweep name>); finished points "
+                         "there are skipped")
+    sw.add_argument("--workers", type=_positive, default=None, metavar="N",
+                    help="worker processes (default: the usable cores; 1: in this process)")
+    sw.add_argument("--scheduler", choices=("local", "dask"), default="local",
+                    help="local: a process pool; dask: a distributed.LocalCluster, or the "
+                         "scheduler at --address")
+    sw.add_argument("--address", default=None, metavar="tcp://HOST:PORT",
+                    help="a running Dask scheduler (with --scheduler dask)")
+    sw.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _positive(text: str) -> int:
+    n = _nonneg(text)
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a number >= 1, found {n}")
+    return n
 
 
 def _nonneg(text: str) -> int:
@@ -102,7 +128,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return {"validate": cmd_validate, "run": cmd_run, "step": cmd_step,
                 "inspect": cmd_inspect, "plot": cmd_plot, "schema": cmd_schema,
-                "new": cmd_new, "figures": cmd_figures}[args.command](args) or 0
+                "new": cmd_new, "figures": cmd_figures,
+                "sweep": cmd_sweep}[args.command](args) or 0
     except NetsimError as exc:
         sys.stderr.write(f"netsim: error: {exc.one_line()}\n")
         return 2
@@ -351,6 +378,24 @@ def cmd_figures(args) -> int:
     print(f"wrote {result['report']} and {len(result['figures'])} figures in "
           f"{result['seconds']:.1f} s")
     return 0
+
+
+def cmd_sweep(args) -> int:
+    from netsim.sweep.runner import run_sweep
+
+    path = shipped.resolve_sweep(args.sweep)
+    res = run_sweep(path, args.out, workers=args.workers, scheduler=args.scheduler,
+                    address=args.address, progress=not args.no_progress)
+    rows = res["rows"]
+    n_ok = sum(r["status"] == "ok" for r in rows)
+    n_err = sum(r["status"] == "error" for r in rows)
+    print(f"{res['out']}: {n_ok} of {res['n_points']} points finished ({res['ran']} ran now, "
+          f"{res['skipped']} skipped as finished), {n_err} failed"
+          + ("; interrupted: run again to finish" if res["interrupted"] else ""))
+    for r in rows:
+        if r["status"] == "error":
+            print(f"  {r['point']}: {r['error']}")
+    return 1 if res["interrupted"] or n_err else 0
 
 
 if __name__ == "__main__":  # pragma: no cover

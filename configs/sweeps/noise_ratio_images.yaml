@@ -1,0 +1,29 @@
+# yaml-language-server: $schema=../../schemas/sweep.schema.json
+# The noise study of docs/rigid-body.md, noise vectors: every method on the same tracks of
+# three random motions per noise ratio.  netsim sweep noise_ratio_images --out out/noise_ratio_images
+name: noise_ratio_images
+description: >-
+  Rigid-body motion from 3-d flow tracks (a textured sphere rendered 64 x 64 with depth and exact flow, tracked along its optic flow: netsim.paper.image_tracks) with
+  0 to 4 noise vectors per body point: the pair, great-circle and velocity-pairs networks
+  against least squares and RANSAC; errors at the last frame.
+config: ../experiment1.yaml
+point: {function: rigid_noise, scene: images, sigma: 0.0}
+grid:
+  point.ratio: [0.0, 1.0, 4.0]
+  point.method: [pair, great_circle, velocity_pairs, lstsq, ransac]
+seeds: [0, 1, 2]
+seed_key: null   # the seed picks the motion (netsim.paper.noise_study.scene_tracks)
+plot:
+  x: point.ratio
+  y: [omega_deg, magnitude_rel, v_T_rel]
+  hue: point.method
+  aggregate: median
+  worst: true
+  log_y: true
+  x_label: noise vectors per body point
+  x_format: "{:g}:1"
+  y_scale: {magnitude_rel: 100, v_T_rel: 100}
+  y_label: {omega_deg: omega error (deg), magnitude_rel: abs(Omega) error (%),
+            v_T_rel: v_T error (% of RMS speed)}
+  file: noise_ratio_images.png
+  width: 14

@@ -1,0 +1,463 @@
+"""Run a sweep: validate every point, run the unfinished ones, collect the results.
+
+The layout of the output folder ``OUT``::
+
+    OUT/points/NNNN-HASH/      one run folder per finished point (as netsim run writes it)
+        point.json             the point: index, values, status, metrics, seconds, host
+    OUT/results.csv            one row per point (values, status, flattened metrics)
+    OUT/results.json           the same with full metrics, and the sweep's description
+    OUT/plot.png, summary.md   the sweep file's plot and tables (if it has a plot)
+
+A point is finished exactly when its folder exists: workers run in a private temp folder
+and hand the files back (:func:`netsim.sweep.points.execute`); the driver writes them
+into ``OUT/points/.tmp-NAME-*`` and renames that into place (:func:`materialise`), so a
+killed worker leaves nothing and a point run twice (Dask re-running the task of a worker
+that died) is kept once.  Points that raised are kept with status ``error`` and run again
+by the next sweep; finished points are skipped.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import shutil
+import sys
+import tempfile
+import uuid
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from netsim import shipped
+from netsim.errors import NetsimError
+from netsim.sweep.spec import Point, SweepSpec, expand, load_sweep
+
+SCHEDULERS = ("local", "dask")
+POINTS = "points"
+
+
+def _set_text(key: str, value: Any) -> str:
+    return f"{key}={json.dumps(value)}"
+
+
+def prepare(spec: SweepSpec) -> list[dict]:
+    """One task per point: the point's config resolved (every override applied and
+    validated here, before anything runs) and its point function's parameters.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "s.yaml"
+    >>> _ = p.write_text("config: hs_sinusoid1\\ngrid: {run.steps: [1, 2]}\\n")
+    >>> [t["name"] for t in prepare(load_sweep(p))]
+    ['0000-6a62b8d3ef', '0001-51a2bb3f5d']
+    >>> _ = p.write_text("config: hs_sinusoid1\\ngrid: {run.stpes: [1, 2]}\\n")
+    >>> prepare(load_sweep(p))
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: .../s.yaml:2: grid.run.stpes: cannot set: no key 'stpes' at \
+'run' (did you mean 'steps'?)
+    """
+    from netsim.rundir import resolved_config
+    from netsim.spec.config import load_config
+    from netsim.spec.schema import Context, check, thawed
+    from netsim.spec.yamlio import dump_yaml, parse_path
+    from netsim.sweep.points import POINT_FUNCTIONS, ensure_builtins, import_module
+
+    cfg = spec.data
+    for name in cfg["imports"]:
+        try:
+            import_module(name, spec.base_dir)
+        except NetsimError as exc:
+            raise spec.error(("imports",), exc.message) from None
+    ensure_builtins()
+    point = thawed(cfg["point"])
+    info = POINT_FUNCTIONS[point["function"]]
+    configs: dict[str, Path] = {}
+
+    def base_config(name: str, at: tuple) -> Path:
+        if name not in configs:
+            p = Path(name)
+            local = p if p.is_absolute() else spec.base_dir / p
+            if local.is_file():
+                configs[name] = local
+            elif len(p.parts) == 1:
+                try:
+                    configs[name] = shipped.resolve(p.with_suffix("").name, ("configs",))
+                except NetsimError as exc:
+                    raise spec.error(at, exc.message) from None
+            else:
+                raise spec.error(at, f"config file not found (looked for {local})")
+        return configs[name]
+
+    where = {k: ("grid", k) for k in cfg["grid"]}
+    where.update({k: ("sample", "keys", k) for k in (cfg["sample"] or {"keys": {}})["keys"]})
+    tasks = []
+    for pt in expand(spec):
+        sets = [_set_text(k, thawed(v)) for k, v in cfg["set"].items()]
+        params = {k: v for k, v in point.items() if k != "function"}
+        config = cfg["config"]
+        for key, value in pt.values.items():
+            if key == "seed":
+                if cfg["seed_key"]:
+                    sets.append(_set_text(cfg["seed_key"], value))
+            elif key == "config":
+                config = value
+            elif key.startswith("point."):
+                params[key[len("point."):]] = value
+            else:
+                sets.append(_set_text(key, value))
+        path = base_config(config, where.get("config", ("config",)))
+        try:
+            exp = load_config(path, sets)
+        except NetsimError as exc:
+            if exc.file == "--set":  # name the sweep file's key the value came from
+                key = next((k for k in [*pt.values, *cfg["set"]]
+                            if exc.key and (exc.key == k or exc.key.startswith(k + "."))),
+                           None)
+                at = where.get(key, ("set", key)) if key else ("set",)
+                raise spec.error(at, exc.message) from None
+            raise
+        params = check({"function": point["function"], **params},
+                       _tagged(info), ("point",), Context(spec.lines, spec.file))
+        params.pop("function")
+        for key in pt.values:
+            if key not in ("seed", "config") and not key.startswith("point."):
+                parse_path(key)
+        tasks.append({"name": pt.name, "index": pt.index, "values": dict(pt.values),
+                      "config": dump_yaml(resolved_config(exp)), "config_name": exp.name,
+                      "function": point["function"], "params": params, "seed": pt.seed,
+                      "imports": list(cfg["imports"]), "base_dir": str(spec.base_dir)})
+    return tasks
+
+
+def _tagged(info):
+    from netsim.spec.schema import Tagged
+
+    return Tagged("function", lambda: {info.name: dict(info.params)})
+
+
+def finished(out: Path) -> dict[str, dict]:
+    """``{point name: point.json}`` of the finished points in ``out`` (status ok).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> finished(Path(tempfile.mkdtemp()))
+    {}
+    """
+    done = {}
+    folder = Path(out) / POINTS
+    if not folder.is_dir():
+        return done
+    for d in sorted(folder.iterdir()):
+        if d.name.startswith(".") or not (d / "point.json").is_file():
+            continue
+        rec = json.loads((d / "point.json").read_text(encoding="utf-8"))
+        if rec.get("status") == "ok":
+            done[d.name] = rec
+    return done
+
+
+def materialise(out: Path, task: dict, result: dict, run_id: str) -> bool:
+    """Put a point's files in place as ``out/points/NAME``, atomically: written into a
+    temp folder beside it and renamed.  Returns False (and writes nothing) when the point
+    is already finished there, so a point computed twice is kept once.  An ``error``
+    point replaces an earlier error folder.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> out = Path(tempfile.mkdtemp())
+    >>> task = {"name": "0000-abc", "index": 0, "values": {"seed": 1}}
+    >>> res = {"record": {"status": "ok", "metrics": {"x": 1.5}}, "files": {"a.txt": b"hi"}}
+    >>> materialise(out, task, res, "run1"), materialise(out, task, res, "run2")
+    (True, False)
+    >>> sorted(p.name for p in (out / "points" / "0000-abc").iterdir())
+    ['a.txt', 'point.json']
+    >>> json.loads((out / "points" / "0000-abc" / "point.json").read_text())["run_id"]
+    'run1'
+    """
+    folder = Path(out) / POINTS
+    folder.mkdir(parents=True, exist_ok=True)
+    final = folder / task["name"]
+    rec = result["record"]
+    if rec["status"] == "interrupted":
+        return False
+    if (final / "point.json").is_file():
+        old = json.loads((final / "point.json").read_text(encoding="utf-8"))
+        if old.get("status") == "ok":
+            return False
+    tmp = Path(tempfile.mkdtemp(dir=folder, prefix=f".tmp-{task['name']}-"))
+    try:
+        for rel, data in result["files"].items():
+            p = tmp / rel
+            p.parent.mkdir(parents=True, exist_ok=True)
+            p.write_bytes(data)
+        point = {"name": task["name"], "index": task["index"], "values": task["values"],
+                 **rec, "run_id": run_id}
+        (tmp / "point.json").write_text(json.dumps(point, indent=1) + "\n", encoding="utf-8")
+        if final.exists():  # an earlier error: move it aside, then replace it
+            aside = folder / f".old-{task['name']}-{uuid.uuid4().hex[:8]}"
+            os.rename(final, aside)
+            shutil.rmtree(aside, ignore_errors=True)
+        os.rename(tmp, final)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return True
+
+
+def _clean_temps(out: Path) -> None:
+    folder = Path(out) / POINTS
+    if folder.is_dir():
+        for d in folder.iterdir():
+            if d.name.startswith((".tmp-", ".old-")):
+                shutil.rmtree(d, ignore_errors=True)
+
+
+def _ignore_sigint() -> None:
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _bar(total: int, initial: int, name: str, progress: bool):
+    if not progress:
+        return None
+    from tqdm.auto import tqdm
+
+    return tqdm(total=total, initial=initial, unit="point", desc=f"sweep {name}",
+                file=sys.stderr)
+
+
+def _run_serial(todo, on_result):
+    from netsim.sweep.points import execute
+
+    for task in todo:
+        on_result(task, execute(task))
+
+
+def _run_local(todo, on_result, workers: int):
+    import multiprocessing as mp
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+
+    from netsim.sweep.points import execute
+
+    ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+                               initializer=_ignore_sigint)
+    futures = {pool.submit(execute, t): t for t in todo}
+    interrupted = abandon = False
+    try:
+        pending = set(futures)
+        while pending:
+            try:
+                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            except KeyboardInterrupt:
+                if interrupted:
+                    abandon = True
+                    raise
+                interrupted = True
+                for f in pending:
+                    f.cancel()
+                pending = {f for f in pending if not f.cancelled()}
+                sys.stderr.write(f"netsim: interrupted: finishing the {len(pending)} running "
+                                 "point(s); Ctrl-C again abandons them\n")
+                continue
+            for f in done:
+                if not f.cancelled():
+                    on_result(futures[f], f.result())
+    finally:
+        if abandon:  # the running points are lost (never half-written: see materialise)
+            for proc in list(getattr(pool, "_processes", {}).values()):
+                proc.terminate()
+        pool.shutdown(wait=True, cancel_futures=True)
+    if interrupted:
+        raise KeyboardInterrupt
+
+
+def dask_client(address: str | None, workers: int):
+    """A ``distributed.Client``: of the scheduler at ``address``, or of a new
+    ``LocalCluster`` of ``workers`` single-threaded processes.  Without dask installed,
+    a one-line user error saying how to install it.
+
+    Examples
+    --------
+    >>> import importlib.util
+    >>> if importlib.util.find_spec("distributed") is None:
+    ...     dask_client(None, 2)
+    ... else:
+    ...     print("distributed is installed")  # doctest: +ELLIPSIS
+    distributed is installed...
+    """
+    try:
+        from distributed import Client, LocalCluster
+    except ImportError:
+        raise NetsimError("--scheduler dask needs dask.distributed, not installed here: "
+                          "pip install 'netsim[distributed]' (or 'dask[distributed]')",
+                          key="--scheduler") from None
+    if address:
+        try:
+            return Client(address, timeout="20s"), None
+        except OSError as exc:
+            raise NetsimError(f"cannot reach the scheduler at {address}: {exc}",
+                              key="--address") from None
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                           dashboard_address=None, scheduler_port=0)
+    return Client(cluster), cluster
+
+
+def _run_dask(todo, on_result, workers: int, address: str | None, run_id: str):
+    from distributed import as_completed
+
+    from netsim.sweep.points import execute
+
+    client, cluster = dask_client(address, workers)
+    try:
+        futures = {client.submit(execute, t, key=f"netsim-point-{run_id}-{t['name']}",
+                                 pure=False, retries=2): t for t in todo}
+        for fut in as_completed(list(futures)):
+            task = futures[fut]
+            try:
+                res = fut.result()
+            except Exception as exc:  # noqa: BLE001  (KilledWorker after every retry)
+                res = {"name": task["name"], "files": {},
+                       "record": {"status": "error", "error": f"{type(exc).__name__}: {exc}"}}
+            on_result(task, res)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def run_sweep(sweep: str | Path | SweepSpec, out: str | Path | None = None, *,
+              workers: int | None = None, scheduler: str = "local",
+              address: str | None = None, progress: bool = True,
+              on_point: Callable[[dict], None] | None = None) -> dict:
+    """Run a sweep into ``out`` (default ``sweeps/NAME``); returns ``{"out", "rows",
+    "ran", "skipped", "failed", "interrupted"}`` (``rows`` as :func:`netsim.sweep.results.
+    rows`).  ``workers`` defaults to the usable cores; 1 runs in this process.
+    ``scheduler`` ``dask`` uses a ``distributed.LocalCluster`` of ``workers`` processes, or
+    the scheduler at ``address``.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (d / "s.yaml").write_text("config: hs_sinusoid1\\n"
+    ...     "set: {stimulus.shape: [20, 24], run.steps: 2, figures: []}\\n"
+    ...     "grid: {populations.flow.unit.lambda: [0.5, 2.0]}\\n")
+    >>> res = run_sweep(d / "s.yaml", d / "out", workers=1, progress=False)
+    >>> res["ran"], res["skipped"], [r["status"] for r in res["rows"]]
+    (2, 0, ['ok', 'ok'])
+    >>> run_sweep(d / "s.yaml", d / "out", workers=1, progress=False)["skipped"]
+    2
+    """
+    from netsim.sweep import results as results_mod
+
+    spec = sweep if isinstance(sweep, SweepSpec) else load_sweep(sweep)
+    if scheduler not in SCHEDULERS:
+        raise NetsimError(f"unknown scheduler '{scheduler}'; expected local or dask",
+                          key="--scheduler")
+    if address and scheduler != "dask":
+        raise NetsimError("--address names a Dask scheduler: add --scheduler dask",
+                          key="--address")
+    tasks = prepare(spec)  # every point validated before anything is written
+    out = Path(out) if out is not None else Path("sweeps") / spec.name
+    if out.exists() and not out.is_dir():
+        raise NetsimError("exists and is not a directory", key="--out", file=str(out))
+    if workers is None:
+        workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else \
+            (os.cpu_count() or 1)
+    if workers < 1:
+        raise NetsimError(f"expected at least 1 worker, found {workers}", key="--workers")
+    if scheduler == "dask":
+        try:
+            import distributed  # noqa: F401
+        except ImportError:
+            dask_client(None, workers)  # raises the install hint
+    out.mkdir(parents=True, exist_ok=True)
+    _clean_temps(out)
+    done = finished(out)
+    todo = [t for t in tasks if t["name"] not in done]
+    run_id = uuid.uuid4().hex[:12]
+    bar = _bar(len(tasks), len(tasks) - len(todo), spec.name, progress)
+    counts = {"ran": 0, "failed": 0}
+
+    def on_result(task, res):
+        if materialise(out, task, res, run_id):
+            counts["ran"] += 1
+            if res["record"]["status"] != "ok":
+                counts["failed"] += 1
+                if bar is not None:
+                    bar.write(f"point {task['name']} failed: {res['record'].get('error')}",
+                              file=sys.stderr)
+        if bar is not None:
+            bar.update(1)
+        if on_point is not None:
+            on_point({"task": task, "record": res["record"]})
+
+    interrupted = False
+    try:
+        if not todo:
+            pass
+        elif scheduler == "dask":
+            _run_dask(todo, on_result, workers, address, run_id)
+        elif workers == 1 or len(todo) == 1:
+            _run_serial(todo, on_result)
+        else:
+            _run_local(todo, on_result, min(workers, len(todo)))
+    except KeyboardInterrupt:
+        interrupted = True
+    finally:
+        if bar is not None:
+            bar.close()
+        with contextlib.suppress(OSError):
+            _clean_temps(out)
+    rows = results_mod.collect(out, tasks)
+    results_mod.write_results(spec, out, rows)
+    return {"out": out, "rows": rows, "ran": counts["ran"],
+            "skipped": len(tasks) - len(todo), "failed": counts["failed"],
+            "interrupted": interrupted, "n_points": len(tasks)}
+
+
+def sweep(path: str | Path, out: str | Path | None = None, *, workers: int | None = None,
+          scheduler: str = "local", address: str | None = None, progress: bool = False,
+          as_array: bool = False) -> list[dict] | Any:
+    """Run the sweep file ``path`` (restartable: finished points in ``out`` are skipped)
+    and return its results table: a list of dicts, one per point (``point``, ``status``,
+    the swept values, the flattened metrics), or with ``as_array`` a numpy record array.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> import netsim
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (d / "s.yaml").write_text("config: hs_sinusoid1\\n"
+    ...     "set: {stimulus.shape: [20, 24], run.steps: 2, figures: []}\\n"
+    ...     "seeds: [0, 1]\\n")
+    >>> rows = netsim.sweep(d / "s.yaml", d / "out", workers=1)
+    >>> [(r["seed"], r["status"], r["metrics.n_pixels"]) for r in rows]
+    [(0, 'ok', 140), (1, 'ok', 140)]
+    >>> arr = netsim.sweep(d / "s.yaml", d / "out", workers=1, as_array=True)
+    >>> arr["seed"].tolist(), arr.dtype["metrics.epe"]
+    ([0, 1], dtype('float64'))
+    """
+    from netsim.sweep.results import as_records
+
+    res = run_sweep(path, out, workers=workers, scheduler=scheduler, address=address,
+                    progress=progress)
+    return as_records(res["rows"]) if as_array else res["rows"]
+
+
+def point_names(rows: Sequence[dict]) -> list[str]:
+    """The ``point`` column of a results table.
+
+    Examples
+    --------
+    >>> point_names([{"point": "0000-a"}, {"point": "0001-b"}])
+    ['0000-a', '0001-b']
+    """
+    return [r["point"] for r in rows]

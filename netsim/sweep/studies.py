@@ -1,0 +1,145 @@
+"""Point functions of the docs' studies, which compare the networks with baselines.
+
+- ``rigid_noise`` (``configs/sweeps/noise_ratio*.yaml``, ``velocity_noise*.yaml``): one
+  method of the noise study of ``docs/rigid-body.md`` on one set of noisy tracks;
+- ``foe_outliers`` (``configs/sweeps/foe_outliers*.yaml``): one method of the FOE outlier
+  study of ``docs/constraint-transforms.md`` on one corrupted flow field.
+
+The baselines are a ``method`` parameter, swept like any other key (``point.method``), so
+the network and the baselines of one condition see the same data (the same seed).
+
+Examples
+--------
+>>> from netsim.sweep.points import POINT_FUNCTIONS
+>>> sorted(POINT_FUNCTIONS["rigid_noise"].params)
+['method', 'ratio', 'scene', 'sigma']
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from netsim.spec.schema import Scalar
+from netsim.sweep.points import point_function
+
+RIGID_METHODS = ("pair", "great_circle", "velocity_pairs", "lstsq", "ransac")
+RIGID_NETWORKS = {"pair": "rigid_motion.yaml",
+                  "great_circle": "rigid_motion_great_circle.yaml",
+                  "velocity_pairs": "rigid_motion_velocity_pairs.yaml"}
+FOE_METHODS = ("network", "least_squares", "ransac")
+
+
+@point_function("rigid_noise", params={
+    "method": Scalar("str", choices=RIGID_METHODS,
+                     doc="pair, great_circle, velocity_pairs (the networks, "
+                         "networks/rigid_motion*.yaml), lstsq or ransac (the baselines of "
+                         "netsim.rigid.baselines)."),
+    "ratio": Scalar("float", default=0.0, minimum=0,
+                    doc="Noise vectors per body point."),
+    "sigma": Scalar("float", default=0.0, minimum=0,
+                    doc="Gaussian velocity noise, as a fraction of the RMS point speed."),
+    "scene": Scalar("str", default="tracks", choices=("tracks", "images"),
+                    doc="tracks: rigid_tracks as the paper describes; images: a textured "
+                        "sphere rendered with depth, tracked along its optic flow."),
+})
+def rigid_noise(exp, out: Path, params: Mapping[str, Any], seed: int | None) -> dict:
+    """One method of the noise study on the tracks of condition (ratio, sigma, seed)
+    (:func:`netsim.paper.noise_study.scene_tracks`; the seed picks the motion).  Metrics:
+    ``omega_deg`` (axis error, degrees), ``magnitude_rel`` (``|Omega|``, relative) and
+    ``v_T_rel`` (velocity of the body point at the viewer's origin, as a fraction of the
+    RMS point speed), at the last frame; NaN where a method finds nothing.  The networks
+    run the point's config (``experiment1``) with the method's network.
+
+    Examples
+    --------
+    >>> m = rigid_noise(None, Path("."), {"method": "lstsq", "ratio": 0.0, "sigma": 0.0,
+    ...                                   "scene": "tracks"}, 0)
+    >>> sorted(m), m["omega_deg"] < 1e-9
+    (['magnitude_rel', 'omega_deg', 'v_T_rel'], True)
+    """
+    from netsim.paper.noise_study import T_LINKS, _errors, scene_tracks
+    from netsim.rigid.motion import change_origin
+    from netsim.shipped import shipped_dir
+
+    seed = int(seed or 0)
+    tracks, p = scene_tracks(params["scene"], float(params["ratio"]), float(params["sigma"]),
+                             seed)
+    truth = tracks.meta["truth"]
+    W = np.asarray(truth["Omega"][-1])
+    v0_true = change_origin(truth["x_b"][-1], truth["v_b"][-1], W, p)
+    rms = float(tracks.meta["rms_speed"])
+    method = params["method"]
+    if method in RIGID_NETWORKS:
+        from netsim.paper.experiments import run_rigid
+
+        net = shipped_dir() / "networks" / RIGID_NETWORKS[method]
+        base = [f"links.{name}.params.origin0={p.tolist()}" for name in T_LINKS]
+        run = run_rigid(exp.file, base + [f"network={net}"], tracks=tracks)
+        est = run.final.estimate
+        return _errors(est.omega, est.magnitude, est.v_T, W, v0_true, rms)
+    from netsim.rigid.baselines import least_squares_motion, ransac_motion
+
+    rho, v = tracks.positions[-1] - p, tracks.velocities[-1]
+    if method == "lstsq":
+        v_b, Omega = least_squares_motion(rho, v)[:2]
+    else:
+        threshold = max(0.01 * rms, 3.5 * float(tracks.meta["velocity_sigma"]))
+        v_b, Omega = ransac_motion(rho, v, threshold, rng=seed)[:2]
+    mag = float(np.linalg.norm(Omega))
+    return _errors(Omega / mag if mag else None, mag, v_b, W, v0_true, rms)
+
+
+@point_function("foe_outliers", params={
+    "method": Scalar("str", choices=FOE_METHODS,
+                     doc="network (the config's FOE readout foe_star), least_squares "
+                         "(foe_least_squares) or ransac (foe_ransac, 1 px, 1000 trials)."),
+    "fraction": Scalar("float", default=0.0, minimum=0, maximum=1,
+                       doc="Fraction of the non-zero flow vectors replaced by random ones "
+                           "(netsim.analysis.foe.with_outliers, seeded by the point's seed)."),
+    "flow": Scalar("str", default="truth", choices=("truth", "network"),
+                   doc="truth: the stimulus's exact flow, written into population flow, "
+                       "then 4 steps; network: the config's own flow after its run.steps "
+                       "(Horn-Schunck), no outliers."),
+})
+def foe_outliers(exp, out: Path, params: Mapping[str, Any], seed: int | None) -> dict:
+    """FOE error in px (``error_px``) of one method on one flow field: the stimulus's
+    exact flow with a fraction of random vectors (the network then steps 4 times), or the
+    network's own Horn-Schunck flow; the baselines see the same vectors.
+
+    Examples
+    --------
+    >>> from netsim.spec.config import load_config
+    >>> exp = load_config("configs/foe_plane.yaml")
+    >>> m = foe_outliers(exp, Path("."), {"method": "least_squares", "fraction": 0.0,
+    ...                                   "flow": "truth"}, 0)
+    >>> m["error_px"] < 1e-9
+    True
+    """
+    from netsim.analysis.foe import flow_lines, foe_least_squares, foe_ransac, with_outliers
+    from netsim.experiment import simulator_for
+
+    seed = int(seed or 0)
+    sim = simulator_for(exp)
+    t = sim.stimulus.meta["truth"]
+    truth = np.array([t["foe_x"], t["foe_y"]])
+    method = params["method"]
+    if params["flow"] == "network":
+        sim.step(int(exp.config["run"]["steps"]))
+        flow = np.stack([sim["flow"].field("u"), sim["flow"].field("v")], axis=-1)
+    else:
+        flow = with_outliers(sim.stimulus.flow[0], float(params["fraction"]), seed=seed)
+        if method == "network":
+            pop = sim.model.populations["flow"]
+            pop.state[0], pop.state[1] = flow[..., 0], flow[..., 1]
+            sim.step(4)
+    if method == "network":
+        est = sim.model.readouts["foe_star"].read().best
+    else:
+        lines = flow_lines(flow, min_speed=1e-6)
+        est = foe_least_squares(lines) if method == "least_squares" else \
+            foe_ransac(lines, seed=seed)
+    return {"error_px": float(np.hypot(*(np.asarray(est) - truth)))}
