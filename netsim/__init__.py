@@ -49,4 +49,14 @@ def load(config, overrides=()):
     return _load(config, overrides)
 
 
-__all__ = ["NetsimError", "__version__", "link_kind", "load", "unit_function"]
+def __getattr__(name):
+    # netsim.sweep is a package that is also callable (netsim.sweep(path, ...) runs a
+    # sweep file: netsim.sweep.runner.sweep); imported on first use.
+    if name == "sweep":
+        import importlib
+
+        return importlib.import_module("netsim.sweep")
+    raise AttributeError(f"module 'netsim' has no attribute {name!r}")
+
+
+__all__ = ["NetsimError", "__version__", "link_kind", "load", "sweep", "unit_function"]

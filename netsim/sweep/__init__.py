@@ -16,8 +16,23 @@ Examples
 True
 """
 
+import sys
+import types
+
 from netsim.sweep.points import POINT_FUNCTIONS, point_function
 from netsim.sweep.runner import run_sweep, sweep
 from netsim.sweep.spec import expand, load_sweep
 
 __all__ = ["POINT_FUNCTIONS", "expand", "load_sweep", "point_function", "run_sweep", "sweep"]
+
+
+class _CallableModule(types.ModuleType):
+    """The package is also the function: ``netsim.sweep(path, ...)`` is
+    :func:`netsim.sweep.runner.sweep` (``import netsim.sweep`` would otherwise replace a
+    function of that name in ``netsim``)."""
+
+    def __call__(self, *args, **kwargs):
+        return sweep(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule

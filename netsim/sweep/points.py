@@ -28,6 +28,7 @@ True
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import importlib.util
 import os
@@ -35,9 +36,11 @@ import shutil
 import socket
 import sys
 import tempfile
+import threading
 import time
 import traceback
-from collections.abc import Callable, Mapping
+import types
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -127,7 +130,8 @@ def run_point(exp, out: Path, params: Mapping[str, Any], seed: int | None) -> di
         cfg = thawed(exp.config)
         cfg["figures"] = []
         exp = replace(exp, config=frozen(cfg))
-    result = run_experiment(exp, out, progress=False)
+    with signals_off_main_thread():
+        result = run_experiment(exp, out, progress=False)
     if result["interrupted"]:
         raise PointInterrupted(f"interrupted at step {result['steps']}")
     out_metrics = {"steps": result["steps"], "metrics": result["metrics"]}
@@ -136,6 +140,46 @@ def run_point(exp, out: Path, params: Mapping[str, Any], seed: int | None) -> di
     if "last_change" in result:
         out_metrics["last_change"] = result["last_change"]
     return out_metrics
+
+
+_SHIM_LOCK = threading.Lock()
+_SHIM_USERS = [0]
+
+
+@contextlib.contextmanager
+def signals_off_main_thread() -> Iterator[None]:
+    """Let :func:`netsim.rundir.run_experiment` run outside the main thread (a Dask
+    worker runs tasks in a thread, where ``signal.signal`` raises): there its SIGINT
+    handler is not installed (a worker is stopped by its scheduler, not by Ctrl-C).  In
+    the main thread nothing changes.
+
+    Examples
+    --------
+    >>> import netsim.rundir, signal
+    >>> with signals_off_main_thread():
+    ...     netsim.rundir.signal is signal
+    True
+    """
+    if threading.current_thread() is threading.main_thread():
+        yield
+        return
+    import signal
+
+    import netsim.rundir as rundir
+
+    shim = types.SimpleNamespace(SIGINT=signal.SIGINT,
+                                 signal=lambda sig, handler: signal.getsignal(sig))
+    with _SHIM_LOCK:
+        if _SHIM_USERS[0] == 0:
+            rundir.signal = shim
+        _SHIM_USERS[0] += 1
+    try:
+        yield
+    finally:
+        with _SHIM_LOCK:
+            _SHIM_USERS[0] -= 1
+            if _SHIM_USERS[0] == 0:
+                rundir.signal = signal
 
 
 def import_module(name: str, base: Path | None = None) -> None:

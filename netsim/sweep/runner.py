@@ -66,11 +66,11 @@ def prepare(spec: SweepSpec) -> list[dict]:
     from netsim.sweep.points import POINT_FUNCTIONS, ensure_builtins, import_module
 
     cfg = spec.data
-    for name in cfg["imports"]:
+    for i, name in enumerate(cfg["imports"]):
         try:
             import_module(name, spec.base_dir)
         except NetsimError as exc:
-            raise spec.error(("imports",), exc.message) from None
+            raise spec.error(("imports", i), exc.message) from None
     ensure_builtins()
     point = thawed(cfg["point"])
     info = POINT_FUNCTIONS[point["function"]]

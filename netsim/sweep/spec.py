@@ -199,7 +199,26 @@ parameter 'methd'
         raise NetsimError("expected a mapping of sweep keys at the top", file=str(path),
                           line=1)
     ctx = Context(lines, str(path))
+    imports = check(data.get("imports", []), SWEEP.fields["imports"], ("imports",), ctx)
+    from netsim.sweep.points import import_module
+
+    for i, name in enumerate(imports):  # first: they may register the point function
+        try:
+            import_module(name, path.resolve().parent)
+        except NetsimError as exc:
+            raise ctx.error(("imports", i), exc.message) from None
+    # Point parameters swept in the grid are not required in `point` itself: validate it
+    # with the grid's first value of each (the grid's values are checked in _check_keys).
+    grid = data.get("grid") if isinstance(data.get("grid"), dict) else {}
+    swept = {k[len("point."):]: v[0] for k, v in grid.items()
+             if isinstance(k, str) and k.startswith("point.") and isinstance(v, list) and v}
+    point = data.get("point", {"function": "run"})
+    if isinstance(point, dict) and swept:
+        data = {**data, "point": {**swept, **point}}
     cfg = check(data, SWEEP, (), ctx)
+    if swept and isinstance(point, dict):
+        cfg["point"] = {k: v for k, v in cfg["point"].items()
+                        if k not in swept or k in point}
     spec = SweepSpec(cfg["name"] or path.stem, cfg, str(path), lines)
     _check_keys(spec)
     return spec
