@@ -12,5 +12,8 @@ setup(
     packages=[*find_packages(include=["netsim", "netsim.*"]), "netsim.networks",
               "netsim.configs"],
     package_dir={"netsim.networks": "networks", "netsim.configs": "configs"},
-    package_data={"netsim.networks": ["*.yaml"], "netsim.configs": ["*.yaml"]},
+    # configs/sweeps/*.yaml: the shipped sweep files (netsim sweep NAME), whose `config:
+    # ../NAME.yaml` resolves beside them in the wheel as in a checkout.
+    package_data={"netsim.networks": ["*.yaml"], "netsim.configs": ["*.yaml",
+                                                                     "sweeps/*.yaml"]},
 )

@@ -31,9 +31,10 @@ from netsim.spec.network import network_from_data
 from netsim.spec.schema import List, Map, Obj, Scalar, Tagged, check
 from netsim.spec.yamlio import load_yaml
 
-KINDS = ("network", "config")
-FOLDERS = {"network": "networks", "config": "configs"}
-SHIPPED = [(kind, p) for kind in KINDS for p in sorted((ROOT / FOLDERS[kind]).rglob("*.yaml"))]
+KINDS = ("network", "config", "sweep")
+FOLDERS = {"network": "networks", "config": "configs", "sweep": "configs/sweeps"}
+SHIPPED = [(kind, p) for kind in KINDS for p in sorted((ROOT / FOLDERS[kind]).rglob("*.yaml"))
+           if kind != "config" or p.parent.name != "sweeps"]
 BROKEN = ROOT / "tests" / "broken"
 
 

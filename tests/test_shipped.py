@@ -82,7 +82,7 @@ def test_the_wheel_carries_networks_and_configs(tmp_path):
     assert proc.returncode == 0, proc.stderr
     (wheel,) = dist.glob("netsim-*.whl")
     names = set(zipfile.ZipFile(wheel).namelist())
-    for kind in ("configs", "networks"):
+    for kind in ("configs", "networks", "configs/sweeps"):
         for p in (ROOT / kind).glob("*.yaml"):
             assert f"netsim/{kind}/{p.name}" in names
     # Every module file is in the wheel.

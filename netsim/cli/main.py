@@ -58,9 +58,9 @@ def _parser() -> argparse.ArgumentParser:
     pl.add_argument("--field", default=None)
     pl.add_argument("--out", required=True, metavar="PNG")
 
-    sc = sub.add_parser("schema", help="print or write the JSON Schema of network or config "
-                        "files (for editors)")
-    sc.add_argument("kind", choices=("network", "config"))
+    sc = sub.add_parser("schema", help="print or write the JSON Schema of network, config or "
+                        "sweep files (for editors)")
+    sc.add_argument("kind", choices=("network", "config", "sweep"))
     sc.add_argument("--out", default=None, metavar="FILE",
                     help="write the schema to FILE atomically (default: print it)")
     sc.add_argument("--import", dest="imports", action="append", default=[],
@@ -103,6 +103,9 @@ def _sweep_parser(sub) -> None:
                          "scheduler at --address")
     sw.add_argument("--address", default=None, metavar="tcp://HOST:PORT",
                     help="a running Dask scheduler (with --scheduler dask)")
+    sw.add_argument("--plot-dir", default=None, metavar="DIR",
+                    help="also write the sweep's plot and summary tables into DIR (as "
+                         "NAME.png and NAME.md)")
     sw.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -385,7 +388,8 @@ def cmd_sweep(args) -> int:
 
     path = shipped.resolve_sweep(args.sweep)
     res = run_sweep(path, args.out, workers=args.workers, scheduler=args.scheduler,
-                    address=args.address, progress=not args.no_progress)
+                    address=args.address, progress=not args.no_progress,
+                    plot_dir=args.plot_dir)
     rows = res["rows"]
     n_ok = sum(r["status"] == "ok" for r in rows)
     n_err = sum(r["status"] == "error" for r in rows)

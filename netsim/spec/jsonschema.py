@@ -48,7 +48,7 @@ from typing import Any
 from netsim.spec.schema import _FRACTION, REQUIRED, List, Map, Node, Obj, Scalar, Tagged
 
 DIALECT = "https://json-schema.org/draft/2020-12/schema"
-KINDS = ("network", "config")
+KINDS = ("network", "config", "sweep")
 #: The pattern of a fraction string such as ``"1/6"``: the loader's own regular expression.
 FRACTION_PATTERN = _FRACTION.pattern
 
@@ -173,6 +173,13 @@ def default_variant_doc(node: Tagged, name: str) -> str:
 
         fn = STIMULI.get(name)
         return _prose(fn.__doc__) if fn else ""
+    from netsim.sweep.spec import SWEEP
+
+    if node is SWEEP.fields["point"]:
+        from netsim.sweep.points import POINT_FUNCTIONS
+
+        info = POINT_FUNCTIONS.get(name)
+        return _prose(info.doc) if info else ""
     return ""
 
 
@@ -298,11 +305,16 @@ def _root(kind: str) -> Node:
         from netsim.spec.config import CONFIG
 
         return CONFIG
+    if kind == "sweep":
+        from netsim.sweep.spec import SWEEP
+
+        return SWEEP
     raise ValueError(f"unknown schema {kind!r}; expected one of {', '.join(KINDS)}")
 
 
 def document_schema(kind: str) -> dict:
-    """The schema of a whole ``network`` or ``config`` file, with ``$schema`` and a title.
+    """The schema of a whole ``network``, ``config`` or ``sweep`` file, with ``$schema`` and a
+    title.
 
     Examples
     --------

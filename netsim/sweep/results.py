@@ -178,9 +178,12 @@ def json_data(spec, rows: Sequence[dict]) -> dict:
             "n_points": len(rows), "points": points}
 
 
-def write_results(spec, out: Path, rows: Sequence[dict]) -> list[Path]:
+def write_results(spec, out: Path, rows: Sequence[dict], plot_dir: Path | None = None
+                  ) -> list[Path]:
     """Write results.csv, results.json and, if the sweep has a plot, the figure and
-    summary.md into ``out``; returns the paths written.
+    summary.md into ``out`` (and, with ``plot_dir``, the figure and the summary as
+    ``NAME.png`` and ``NAME.md`` there, NAME the plot's file stem); returns the paths
+    written.
 
     Examples
     --------
@@ -200,9 +203,30 @@ def write_results(spec, out: Path, rows: Sequence[dict]) -> list[Path]:
     plot = spec.data.get("plot")
     if plot is not None and any(r["status"] == "ok" for r in rows):
         paths.append(plot_figure(plot, rows, out / plot["file"]))
-        atomic.write_text(out / "summary.md", summary(plot, rows))
+        text = summary(plot, rows)
+        atomic.write_text(out / "summary.md", text)
         paths.append(out / "summary.md")
+        if plot_dir is not None:
+            paths.append(plot_figure(plot, rows, Path(plot_dir) / plot["file"]))
+            md = Path(plot_dir) / (Path(plot["file"]).stem + ".md")
+            atomic.write_text(md, f"<!-- netsim sweep {spec.name}: written from the sweep's "
+                              "points; do not edit -->\n\n" + text)
+            paths.append(md)
     return paths
+
+
+def _show(key: str | None, v: Any) -> str:
+    """How a swept value is shown in a legend, a panel title or a table: a config path as
+    its file stem.
+
+    Examples
+    --------
+    >>> _show("config", "../foe_plane.yaml"), _show("point.method", "pair")
+    ('foe_plane', 'pair')
+    """
+    if key == "config" and isinstance(v, str):
+        return Path(v).stem
+    return str(v)
 
 
 def _order(values: Sequence[Any]) -> list[Any]:
@@ -261,7 +285,7 @@ def _label(plot, metric: str) -> str:
 
 def _panels(plot, rows):
     if plot.get("facet"):
-        return [(f, plot["y"][0], str(f)) for f in
+        return [(f, plot["y"][0], _show(plot["facet"], f)) for f in
                 _order([r.get(plot["facet"]) for r in rows if r["status"] == "ok"])]
     return [(None, m, _label(plot, m)) for m in plot["y"]]
 
@@ -304,14 +328,14 @@ def plot_figure(plot: Mapping[str, Any], rows: Sequence[dict], path: Path) -> Pa
             xs = [x for x in xs_all if (facet, h, x) in g]
             med = [_agg(g[facet, h, x], plot["aggregate"]) for x in xs]
             line, = ax.plot([pos[x] for x in xs], med, marker=markers[j % len(markers)],
-                            label=str(h) if h is not None else plot["aggregate"])
+                            label=_show(plot["hue"], h) if h is not None else plot["aggregate"])
             if plot.get("worst"):
                 ax.plot([pos[x] for x in xs], [_worst(g[facet, h, x]) for x in xs], ls=":",
                         color=line.get_color())
         if plot.get("log_y"):
             ax.set_yscale("log")
         if not numeric:
-            ax.set_xticks(range(len(xs_all)), [str(v) for v in xs_all])
+            ax.set_xticks(range(len(xs_all)), [_show(plot["x"], v) for v in xs_all])
         ax.set_xlabel(plot.get("x_label") or plot["x"])
         if plot.get("facet"):
             ax.set_title(title)
@@ -357,7 +381,7 @@ def summary(plot: Mapping[str, Any], rows: Sequence[dict]) -> str:
         try:
             return xfmt.format(v)
         except (ValueError, TypeError):
-            return str(v)
+            return _show(plot["x"], v)
 
     def cell(vals):
         a = _agg(vals, plot["aggregate"])
@@ -374,13 +398,13 @@ def summary(plot: Mapping[str, Any], rows: Sequence[dict]) -> str:
         sizes = sorted({len(v) for v in g.values()})
         n = f"{sizes[0]}" if len(sizes) == 1 else f"{sizes[0]}-{sizes[-1]}"
         head = ([plot["facet"]] if plot.get("facet") else []) + [xlabel] + \
-            [str(h) if h is not None else plot["aggregate"] for h in hues]
+            [_show(plot["hue"], h) if h is not None else plot["aggregate"] for h in hues]
         lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for f in facets:
             for x in xs:
                 if not any((f, h, x) in g for h in hues):
                     continue
-                cells = ([str(f)] if plot.get("facet") else []) + [fx(x)]
+                cells = ([_show(plot["facet"], f)] if plot.get("facet") else []) + [fx(x)]
                 cells += [cell(g[f, h, x]) if (f, h, x) in g else "" for h in hues]
                 lines.append("| " + " | ".join(cells) + " |")
         what = f"{plot['aggregate']}" + (" (worst)" if plot.get("worst") else "")

@@ -56,8 +56,8 @@ def prepare(spec: SweepSpec) -> list[dict]:
     >>> prepare(load_sweep(p))
     Traceback (most recent call last):
     ...
-    netsim.errors.NetsimError: .../s.yaml:2: grid.run.stpes: cannot set: no key 'stpes' at \
-'run' (did you mean 'steps'?)
+    netsim.errors.NetsimError: .../s.yaml:2: grid.run.stpes: unknown key; expected one of \
+steps, ... (did you mean 'steps'?)
     """
     from netsim.rundir import resolved_config
     from netsim.spec.config import load_config
@@ -96,7 +96,7 @@ def prepare(spec: SweepSpec) -> list[dict]:
     tasks = []
     for pt in expand(spec):
         sets = [_set_text(k, thawed(v)) for k, v in cfg["set"].items()]
-        params = {k: v for k, v in point.items() if k != "function"}
+        params = {k: v for k, v in point.items() if k != "function" and v is not None}
         config = cfg["config"]
         for key, value in pt.values.items():
             if key == "seed":
@@ -335,12 +335,14 @@ def _run_dask(todo, on_result, workers: int, address: str | None, run_id: str):
 def run_sweep(sweep: str | Path | SweepSpec, out: str | Path | None = None, *,
               workers: int | None = None, scheduler: str = "local",
               address: str | None = None, progress: bool = True,
-              on_point: Callable[[dict], None] | None = None) -> dict:
+              on_point: Callable[[dict], None] | None = None,
+              plot_dir: str | Path | None = None) -> dict:
     """Run a sweep into ``out`` (default ``sweeps/NAME``); returns ``{"out", "rows",
     "ran", "skipped", "failed", "interrupted"}`` (``rows`` as :func:`netsim.sweep.results.
     rows`).  ``workers`` defaults to the usable cores; 1 runs in this process.
     ``scheduler`` ``dask`` uses a ``distributed.LocalCluster`` of ``workers`` processes, or
-    the scheduler at ``address``.
+    the scheduler at ``address``.  ``plot_dir``: also write the plot and the summary
+    there (e.g. the docs' figures folder).
 
     Examples
     --------
@@ -371,6 +373,10 @@ def run_sweep(sweep: str | Path | SweepSpec, out: str | Path | None = None, *,
     if workers is None:
         workers = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else \
             (os.cpu_count() or 1)
+    if plot_dir is not None and not Path(plot_dir).is_dir():
+        raise NetsimError("folder does not exist", key="--plot-dir", file=str(plot_dir))
+    if plot_dir is not None and spec.data["plot"] is None:
+        raise NetsimError("the sweep file has no plot", key="--plot-dir", file=spec.file)
     if workers < 1:
         raise NetsimError(f"expected at least 1 worker, found {workers}", key="--workers")
     if scheduler == "dask":
@@ -417,7 +423,7 @@ def run_sweep(sweep: str | Path | SweepSpec, out: str | Path | None = None, *,
         with contextlib.suppress(OSError):
             _clean_temps(out)
     rows = results_mod.collect(out, tasks)
-    results_mod.write_results(spec, out, rows)
+    results_mod.write_results(spec, out, rows, plot_dir=plot_dir)
     return {"out": out, "rows": rows, "ran": counts["ran"],
             "skipped": len(tasks) - len(todo), "failed": counts["failed"],
             "interrupted": interrupted, "n_points": len(tasks)}

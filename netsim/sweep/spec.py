@@ -50,11 +50,25 @@ from netsim.spec.yamlio import LineMap, load_yaml
 _KEY = r"^[A-Za-z0-9_.]+$"
 
 
+def _optional(node):
+    """A required parameter may come from the grid (``point.NAME``), so in the file's
+    ``point`` mapping it is optional; each point's parameters are checked whole against the
+    function's own schema when the points are prepared."""
+    from dataclasses import replace
+
+    from netsim.spec.schema import REQUIRED
+
+    if getattr(node, "default", None) is REQUIRED:
+        return replace(node, default=None, nullable=True)
+    return node
+
+
 def _point_variants() -> dict:
     from netsim.sweep.points import POINT_FUNCTIONS, ensure_builtins
 
     ensure_builtins()
-    return {name: dict(info.params) for name, info in POINT_FUNCTIONS.items()}
+    return {name: {k: _optional(v) for k, v in info.params.items()}
+            for name, info in POINT_FUNCTIONS.items()}
 
 
 _RANGE = Obj({
@@ -207,18 +221,7 @@ parameter 'methd'
             import_module(name, path.resolve().parent)
         except NetsimError as exc:
             raise ctx.error(("imports", i), exc.message) from None
-    # Point parameters swept in the grid are not required in `point` itself: validate it
-    # with the grid's first value of each (the grid's values are checked in _check_keys).
-    grid = data.get("grid") if isinstance(data.get("grid"), dict) else {}
-    swept = {k[len("point."):]: v[0] for k, v in grid.items()
-             if isinstance(k, str) and k.startswith("point.") and isinstance(v, list) and v}
-    point = data.get("point", {"function": "run"})
-    if isinstance(point, dict) and swept:
-        data = {**data, "point": {**swept, **point}}
     cfg = check(data, SWEEP, (), ctx)
-    if swept and isinstance(point, dict):
-        cfg["point"] = {k: v for k, v in cfg["point"].items()
-                        if k not in swept or k in point}
     spec = SweepSpec(cfg["name"] or path.stem, cfg, str(path), lines)
     _check_keys(spec)
     return spec

@@ -88,7 +88,7 @@ def test_rerun_skips_finished_points_and_reruns_failed_ones(tmp_path):
 
 
 def test_interrupted_sweep_runs_only_the_unfinished_points(tmp_path):
-    path = sweep_file(tmp_path, sleep=0.6)
+    path = sweep_file(tmp_path, sleep=0.3)
     out = tmp_path / "out"
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
     proc = subprocess.Popen([*NETSIM, "sweep", str(path), "--out", str(out), "--workers", "2",
