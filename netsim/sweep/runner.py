@@ -245,7 +245,12 @@ def _run_local(todo, on_result, workers: int):
 
     from netsim.sweep.points import execute
 
-    ctx = mp.get_context("fork" if "fork" in mp.get_all_start_methods() else "spawn")
+    fork = "fork" in mp.get_all_start_methods()
+    if fork:  # imported once here, not once per forked worker
+        import netsim.experiment  # noqa: F401
+        import netsim.rundir  # noqa: F401
+        import netsim.viz.maps  # noqa: F401
+    ctx = mp.get_context("fork" if fork else "spawn")
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
                                initializer=_ignore_sigint)
     futures = {pool.submit(execute, t): t for t in todo}

@@ -1,0 +1,81 @@
+"""Wall time of one 16-point sweep: serially, on the local pool (2 workers) and on a 2-worker
+Dask LocalCluster, with the speed-up ratios; the three results.csv must be identical.
+
+Each point runs ``configs/hs_sinusoid1.yaml`` (100 x 100, ``--steps`` Horn-Schunck steps, no
+figures) through the sweep's built-in point function ``run``; the grid is 4 lambdas x 4
+seeds.  Every time includes the whole sweep: validating the 16 points, starting the workers
+(the LocalCluster's start and shutdown too) and writing the point folders and the tables.
+
+Run: python bench/sweep.py [--steps 1500] [--json sweep.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _common import REPO, machine, print_machine, write_json  # noqa: E402
+
+SWEEP = """\
+config: {config}
+set: {{run.steps: {steps}, figures: []}}
+point: {{function: run, figures: false}}
+grid:
+  populations.flow.unit.lambda: [0.25, 0.5, 1.0, 2.0]
+seeds: [0, 1, 2, 3]
+"""
+
+
+def load() -> str:
+    """The load averages, as ``uptime`` prints them."""
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--steps", type=int, default=1500)
+    p.add_argument("--json", default=None, metavar="FILE")
+    args = p.parse_args(argv)
+    from netsim.sweep.runner import run_sweep
+
+    info = machine()
+    print_machine(info)
+    work = Path(tempfile.mkdtemp(prefix="netsim-bench-sweep-"))
+    path = work / "bench.yaml"
+    path.write_text(SWEEP.format(config=REPO / "configs" / "hs_sinusoid1.yaml",
+                                 steps=args.steps), encoding="utf-8")
+    modes = {"serial": dict(workers=1), "pool(2)": dict(workers=2),
+             "LocalCluster(2)": dict(workers=2, scheduler="dask")}
+    times, csvs = {}, {}
+    for name, kw in modes.items():
+        out = work / name
+        print(f"load before {name}: {load()}", flush=True)
+        t0 = time.perf_counter()
+        res = run_sweep(path, out, progress=False, **kw)
+        times[name] = time.perf_counter() - t0
+        assert res["ran"] == 16 and res["failed"] == 0, res
+        csvs[name] = (out / "results.csv").read_bytes()
+    print(f"load after: {load()}")
+    same = len(set(csvs.values())) == 1
+    print(f"\n16-point sweep, {args.steps} Horn-Schunck steps per point (100 x 100)")
+    print("| runner | wall time (s) | speed-up over serial |")
+    print("|---|---|---|")
+    for name, t in times.items():
+        print(f"| {name} | {t:.2f} | {times['serial'] / t:.2f}x |")
+    print(f"\nresults.csv identical across the three: {same}")
+    goal = times["serial"] / times["pool(2)"]
+    print(f"pool(2) speed-up {goal:.2f}x (goal >= 1.7x on 2 cores): "
+          f"{'met' if goal >= 1.7 else 'not met'}")
+    if args.json:
+        write_json(args.json, {"machine": info, "steps": args.steps, "seconds": times,
+                               "identical_csv": same, "load_after": load()})
+    return 0 if same else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
