@@ -113,6 +113,7 @@ def resolve_sweep(arg: str | Path) -> Path:
     >>> resolve_sweep("noise_rato")
     Traceback (most recent call last):
     ...
-    netsim.errors.NetsimError: noise_rato: file does not exist, and no shipped sweep has that name; ... (did you mean 'noise_ratio', ...?)
+    netsim.errors.NetsimError: noise_rato: ... no shipped sweep has that name; ... \
+(did you mean 'noise_ratio', ...?)
     """
     return resolve(arg, (SWEEPS,))

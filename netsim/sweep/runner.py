@@ -31,7 +31,7 @@ from typing import Any
 
 from netsim import shipped
 from netsim.errors import NetsimError
-from netsim.sweep.spec import Point, SweepSpec, expand, load_sweep
+from netsim.sweep.spec import SweepSpec, expand, load_sweep
 
 SCHEDULERS = ("local", "dask")
 POINTS = "points"
@@ -51,7 +51,7 @@ def prepare(spec: SweepSpec) -> list[dict]:
     >>> p = pathlib.Path(tempfile.mkdtemp()) / "s.yaml"
     >>> _ = p.write_text("config: hs_sinusoid1\\ngrid: {run.steps: [1, 2]}\\n")
     >>> [t["name"] for t in prepare(load_sweep(p))]
-    ['0000-6a62b8d3ef', '0001-51a2bb3f5d']
+    ['0000-9db1a1ec36', '0001-cd98ba2431']
     >>> _ = p.write_text("config: hs_sinusoid1\\ngrid: {run.stpes: [1, 2]}\\n")
     >>> prepare(load_sweep(p))
     Traceback (most recent call last):

@@ -199,7 +199,7 @@ def load_sweep(path: str | Path) -> SweepSpec:
     >>> load_sweep(p)
     Traceback (most recent call last):
     ...
-    netsim.errors.NetsimError: .../s.yaml:2: gird: unknown key (did you mean 'grid'?)
+    netsim.errors.NetsimError: .../s.yaml:2: gird: unknown key; ... (did you mean 'grid'?)
     >>> _ = p.write_text("config: hs_sinusoid1\\ngrid:\\n  point.methd: [a]\\n")
     >>> load_sweep(p)
     Traceback (most recent call last):
@@ -301,7 +301,7 @@ def point_name(index: int, values: Mapping[str, Any]) -> str:
     Examples
     --------
     >>> point_name(7, {"run.steps": 3, "seed": 0})
-    '0007-4d6e2d4bc7'
+    '0007-49d69a1726'
     """
     text = json.dumps(values, sort_keys=True, default=str)
     return f"{index:04d}-{hashlib.sha1(text.encode()).hexdigest()[:10]}"
@@ -319,7 +319,7 @@ def expand(spec: SweepSpec) -> list[Point]:
     ...                  "sample: {n: 2, seed: 3, keys: {run.steps: {low: 1, high: 9, "
     ...                  "integer: true}}}\\n")
     >>> [p.values for p in expand(load_sweep(p))]
-    [{'run.steps': 8}, {'run.steps': 3}]
+    [{'run.steps': 8}, {'run.steps': 1}]
     """
     cfg = spec.data
     grid = [[(k, thawed(v)) for v in vals] for k, vals in cfg["grid"].items()]

@@ -33,6 +33,7 @@ def test_pool_table_matches_a_serial_run_and_the_seeds(tmp_path):
     res = run_sweep(path, tmp_path / "pool", workers=2, progress=False)
     assert (res["ran"], res["skipped"], res["failed"], res["n_points"]) == (12, 0, 0, 12)
     serial = run_sweep(path, tmp_path / "serial", workers=1, progress=False)
+    assert serial["ran"] == 12 and os.getpid() in {p["_record"]["pid"] for p in serial["rows"]}
     pool_csv = (tmp_path / "pool" / "results.csv").read_bytes()
     assert pool_csv == (tmp_path / "serial" / "results.csv").read_bytes()
     rows = _csv(tmp_path / "pool" / "results.csv")
