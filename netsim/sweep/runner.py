@@ -236,7 +236,10 @@ def _run_serial(todo, on_result):
     from netsim.sweep.points import execute
 
     for task in todo:
-        on_result(task, execute(task))
+        res = execute(task)  # Ctrl-C here: run_experiment stops, the point is interrupted
+        on_result(task, res)
+        if res["record"]["status"] == "interrupted":
+            raise KeyboardInterrupt
 
 
 def _run_local(todo, on_result, workers: int):

@@ -140,3 +140,27 @@ def test_python_api_returns_dicts_or_a_record_array(tmp_path):
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           cwd=ROOT, timeout=60)
     assert proc.stdout.strip() == "False", proc.stderr
+
+
+def test_ctrl_c_stops_a_serial_sweep_after_the_running_point(tmp_path):
+    import threading
+
+    path = sweep_file(tmp_path, sleep=0.4, scales=(1.0,), seeds=(0, 1, 2, 3, 4, 5))
+    done = []
+    timer = threading.Timer(0.15, signal.raise_signal, args=(signal.SIGINT,))
+
+    def on_point(d):  # Ctrl-C while the second point sleeps
+        done.append(d["record"]["status"])
+        if len(done) == 1:
+            timer.start()
+
+    try:
+        res = run_sweep(path, tmp_path / "out", workers=1, progress=False, on_point=on_point)
+    finally:
+        timer.cancel()
+    assert res["interrupted"] and res["ran"] == 1
+    assert done[:-1] == ["ok"] * (len(done) - 1) and done[-1] == "interrupted"
+    assert [r["status"] for r in res["rows"]].count("ok") == res["ran"]
+    assert len(list((tmp_path / "out" / "points").iterdir())) == res["ran"]
+    again = run_sweep(path, tmp_path / "out", workers=1, progress=False)
+    assert (again["ran"], again["skipped"]) == (6 - res["ran"], res["ran"])
