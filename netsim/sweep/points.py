@@ -96,8 +96,8 @@ def ensure_builtins() -> None:
     Examples
     --------
     >>> ensure_builtins()
-    >>> sorted(n for n in POINT_FUNCTIONS if not n.startswith("_"))
-    ['foe_outliers', 'rigid_noise', 'run']
+    >>> {"foe_outliers", "rigid_noise", "run"} <= set(POINT_FUNCTIONS)
+    True
     """
     import netsim.sweep.studies  # noqa: F401  (registers rigid_noise, foe_outliers)
 
@@ -198,8 +198,11 @@ def import_module(name: str, base: Path | None = None) -> None:
 
     try:
         if name.endswith(".py"):
-            path = Path(name) if base is None else (Path(base) / name)
-            mod_name = "_netsim_import_" + path.stem
+            import hashlib
+
+            path = (Path(name) if base is None else (Path(base) / name)).resolve()
+            digest = hashlib.sha1(str(path).encode()).hexdigest()[:10]
+            mod_name = f"_netsim_import_{path.stem}_{digest}"  # one module per file
             if mod_name in sys.modules:
                 return
             spec = importlib.util.spec_from_file_location(mod_name, path)

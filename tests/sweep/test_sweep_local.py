@@ -111,11 +111,8 @@ def test_interrupted_sweep_runs_only_the_unfinished_points(tmp_path):
     assert not list((out / "points").glob(".*"))  # no temp folder left behind
     rows = _csv(out / "results.csv")
     assert sum(r["status"] == "pending" for r in rows) == 12 - len(before)
-    again = subprocess.run([*NETSIM, "sweep", str(path), "--out", str(out), "--workers", "2",
-                            "--no-progress"], cwd=ROOT, env=env, capture_output=True,
-                           text=True, timeout=120)
-    assert again.returncode == 0, again.stderr
-    assert f"({12 - len(before)} ran now, {len(before)} skipped as finished)" in again.stdout
+    again = run_sweep(path, out, workers=2, progress=False)
+    assert (again["ran"], again["skipped"], again["failed"]) == (12 - len(before), len(before), 0)
     after = {p.name: json.loads((p / "point.json").read_text())["run_id"]
              for p in (out / "points").glob("[0-9]*")}
     assert len(after) == 12

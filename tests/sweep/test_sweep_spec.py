@@ -114,29 +114,29 @@ def test_shipped_sweep_files_validate_and_expand():
         points = expand(spec)
         assert len(points) == n, name
         assert spec.data["plot"] is not None
-    tasks = prepare(load_sweep(folder / "foe_outliers.yaml"))
-    assert {t["config_name"] for t in tasks} == {"foe_plane", "foe_points", "foe_motorcycle"}
-    assert {t["params"]["method"] for t in tasks} == {"network", "least_squares", "ransac"}
+    points = expand(load_sweep(folder / "foe_outliers.yaml"))
+    assert [p.values["config"] for p in points[::60]] == [
+        "../foe_plane.yaml", "../foe_points.yaml", "../foe_motorcycle.yaml"]
+    tasks = prepare(load_sweep(folder / "foe_outliers_hs.yaml"))
+    assert {t["config_name"] for t in tasks} == {"foe_motorcycle_hs"}
+    assert [t["params"]["method"] for t in tasks[::5]] == ["network", "least_squares",
+                                                          "ransac"]
+    assert {t["params"]["flow"] for t in tasks} == {"network"}
 
 
-def test_scheduler_dask_without_dask_says_how_to_install(tmp_path):
+def test_scheduler_dask_without_dask_says_how_to_install(tmp_path, cli, monkeypatch):
     path = _file(tmp_path, "set: {run.steps: 1}\n")
-    code = ("import sys; sys.modules['distributed'] = None; sys.modules['dask'] = None\n"
-            "from netsim.cli.main import main\n"
-            f"sys.exit(main(['sweep', {str(path)!r}, '--out', {str(tmp_path / 'out')!r}, "
-            "'--scheduler', 'dask']))")
-    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
-                          text=True, timeout=120)
-    assert proc.returncode == 2
-    assert proc.stderr.count("\n") == 1
-    assert "pip install 'netsim[distributed]'" in proc.stderr
+    monkeypatch.setitem(sys.modules, "distributed", None)  # import distributed fails
+    monkeypatch.setitem(sys.modules, "dask", None)
+    rc, out, err = cli("sweep", path, "--out", tmp_path / "out", "--scheduler", "dask")
+    assert rc == 2 and err.count("\n") == 1
+    assert "pip install 'netsim[distributed]'" in err
     assert not (tmp_path / "out").exists()
     # and the local scheduler needs no dask at all
-    code = code.replace("'--scheduler', 'dask'", "'--workers', '1', '--no-progress'")
-    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True,
-                          text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr
-    assert "1 of 1 points finished" in proc.stdout
+    rc, out, err = cli("sweep", path, "--out", tmp_path / "out", "--workers", "1",
+                       "--no-progress")
+    assert rc == 0, err
+    assert "1 of 1 points finished" in out
 
 
 def test_address_without_dask_scheduler_is_refused(cli, tmp_path):
