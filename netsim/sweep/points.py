@@ -275,7 +275,7 @@ def execute(task: Mapping[str, Any]) -> dict:
         record.update(status="interrupted", error="KeyboardInterrupt")
     except Exception as exc:  # noqa: BLE001  (recorded; the sweep goes on)
         one = exc.one_line() if isinstance(exc, NetsimError) else \
-            f"{type(exc).__name__}: {exc}"
+            " ".join(f"{type(exc).__name__}: {exc}".split())  # one line; details: traceback
         record.update(status="error", error=one, traceback=traceback.format_exc())
     finally:
         shutil.rmtree(work, ignore_errors=True)

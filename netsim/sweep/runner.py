@@ -331,8 +331,9 @@ def _run_dask(todo, on_result, workers: int, address: str | None, run_id: str):
             try:
                 res = fut.result()
             except Exception as exc:  # noqa: BLE001  (KilledWorker after every retry)
+                one = " ".join(f"{type(exc).__name__}: {exc}".split())
                 res = {"name": task["name"], "files": {},
-                       "record": {"status": "error", "error": f"{type(exc).__name__}: {exc}"}}
+                       "record": {"status": "error", "error": one}}
             on_result(task, res)
     finally:
         client.close()
