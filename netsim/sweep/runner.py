@@ -456,6 +456,8 @@ def sweep(path: str | Path, out: str | Path | None = None, *, workers: int | Non
     >>> rows = netsim.sweep(d / "s.yaml", d / "out", workers=1)
     >>> [(r["seed"], r["status"], r["metrics.n_pixels"]) for r in rows]
     [(0, 'ok', 140), (1, 'ok', 140)]
+    >>> list(rows[0])[:5]
+    ['point', 'index', 'seed', 'status', 'error']
     >>> arr = netsim.sweep(d / "s.yaml", d / "out", workers=1, as_array=True)
     >>> arr["seed"].tolist(), arr.dtype["metrics.epe"]
     ([0, 1], dtype('float64'))
@@ -464,7 +466,8 @@ def sweep(path: str | Path, out: str | Path | None = None, *, workers: int | Non
 
     res = run_sweep(path, out, workers=workers, scheduler=scheduler, address=address,
                     progress=progress)
-    return as_records(res["rows"]) if as_array else res["rows"]
+    rows = [{k: v for k, v in r.items() if not k.startswith("_")} for r in res["rows"]]
+    return as_records(rows) if as_array else rows
 
 
 def point_names(rows: Sequence[dict]) -> list[str]:
