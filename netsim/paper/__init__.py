@@ -6,7 +6,8 @@
   by frame, and score its readouts against the ground truth;
 - :mod:`~netsim.paper.figures`: Figures 6-12 as PNG;
 - :mod:`~netsim.paper.report`: ``report.md`` and ``results.json``;
-- :mod:`~netsim.paper.noise_study`: the noise study of ``docs/rigid-body.md``.
+- :mod:`~netsim.paper.noise_study`: the scenes and errors of the noise study of
+  ``docs/rigid-body.md`` (run by the sweep files ``configs/sweeps/*noise*.yaml``).
 """
 
 from __future__ import annotations
