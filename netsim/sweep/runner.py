@@ -242,11 +242,13 @@ def _run_serial(todo, on_result):
             raise KeyboardInterrupt
 
 
+#: How many times the local pool may lose a worker process (killed, out of memory) before
+#: the points it had not finished are recorded as errors (Dask's allowed-failures is 3 too).
+ALLOWED_FAILURES = 3
+
+
 def _run_local(todo, on_result, workers: int):
     import multiprocessing as mp
-    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
-
-    from netsim.sweep.points import execute
 
     fork = "fork" in mp.get_all_start_methods()
     if fork:  # imported once here, not once per forked worker
@@ -254,9 +256,33 @@ def _run_local(todo, on_result, workers: int):
         import netsim.rundir  # noqa: F401
         import netsim.viz.maps  # noqa: F401
     ctx = mp.get_context("fork" if fork else "spawn")
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=ctx,
+    left, failures = list(todo), 0
+    while left:
+        left = _pool_pass(left, on_result, workers, ctx)
+        if left:  # a worker died: its points and the queued ones run again in a new pool
+            failures += 1
+            sys.stderr.write(f"netsim: a worker process died; running the {len(left)} "
+                             f"unfinished point(s) again ({failures} of {ALLOWED_FAILURES})\n")
+            if failures >= ALLOWED_FAILURES:
+                for task in left:
+                    on_result(task, {"name": task["name"], "files": {}, "record": {
+                        "status": "error", "error": f"BrokenProcessPool: a worker process "
+                        f"died {failures} times while this point was unfinished"}})
+                return
+
+
+def _pool_pass(todo, on_result, workers: int, ctx) -> list[dict]:
+    """Run ``todo`` in one process pool; returns the tasks left unfinished by a worker that
+    died (the pool is then broken), or raises KeyboardInterrupt after a Ctrl-C."""
+    from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+    from concurrent.futures.process import BrokenProcessPool
+
+    from netsim.sweep.points import execute
+
+    pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx,
                                initializer=_ignore_sigint)
     futures = {pool.submit(execute, t): t for t in todo}
+    broken: list[dict] = []
     interrupted = abandon = False
     try:
         pending = set(futures)
@@ -275,15 +301,22 @@ def _run_local(todo, on_result, workers: int):
                                  "point(s); Ctrl-C again abandons them\n")
                 continue
             for f in done:
-                if not f.cancelled():
-                    on_result(futures[f], f.result())
+                if f.cancelled():
+                    continue
+                try:
+                    res = f.result()
+                except BrokenProcessPool:
+                    broken.append(futures[f])
+                    continue
+                on_result(futures[f], res)
     finally:
         if abandon:  # the running points are lost (never half-written: see materialise)
-            for proc in list(getattr(pool, "_processes", {}).values()):
+            for proc in list((getattr(pool, "_processes", None) or {}).values()):
                 proc.terminate()
         pool.shutdown(wait=True, cancel_futures=True)
     if interrupted:
         raise KeyboardInterrupt
+    return sorted(broken, key=lambda t: t["index"])
 
 
 def dask_client(address: str | None, workers: int):
@@ -423,7 +456,7 @@ def run_sweep(sweep: str | Path | SweepSpec, out: str | Path | None = None, *,
         elif workers == 1 or len(todo) == 1:
             _run_serial(todo, on_result)
         else:
-            _run_local(todo, on_result, min(workers, len(todo)))
+            _run_local(todo, on_result, workers)
     except KeyboardInterrupt:
         interrupted = True
     finally:

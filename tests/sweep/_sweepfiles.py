@@ -23,11 +23,19 @@ from netsim.sweep.points import run_point
     "scale": Scalar("float", default=1.0),
     "sleep": Scalar("float", default=0.0),
     "fail_at": Scalar("float", default=-1.0),
+    "crash_once": Scalar("str", default="", doc="a marker file: the first point to find it "
+                         "missing creates it and kills its own worker process"),
 })
 def noisy_run(exp, out, params, seed):
     """A 3-step run plus scale * N(0, 1) from the point's seed; raises when scale equals
     fail_at; sleeps first (a point that stays in flight)."""
     time.sleep(params["sleep"])
+    if params["crash_once"] and params["scale"] == 1.0 and seed == 1:
+        import os, pathlib, signal
+        marker = pathlib.Path(params["crash_once"])
+        if not marker.exists():
+            marker.write_text(str(os.getpid()))
+            os.kill(os.getpid(), signal.SIGKILL)
     if params["scale"] == params["fail_at"]:
         raise RuntimeError(f"scale {params['scale']} is the failing one")
     m = run_point(exp, out, {"figures": False}, seed)
@@ -37,14 +45,16 @@ def noisy_run(exp, out, params, seed):
 
 
 def sweep_file(folder: Path, *, sleep: float = 0.0, fail_at: float = -1.0,
-               scales=(0.5, 1.0, 2.0), seeds=(0, 1, 2, 3), extra: str = "") -> Path:
+               scales=(0.5, 1.0, 2.0), seeds=(0, 1, 2, 3), extra: str = "",
+               crash_once: str = "") -> Path:
     """A sweep of len(scales) x len(seeds) points (12 by default) over hs_sinusoid1."""
     write(folder / "userpoints.py", USER_MODULE)
     return write(folder / "tiny.yaml", f"""
         config: {ROOT / 'configs' / 'hs_sinusoid1.yaml'}
         set: {{stimulus.shape: [20, 24], run.steps: 3, figures: []}}
         imports: [userpoints.py]
-        point: {{function: test_noisy_run, sleep: {sleep}, fail_at: {fail_at}}}
+        point: {{function: test_noisy_run, sleep: {sleep}, fail_at: {fail_at},
+                 crash_once: "{crash_once}"}}
         grid:
           point.scale: {list(scales)}
           populations.flow.unit.lambda: [0.5]

@@ -161,3 +161,22 @@ def test_ctrl_c_stops_a_serial_sweep_after_the_running_point(tmp_path):
     assert len(list((tmp_path / "out" / "points").iterdir())) == res["ran"]
     again = run_sweep(path, tmp_path / "out", workers=1, progress=False)
     assert (again["ran"], again["skipped"]) == (6 - res["ran"], res["ran"])
+
+
+def test_a_killed_pool_worker_loses_no_point_and_duplicates_none(tmp_path):
+    marker = tmp_path / "crashed"
+    path = sweep_file(tmp_path, crash_once=str(marker))  # point (1.0, seed 1) kills its worker
+    res = run_sweep(path, tmp_path / "out", workers=2, progress=False)
+    assert marker.is_file()  # it did, once
+    assert (res["ran"], res["failed"], res["n_points"]) == (12, 0, 12)
+    assert len(_folders(tmp_path / "out")) == 12
+    data = json.loads((tmp_path / "out" / "results.json").read_text())
+    crashed = next(p for p in data["points"] if p["values"] == {"point.scale": 1.0,
+                                                                "populations.flow.unit.lambda": 0.5,
+                                                                "seed": 1})
+    assert crashed["status"] == "ok" and crashed["pid"] != int(marker.read_text())
+    full = run_sweep(sweep_file(tmp_path / "ref"), tmp_path / "ref" / "out", workers=2,
+                     progress=False)
+    assert full["ran"] == 12
+    assert (tmp_path / "out" / "results.csv").read_bytes() == \
+        (tmp_path / "ref" / "out" / "results.csv").read_bytes()
