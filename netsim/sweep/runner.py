@@ -62,7 +62,7 @@ steps, ... (did you mean 'steps'?)
     from netsim.rundir import resolved_config
     from netsim.spec.config import load_config
     from netsim.spec.schema import Context, check, thawed
-    from netsim.spec.yamlio import dump_yaml, parse_path
+    from netsim.spec.yamlio import dump_yaml
     from netsim.sweep.points import POINT_FUNCTIONS, ensure_builtins, import_module
 
     cfg = spec.data
@@ -122,9 +122,6 @@ steps, ... (did you mean 'steps'?)
         params = check({"function": point["function"], **params},
                        _tagged(info), ("point",), Context(spec.lines, spec.file))
         params.pop("function")
-        for key in pt.values:
-            if key not in ("seed", "config") and not key.startswith("point."):
-                parse_path(key)
         tasks.append({"name": pt.name, "index": pt.index, "values": dict(pt.values),
                       "config": dump_yaml(resolved_config(exp)), "config_name": exp.name,
                       "function": point["function"], "params": params, "seed": pt.seed,
