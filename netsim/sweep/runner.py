@@ -342,8 +342,13 @@ def dask_client(address: str | None, workers: int):
         except OSError as exc:
             raise NetsimError(f"cannot reach the scheduler at {address}: {exc}",
                               key="--address") from None
+    import logging
+
+    # silence_logs: the workers' shutdown chatter (a worker still alive after 4 s under
+    # load, closed comms) is not the user's business; errors still show.
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None, scheduler_port=0)
+                           dashboard_address=None, scheduler_port=0,
+                           silence_logs=logging.ERROR)
     return Client(cluster), cluster
 
 
