@@ -4,7 +4,9 @@ Dask LocalCluster, with the speed-up ratios; the three results.csv must be ident
 Each point runs ``configs/hs_sinusoid1.yaml`` (100 x 100, ``--steps`` Horn-Schunck steps, no
 figures) through the sweep's built-in point function ``run``; the grid is 4 lambdas x 4
 seeds.  Every time includes the whole sweep: validating the 16 points, starting the workers
-(the LocalCluster's start and shutdown too) and writing the point folders and the tables.
+(the LocalCluster's start and shutdown too) and writing the point folders and the tables;
+one point is run first in this process, so the serial time does not include the imports
+that the pool's forked workers inherit.
 
 Run: python bench/sweep.py [--steps 1500] [--json sweep.json]
 """
@@ -51,6 +53,13 @@ def main(argv=None) -> int:
                                  steps=args.steps), encoding="utf-8")
     modes = {"serial": dict(workers=1), "pool(2)": dict(workers=2),
              "LocalCluster(2)": dict(workers=2, scheduler="dask")}
+    # Warm-up: one point in this process, so that the serial run does not pay the imports
+    # the pool's forked workers inherit.
+    warm = work / "warm.yaml"
+    warm.write_text(SWEEP.format(config=REPO / "configs" / "hs_sinusoid1.yaml", steps=2)
+                    .replace("[0.25, 0.5, 1.0, 2.0]", "[0.5]").replace("[0, 1, 2, 3]", "[0]"),
+                    encoding="utf-8")
+    run_sweep(warm, work / "warm", workers=1, progress=False)
     times, csvs = {}, {}
     for name, kw in modes.items():
         out = work / name
