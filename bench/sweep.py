@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import sys
 import tempfile
 import time
@@ -31,6 +32,13 @@ grid:
   populations.flow.unit.lambda: [0.25, 0.5, 1.0, 2.0]
 seeds: [0, 1, 2, 3]
 """
+
+
+def cpu_seconds() -> float:
+    """User + system CPU time of this process and of its finished (joined) children."""
+    own = resource.getrusage(resource.RUSAGE_SELF)
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return own.ru_utime + own.ru_stime + kids.ru_utime + kids.ru_stime
 
 
 def load() -> str:
@@ -60,29 +68,34 @@ def main(argv=None) -> int:
                     .replace("[0.25, 0.5, 1.0, 2.0]", "[0.5]").replace("[0, 1, 2, 3]", "[0]"),
                     encoding="utf-8")
     run_sweep(warm, work / "warm", workers=1, progress=False)
-    times, csvs = {}, {}
+    times, csvs, cores = {}, {}, {}
     for name, kw in modes.items():
         out = work / name
         print(f"load before {name}: {load()}", flush=True)
-        t0 = time.perf_counter()
+        c0, t0 = cpu_seconds(), time.perf_counter()
         res = run_sweep(path, out, progress=False, **kw)
         times[name] = time.perf_counter() - t0
+        cores[name] = (cpu_seconds() - c0) / times[name]
         assert res["ran"] == 16 and res["failed"] == 0, res
         csvs[name] = (out / "results.csv").read_bytes()
     print(f"load after: {load()}")
     same = len(set(csvs.values())) == 1
     print(f"\n16-point sweep, {args.steps} Horn-Schunck steps per point (100 x 100)")
-    print("| runner | wall time (s) | speed-up over serial |")
-    print("|---|---|---|")
+    print("| runner | wall time (s) | speed-up over serial | cores obtained (CPU s / wall s) |")
+    print("|---|---|---|---|")
     for name, t in times.items():
-        print(f"| {name} | {t:.2f} | {times['serial'] / t:.2f}x |")
+        print(f"| {name} | {t:.2f} | {times['serial'] / t:.2f}x | {cores[name]:.2f} |")
+    print("\n(cores obtained: the CPU time this benchmark's processes got per wall second; on a "
+          "machine busy with other jobs the pool gets less than 2 cores, and its speed-up "
+          "cannot exceed that)")
     print(f"\nresults.csv identical across the three: {same}")
     goal = times["serial"] / times["pool(2)"]
     print(f"pool(2) speed-up {goal:.2f}x (goal >= 1.7x on 2 cores): "
           f"{'met' if goal >= 1.7 else 'not met'}")
     if args.json:
         write_json(args.json, {"machine": info, "steps": args.steps, "seconds": times,
-                               "identical_csv": same, "load_after": load()})
+                               "cores_obtained": cores, "identical_csv": same,
+                               "load_after": load()})
     return 0 if same else 1
 
 

@@ -251,7 +251,7 @@ def execute(task: Mapping[str, Any]) -> dict:
     from netsim.errors import NetsimError
     from netsim.spec.config import load_config
 
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     record: dict[str, Any] = {"host": socket.gethostname(), "pid": os.getpid()}
     files: dict[str, bytes] = {}
     work = Path(tempfile.mkdtemp(prefix="netsim-point-"))
@@ -280,6 +280,7 @@ def execute(task: Mapping[str, Any]) -> dict:
     finally:
         shutil.rmtree(work, ignore_errors=True)
     record["seconds"] = round(time.perf_counter() - start, 4)
+    record["cpu_seconds"] = round(time.process_time() - cpu, 4)
     return {"name": task["name"], "record": record, "files": files}
 
 

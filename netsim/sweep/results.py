@@ -171,6 +171,7 @@ def json_data(spec, rows: Sequence[dict]) -> dict:
                                                        and k not in ("status", "error")},
                        "status": r["status"], "error": r.get("error"),
                        "metrics": rec.get("metrics"), "seconds": rec.get("seconds"),
+                       "cpu_seconds": rec.get("cpu_seconds"),
                        "host": rec.get("host"), "pid": rec.get("pid"),
                        "run_id": rec.get("run_id")})
     return {"sweep": spec.name, "file": str(spec.file),
