@@ -165,13 +165,33 @@ def _is_network(path: str) -> bool:
     return score(net_only) > score(cfg_only)
 
 
+def _is_sweep(path: str) -> bool:
+    """A sweep file names a base ``config`` and no ``network``."""
+    from netsim.spec.yamlio import load_yaml
+
+    data, _ = load_yaml(path)
+    return isinstance(data, dict) and "config" in data and "network" not in data
+
+
+def _validate_sweep(path: str) -> None:
+    from netsim.sweep.runner import prepare
+    from netsim.sweep.spec import load_sweep
+
+    spec = load_sweep(path)
+    tasks = prepare(spec)  # every point's config and parameters
+    print(f"ok {path}: sweep '{spec.name}': {len(tasks)} points of point function "
+          f"'{spec.data['point']['function']}'")
+
+
 def cmd_validate(args) -> int:
     from netsim.experiment import simulator_for
     from netsim.spec.config import load_config, load_network, parse_set
     from netsim.spec.network import DEFAULT_MAX_BYTES, check_size
 
     for path in map(str, map(shipped.resolve, args.paths)):
-        if _is_network(path):
+        if _is_sweep(path):
+            _validate_sweep(path)
+        elif _is_network(path):
             overrides = [(*parse_set(o), ("--set", None)) for o in args.overrides]
             spec = load_network(path, overrides)
             if spec.retina is not None or not any(

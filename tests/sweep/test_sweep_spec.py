@@ -145,3 +145,12 @@ def test_address_without_dask_scheduler_is_refused(cli, tmp_path):
                        tmp_path / "out")
     assert rc == 2 and "--address: --address names a Dask scheduler" in err
     assert not (tmp_path / "out").exists()
+
+
+def test_validate_takes_sweep_files(cli, tmp_path):
+    rc, out, err = cli("validate", ROOT / "configs" / "sweeps" / "hs_lambda.yaml")
+    assert rc == 0, err
+    assert out.strip().endswith("sweep 'hs_lambda': 16 points of point function 'run'")
+    path = _file(tmp_path, "grid:\n  populations.flow.unit.lambda: [1.0, -1]\n")
+    rc, out, err = cli("validate", path)
+    assert rc == 2 and f"{path}:3: grid.populations.flow.unit.lambda" in err
