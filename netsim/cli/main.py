@@ -116,9 +116,10 @@ def _parser() -> argparse.ArgumentParser:
     an.add_argument("--fps", type=float, default=5.0, help="frames per second (default 5)")
     an.add_argument("--out", required=True, metavar="GIF", help="the .gif file to write")
 
-    sc = sub.add_parser("schema", help="print or write the JSON Schema of network or config "
-                        "files (for editors)")
-    sc.add_argument("kind", choices=("network", "config"), help="network or config files")
+    sc = sub.add_parser("schema", help="print or write the JSON Schema of network, config or "
+                        "sweep files (for editors)")
+    sc.add_argument("kind", choices=("network", "config", "sweep"),
+                    help="network, config or sweep files")
     sc.add_argument("--out", default=None, metavar="FILE",
                     help="write the schema to FILE atomically (default: print it)")
 
@@ -140,7 +141,36 @@ def _parser() -> argparse.ArgumentParser:
                     help="folder of experiment1.yaml and experiment2.yaml (default: ./configs, "
                          "else the shipped configs)")
     _add_list_and_graph(sub)
+    _sweep_parser(sub)
     return p
+
+
+def _sweep_parser(sub) -> None:
+    sw = sub.add_parser("sweep", help="run a parameter sweep (restartable) on local cores "
+                        "or a Dask cluster")
+    sw.add_argument("sweep", metavar="SWEEP.yaml", help="a sweep file (docs/sweeps.md), or "
+                    "the name of a shipped one (noise_ratio, foe_outliers, ...)")
+    sw.add_argument("--out", default=None, metavar="DIR",
+                    help="output folder (default: sweeps/<sweep name>); finished points "
+                         "there are skipped")
+    sw.add_argument("--workers", type=_positive, default=None, metavar="N",
+                    help="worker processes (default: the usable cores; 1: in this process)")
+    sw.add_argument("--scheduler", choices=("local", "dask"), default="local",
+                    help="local: a process pool; dask: a distributed.LocalCluster, or the "
+                         "scheduler at --address")
+    sw.add_argument("--address", default=None, metavar="tcp://HOST:PORT",
+                    help="a running Dask scheduler (with --scheduler dask)")
+    sw.add_argument("--plot-dir", default=None, metavar="DIR",
+                    help="also write the sweep's plot and summary tables into DIR (as "
+                         "NAME.png and NAME.md)")
+    sw.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _positive(text: str) -> int:
+    n = _nonneg(text)
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a number >= 1, found {n}")
+    return n
 
 
 def _nonneg(text: str) -> int:
@@ -161,7 +191,8 @@ def main(argv: list[str] | None = None) -> int:
             return {"validate": cmd_validate, "run": cmd_run, "step": cmd_step,
                     "inspect": cmd_inspect, "plot": cmd_plot, "schema": cmd_schema,
                     "new": cmd_new, "figures": cmd_figures, "list": cmd_list,
-                    "graph": cmd_graph, "animate": cmd_animate}[args.command](args) or 0
+                    "graph": cmd_graph, "animate": cmd_animate,
+                    "sweep": cmd_sweep}[args.command](args) or 0
         except NetsimError as exc:
             sys.stderr.write(f"netsim: error: {exc.one_line()}\n")
             return 2
@@ -242,13 +273,33 @@ def _is_network(path: str) -> bool:
     return score(net_only) > score(cfg_only)
 
 
+def _is_sweep(path: str) -> bool:
+    """A sweep file names a base ``config`` and no ``network``."""
+    from netsim.spec.yamlio import load_yaml
+
+    data, _ = load_yaml(path)
+    return isinstance(data, dict) and "config" in data and "network" not in data
+
+
+def _validate_sweep(path: str) -> None:
+    from netsim.sweep.runner import prepare
+    from netsim.sweep.spec import load_sweep
+
+    spec = load_sweep(path)
+    tasks = prepare(spec)  # every point's config and parameters
+    print(f"ok {path}: sweep '{spec.name}': {len(tasks)} points of point function "
+          f"'{spec.data['point']['function']}'")
+
+
 def cmd_validate(args) -> int:
     from netsim.experiment import simulator_for
     from netsim.spec.config import load_config, load_network, parse_set
     from netsim.spec.network import DEFAULT_MAX_BYTES, check_size
 
     for path in map(str, map(shipped.resolve, args.paths)):
-        if _is_network(path):
+        if _is_sweep(path):
+            _validate_sweep(path)
+        elif _is_network(path):
             overrides = [(*parse_set(o), ("--set", None)) for o in args.overrides]
             spec = load_network(path, overrides)
             if args.expand:
@@ -607,6 +658,23 @@ def cmd_graph(args) -> int:
     save_graph(g, out)
     print(f"wrote {out}: {g.number_of_nodes():,} nodes, {g.number_of_edges():,} edges")
     return 0
+def cmd_sweep(args) -> int:
+    from netsim.sweep.runner import run_sweep
+
+    path = shipped.resolve_sweep(args.sweep)
+    res = run_sweep(path, args.out, workers=args.workers, scheduler=args.scheduler,
+                    address=args.address, progress=not args.no_progress,
+                    plot_dir=args.plot_dir)
+    rows = res["rows"]
+    n_ok = sum(r["status"] == "ok" for r in rows)
+    n_err = sum(r["status"] == "error" for r in rows)
+    print(f"{res['out']}: {n_ok} of {res['n_points']} points finished ({res['ran']} ran now, "
+          f"{res['skipped']} skipped as finished), {n_err} failed"
+          + ("; interrupted: run again to finish" if res["interrupted"] else ""))
+    for r in rows:
+        if r["status"] == "error":
+            print(f"  {r['point']}: {r['error']}")
+    return 1 if res["interrupted"] or n_err else 0
 
 
 if __name__ == "__main__":  # pragma: no cover
