@@ -37,8 +37,12 @@ class UnitFunctionInfo:
     """What the builder and validator know of a unit function.
 
     ``fields``: fields the population must have; ``sites``: sites it must have;
-    ``stateless``: its next state depends only on its sites (so it may be skipped while
-    every population feeding those sites is quiescent); ``params``: schema of its
+    ``stateless``: skippable while every population feeding its sites is quiescent (did
+    not run in the previous step); ``pure``: its next state is a function of its site
+    values and parameters alone, so evaluating it again on bit-identical site values gives
+    bit-identical state (a bool, or a function of the validated parameters: the
+    ``accumulator`` is pure in ``mode: replace`` only); the engine then skips the
+    evaluation, not the step, while its inputs keep their values; ``params``: schema of its
     parameters; ``site_fields``: for sites that must receive a fixed list of fields, their
     names in order (the builder checks the links into the site carry that many).
     """
@@ -51,6 +55,19 @@ class UnitFunctionInfo:
     stateless: bool = False
     doc: str = ""
     site_fields: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    pure: bool | Callable[[Mapping[str, Any]], bool] = False
+
+    def is_pure(self, params: Mapping[str, Any]) -> bool:
+        """Whether a population with these parameters is pure (see the class docstring).
+
+        Examples
+        --------
+        >>> import netsim  # registers the built-in unit functions
+        >>> info = UNIT_FUNCTIONS["accumulator"]
+        >>> info.is_pure({"mode": "replace"}), info.is_pure({"mode": "integrate"})
+        (True, False)
+        """
+        return bool(self.pure(params) if callable(self.pure) else self.pure)
 
 
 @dataclass(frozen=True)
@@ -82,12 +99,15 @@ def unit_function(
     params: Mapping[str, Node] | None = None,
     stateless: bool = False,
     site_fields: Mapping[str, Sequence[str]] | None = None,
+    pure: bool | Callable[[Mapping[str, Any]], bool] = False,
 ) -> Callable:
     """Decorator: register ``fn(ctx)`` as unit function ``name``.
 
     ``fn`` receives a :class:`netsim.builder.context.UnitContext` and must write every field
     of ``ctx.out`` (the next state) from ``ctx.prev`` and ``ctx.site(name)``; it must not
-    write anything else.  See the module example.
+    write anything else.  ``stateless`` and ``pure`` say when the engine may skip it
+    (:class:`UnitFunctionInfo`); declare ``pure`` only if equal site values always give
+    equal bits (no ``ctx.rng``, ``ctx.step`` or dependence on ``ctx.prev``).
 
     Examples
     --------
@@ -119,7 +139,7 @@ def unit_function(
     def deco(fn: Callable) -> Callable:
         UNIT_FUNCTIONS[name] = UnitFunctionInfo(
             name, fn, tuple(fields), tuple(sites), dict(params or {}), stateless, _doc(fn),
-            {k: tuple(v) for k, v in (site_fields or {}).items()},
+            {k: tuple(v) for k, v in (site_fields or {}).items()}, pure,
         )
         return fn
 

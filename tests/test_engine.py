@@ -558,7 +558,8 @@ def test_same_seed_same_bits(kitchen_sink):
 
 def _no_skipping(monkeypatch):
     for name, info in list(UNIT_FUNCTIONS.items()):
-        monkeypatch.setitem(UNIT_FUNCTIONS, name, dataclasses.replace(info, stateless=False))
+        monkeypatch.setitem(UNIT_FUNCTIONS, name, dataclasses.replace(info, stateless=False,
+                                                                      pure=False))
 
 
 def _counting(monkeypatch, name):

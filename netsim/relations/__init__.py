@@ -66,7 +66,9 @@ class RelationInfo:
     number, including none); ``params``: schema of its parameters (YAML ``params:``);
     ``check``: optional ``check(source_shape, space, params) -> str | None``, called when
     the network is built, returning what is wrong with the target's axes for this source
-    (e.g. one bin per source unit), or None.
+    (e.g. one bin per source unit), or None; ``readout_confidence``: whether its votes
+    depend on the readouts' ``confidence`` (not only their peak ``values`` and ``bins``):
+    the engine then re-evaluates a target whose readouts' confidences moved.
     """
 
     name: str
@@ -76,14 +78,15 @@ class RelationInfo:
     params: Mapping[str, Node] = field(default_factory=dict)
     doc: str = ""
     check: Callable | None = None
+    readout_confidence: bool = False
 
 
 RELATIONS: dict[str, RelationInfo] = {}
 
 
 def relation(name: str, *, inputs: tuple[str, ...] = (), readouts: int | None = 0,
-             params: Mapping[str, Node] | None = None, check: Callable | None = None
-             ) -> Callable:
+             params: Mapping[str, Node] | None = None, check: Callable | None = None,
+             readout_confidence: bool = False) -> Callable:
     """Decorator: register ``fn(src, space, params) -> Votes`` as relation ``name``.
 
     See the module docstring for the contract and an example; ``check`` as
@@ -106,7 +109,8 @@ def relation(name: str, *, inputs: tuple[str, ...] = (), readouts: int | None = 
 
     def deco(fn: Callable) -> Callable:
         RELATIONS[name] = RelationInfo(name, fn, tuple(inputs), readouts, dict(params or {}),
-                                       (fn.__doc__ or "").strip(), check)
+                                       (fn.__doc__ or "").strip(), check,
+                                       readout_confidence)
         return fn
 
     return deco

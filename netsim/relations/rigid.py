@@ -490,15 +490,32 @@ def _records(src: Sources) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return x, v, src.values[6]
 
 
-def _estimate(src: Sources, params: dict) -> tuple[RigidEstimate, Sources, np.ndarray]:
+_ESTIMATES: list = []  # one entry: (key, whole, readouts, result); see _estimate
+
+
+def _estimate(src: Sources, params: dict
+              ) -> tuple[RigidEstimate, Sources, np.ndarray, float | None]:
     """The estimate from the readouts, its |Omega| weighted (:func:`slope_weights`) over
     all voting records, not the family's chunk (:meth:`Sources.everyone`); with those
-    records and their ``rho = x - origin0``."""
+    records and their ``rho = x - origin0``.
+
+    The family calls the relation once per chunk with the same records and readouts
+    (the same objects): the answer is computed once per call of the family and reused for
+    its other chunks (the cache holds those objects, so their ids stay theirs)."""
     whole, _ = src.everyone()
+    key = (id(whole), id(src.readouts), tuple(params["origin0"]), tuple(params["omega"]),
+           tuple(params["translation"]), tuple(params["translation_fine"]))
+    if _ESTIMATES and _ESTIMATES[0][0] == key and _ESTIMATES[0][1] is whole \
+            and _ESTIMATES[0][2] is src.readouts:
+        return _ESTIMATES[0][3]
     rho = _records(whole)[0] - np.asarray(params["origin0"], float)
     est = estimate_from_readouts(src.readouts, params["omega"], params["translation"],
                                  params["translation_fine"], rho=rho)
-    return est, whole, rho
+    t_all = _records(whole)[2]
+    time = float(np.max(t_all)) if t_all.size else None  # the frame's time: of all records
+    result = (est, whole, rho, time)
+    _ESTIMATES[:] = [(key, whole, src.readouts, result)]
+    return result
 
 
 def _rho(src: Sources, params: dict) -> tuple[np.ndarray, np.ndarray] | None:
@@ -508,11 +525,9 @@ def _rho(src: Sources, params: dict) -> tuple[np.ndarray, np.ndarray] | None:
     x, v, t = _records(src)
     if params["origin"] == "fixed":
         return x - np.asarray(params["origin0"], float), v
-    est, whole, _ = _estimate(src, params)
-    t_all = _records(whole)[2]
-    if est.Omega is None or t_all.size == 0:
+    est, _, _, time = _estimate(src, params)
+    if est.Omega is None or time is None:
         return None
-    time = float(np.max(t_all))  # the frame's time: of all its records
     v_b = advanced_translation(est.v_T, est.Omega, time, params["reference_time"])
     return x - origin_estimate(t, v_b, params["origin0"], params["reference_time"]), v
 
@@ -617,7 +632,7 @@ def rigid_membership(src: Sources, space: Space, params: dict) -> Votes:
     rho = x - np.asarray(params["origin0"], float)
     # The estimate and the tolerance's scale are taken over all voting records, not the
     # family's chunk or the one record `netsim inspect` asks about.
-    est, _, rho_all = _estimate(src, params)
+    est, _, rho_all, _ = _estimate(src, params)
     if est.Omega is None or n == 0:
         return Votes((np.full((n, 1), np.nan),), distinct=True)
     # The per-frame spaces found v_T at the fixed point origin0: v = v_T + Omega x rho.

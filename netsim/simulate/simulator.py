@@ -4,8 +4,9 @@ One :meth:`Simulator.step`:
 
 1. every population with a unit function evaluates its sites from the *current*
    state of the populations that feed them and writes its next state into its second
-   buffer (a stateless population whose sources did not change is skipped: its next state
-   would equal its current one);
+   buffer (a stateless population whose sources did not run is skipped, and a pure one
+   whose direct sources kept their bits and whose readouts kept their values runs
+   without being evaluated: in both its next state would equal its current one);
 2. every mask whose source changed in the previous step computes new enabled bits from
    the current state (a target whose bits changed runs in the next step);
 3. all buffers swap at once;
@@ -148,6 +149,30 @@ class Simulator:
         # Populations that must run in the next step even when stateless with quiescent
         # sources: all of them at step 0, and the targets of masks whose bits changed.
         self._dirty: set[str] = set(model.populations)
+        # Pure populations (next state a function of their site values alone): their
+        # direct sources and the readouts their links read.  Such a population runs as
+        # before (the set of populations that ran, which event-driven units such as an
+        # integrating accumulator count, does not move), but while none of its direct
+        # sources changed a bit and every readout it reads has the value it had at its
+        # last evaluation, it is not evaluated: the result would equal its state.
+        self._pure: dict[str, tuple[set[str], list]] = {}
+        for pop in self._order:
+            if pop.unit is not None and pop.unit.is_pure(pop.params):
+                links = [ln for site in pop.sites.values() for ln in site.links]
+                # A readout's value is its peaks (values, bins), and its confidences too
+                # for a relation that declares it reads them.
+                self._pure[pop.name] = ({ln.source.name for ln in links},
+                                        [(ro, bool(getattr(getattr(ln, "info", None),
+                                                           "readout_confidence", True)))
+                                         for ln in links
+                                         for ro in getattr(ln, "readouts", {}).values()])
+        # Populations some pure population reads directly: whether their bits changed is
+        # worth a comparison (with an early exit at the first difference).
+        self._watched: set[str] = set().union(*(d for d, _ in self._pure.values()))
+        self._new_values: set[str] = set(self._watched)  # populations whose bits changed
+        self._seen: dict[str, list] = {}  # readout values at each pure population's run
+        self.evaluated = 0  # unit-function evaluations so far (skips excluded)
+        self.last_evaluated: tuple[str, ...] = ()  # the populations evaluated last step
         self.last_change: float = np.inf
         if inputs is not None:
             self._load_frames()
@@ -177,6 +202,8 @@ class Simulator:
             pop.state[pop.index[f]] = s.frames[self.frame, k] if s.stacked \
                 else s.frames[self.frame + k]
         self._changed.add(pop.name)
+        if pop.name in self._watched:
+            self._new_values.add(pop.name)
 
     # ------------------------------------------------------------------ stepping
     def step(self, n: int = 1, *, track_change: bool = False) -> None:
@@ -187,26 +214,42 @@ class Simulator:
     def _step(self, track_change: bool) -> None:
         changed = self._changed
         dirty, self._dirty = self._dirty, set()
-        ran = []
+        ran: list[str] = []
+        evaluated = []
         for pop in self._order:
             info = pop.unit
             if info is None:
                 continue
-            if info.stateless and not (pop.sources & changed) and pop.name not in dirty:
+            forced = pop.name in dirty
+            if info.stateless and not (pop.sources & changed) and not forced:
                 continue
+            ran.append(pop.name)
+            pure = self._pure.get(pop.name)
+            if pure is not None:
+                readouts = [(ro.read(), conf) for ro, conf in pure[1]]
+                if not forced and not (pure[0] & self._new_values) and \
+                        _same_readouts(self._seen.get(pop.name), readouts):
+                    continue  # it runs to the bits it holds: nothing to compute or swap
+                self._seen[pop.name] = readouts
             info.fn(UnitContext(pop, self.rng, self.n_steps, changed))
-            ran.append(pop)
+            evaluated.append(pop)
+        self.evaluated += len(evaluated)
+        self.last_evaluated = tuple(p.name for p in evaluated)
         for mask in self.model.masks:
             if mask.source.name in changed and mask.apply():
                 # New enabled bits change the target's site values in the next step.
                 self._dirty.add(mask.family.target.name)
         biggest = 0.0
-        for pop in ran:
+        new_values = set()
+        for pop in evaluated:
             if track_change:
                 biggest = max(biggest, float(np.max(np.abs(pop.next - pop.state),
                                                     initial=0.0)))
+            if pop.name in self._watched and not _same_bits(pop.next, pop.state):
+                new_values.add(pop.name)
             pop.swap()
-        self._changed = {p.name for p in ran}
+        self._changed = set(ran)
+        self._new_values = new_values
         self.n_steps += 1
         s = self.inputs
         if s is not None and s.every and self.n_steps % s.every == 0 \
@@ -290,6 +333,7 @@ class Simulator:
             "rng": self.rng.bit_generator.state,
             "changed": sorted(self._changed),
             "dirty": sorted(self._dirty),
+            "new_values": sorted(self._new_values),
             "network": self.model.spec.name,
         }
         arrays = {"meta": np.array(json.dumps(meta))}
@@ -336,7 +380,45 @@ class Simulator:
         self.rng.bit_generator.state = meta["rng"]
         self._changed = set(meta["changed"])
         self._dirty = set(meta.get("dirty", ()))
+        self._new_values = set(meta.get("new_values", self._watched)) & self._watched
+        self._seen.clear()  # every pure population evaluates once more after a restore
         self.probes.load(arrays, prefix="probe/")
+
+
+def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two arrays of one shape and dtype hold the same bits (NaN equal to the same
+    NaN, -0.0 unequal to 0.0), compared in growing blocks so that arrays that differ early
+    cost little (a relaxing population differs in its first block)."""
+    if a.shape != b.shape or a.dtype != b.dtype:
+        return False
+    if not (a.flags.c_contiguous and b.flags.c_contiguous):
+        a, b = np.ascontiguousarray(a), np.ascontiguousarray(b)
+    kind = np.dtype(f"u{a.dtype.itemsize}") if a.dtype.itemsize in (1, 2, 4, 8) else None
+    x = a.reshape(-1).view(kind) if kind is not None else a.reshape(-1).view(np.uint8)
+    y = b.reshape(-1).view(kind) if kind is not None else b.reshape(-1).view(np.uint8)
+    start, block = 0, 512
+    while start < x.size:
+        stop = min(x.size, start + block)
+        if not np.array_equal(x[start:stop], y[start:stop]):
+            return False
+        start, block = stop, min(block * 8, 1 << 20)
+    return True
+
+
+def _same_readouts(seen: list | None, now: list) -> bool:
+    """Whether readout values ``now`` equal ``seen`` bit for bit (None: never seen); each
+    item is (ReadoutValue, whether its confidence counts)."""
+    if seen is None or len(seen) != len(now):
+        return False
+    for (a, _), (b, conf) in zip(seen, now):
+        if a is b:
+            continue
+        for name in ("values", "bins", "confidence") if conf else ("values", "bins"):
+            if not _same_bits(np.asarray(getattr(a, name)), np.asarray(getattr(b, name))):
+                return False
+        if tuple(a.axes) != tuple(b.axes):
+            return False
+    return True
 
 
 def _progress(total: int, enabled: bool) -> Iterator:

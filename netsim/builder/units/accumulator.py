@@ -29,6 +29,9 @@ from netsim.spec.schema import Scalar
     # no new votes, and the accumulator's next state equals its current one.  This is how
     # a static source is counted once, not once per step.
     stateless=True,
+    # In mode replace H <- votes: a function of the sites alone, so equal votes need not
+    # be scattered again (integrate adds them once per new arrival and is not pure).
+    pure=lambda params: params.get("mode", "integrate") == "replace",
 )
 def accumulator(ctx):
     """Hough accumulator: potential H(b), output the confidence C(b) = H(b) / sum_b H(b).

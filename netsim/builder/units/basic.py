@@ -67,6 +67,7 @@ def p_unit(ctx):
         "low": Scalar("float", default=0.0, doc="Output below threshold."),
     },
     stateless=True,
+    pure=True,
 )
 def threshold(ctx):
     """Potential = summed input; output = high where potential >= theta, else low.

@@ -97,6 +97,7 @@ def derivatives_modified(frames: np.ndarray, sigma: float, sigma_t: float
                           doc="Temporal Gaussian sigma in frames (modified, window >= 5)."),
     },
     stateless=True,
+    pure=True,
 )
 def brightness_derivatives(ctx):
     """Units holding E_x, E_y, E_t of (2.9) at each retinal position.
@@ -160,6 +161,7 @@ def brightness_derivatives(ctx):
                              "images."),
     },
     stateless=True,
+    pure=True,
 )
 def horn_schunck(ctx):
     """Flow records relaxing by (2.16)-(2.17), a synchronous (Jacobi) update:

@@ -183,6 +183,7 @@ FLOW3D_FIELDS = ("x", "y", "z", "vx", "vy", "vz", "confidence")
                               doc="Where (2.2) is evaluated (netsim.rigid.flow3d)."),
     },
     stateless=True,
+    pure=True,
 )
 def flow3d(ctx):
     """3-d flow records from depth and optic flow, (2.1), (2.2) and (4.1).
@@ -237,7 +238,7 @@ def flow3d(ctx):
             ctx.out[i] = ctx.prev[i]
 
 
-@unit_function("delay", sites=("input",), stateless=True)
+@unit_function("delay", sites=("input",), stateless=True, pure=True)
 def delay(ctx):
     """A pipeline stage: the fields read at the ``input`` site, one step later.
 

@@ -1,0 +1,150 @@
+"""Pure populations are not re-evaluated while their inputs keep their bits.
+
+The engine keeps the set of populations that *ran* each step exactly as before (an
+integrating accumulator counts new votes whenever a source ran), and only skips the
+evaluation of a pure population (``pure=True``: next state a function of its site values)
+whose direct sources changed no bit and whose readouts kept their values.  Every test
+compares against the same run with every run evaluated (``pure`` off).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import netsim
+import netsim.builder.units.rigid  # noqa: F401 - registers delay
+from conftest import ROOT
+from netsim.builder.builder import build
+from netsim.registry import UNIT_FUNCTIONS, unit_function
+from netsim.simulate.simulator import Simulator, _same_bits
+from netsim.spec.network import network_from_data
+
+
+@unit_function("_test_constant", fields=("output",), params={})
+def _constant(ctx):
+    """Runs every step (not stateless) and writes the same value: 2."""
+    ctx.out[ctx.index("output")] = 2.0
+
+
+def _no_pure(m):
+    """The engine as it was: stateless populations still skip steps in which no source
+    ran (the integrating accumulators' semantics), but every run is evaluated."""
+    for name, info in list(UNIT_FUNCTIONS.items()):
+        m.setitem(UNIT_FUNCTIONS, name, dataclasses.replace(info, pure=False))
+
+
+def _counting(m, names):
+    calls = {n: [] for n in names}
+    for n in names:
+        info = UNIT_FUNCTIONS[n]
+
+        def fn(ctx, _f=info.fn, _n=n):
+            calls[_n].append((ctx.pop.name, ctx.step))
+            return _f(ctx)
+
+        m.setitem(UNIT_FUNCTIONS, n, dataclasses.replace(info, fn=fn))
+    return calls
+
+
+def _chain():
+    """constant (runs every step, same bits) -> delay (pure) -> integrating accumulator."""
+    axis = {"name": "b", "range": [0, 2], "bins": 3}
+    return network_from_data({"name": "chain", "populations": {
+        "c": {"kind": "value", "axis": axis, "unit": {"function": "_test_constant"}},
+        "d": {"kind": "value", "axis": axis, "fields": ["output"],
+              "unit": {"function": "delay"}, "sites": {"input": {"function": "sum"}}},
+        "acc": {"kind": "value", "axis": axis, "unit": {"function": "accumulator"},
+                "sites": {"votes": {"function": "sum"}}}},
+        "links": {"cd": {"kind": "one_to_one", "from": "c", "to": "d.input"},
+                  "da": {"kind": "one_to_one", "from": "d", "to": "acc.votes"}}})
+
+
+def test_integrating_accumulator_still_counts_every_run(monkeypatch):
+    """The delay is evaluated twice (step 0, and step 1 when c first holds 2), then only
+    runs to its own bits; the accumulator behind it still adds its 2s every step from step
+    2 on, exactly as without skipping: H = 2 (steps - 2) after ``steps`` steps."""
+    with monkeypatch.context() as m:
+        calls = _counting(m, ["delay", "accumulator"])
+        sim = Simulator(build(_chain()))
+        sim.step(10)
+        skipped = sim.checkpoint_arrays()
+    with monkeypatch.context() as m:
+        _no_pure(m)
+        full_calls = _counting(m, ["delay", "accumulator"])
+        ref = Simulator(build(_chain()))
+        ref.step(10)
+        full = ref.checkpoint_arrays()
+    assert sim["acc"].field("potential").tolist() == [16.0, 16.0, 16.0]
+    for k in full:
+        if k != "meta":
+            assert np.array_equal(skipped[k], full[k]), k
+    assert [s for _, s in calls["delay"]] == [0, 1]
+    assert len(full_calls["delay"]) == 10
+    assert len(calls["accumulator"]) == len(full_calls["accumulator"]) == 10
+
+
+def _rigid(m=None, steps=54, extra=()):
+    sim = netsim.load(ROOT / "configs/experiment2.yaml",
+                      ["stimulus.n_points=150", "populations.members.axis.bins=300",
+                       "populations.members.axis.range=[0, 299]", *extra])
+    per_step = []
+    for _ in range(steps):
+        sim.step()
+        per_step.append(sim.last_evaluated)
+    return sim, per_step
+
+
+@pytest.mark.parametrize("kernels", ["numpy", "auto"])
+def test_rigid_network_same_bits_fewer_evaluations(monkeypatch, kernels):
+    """Experiment 2 (300 records, 9 frames): the same state, probes and readouts bit for
+    bit with and without skipping; the per-frame (|Omega|, v_Tk) spaces, which re-voted
+    whenever the omega spaces ran, now vote once a frame, when the records arrive, except
+    while omega* settles."""
+    sim, per_step = _rigid(extra=[f"run.kernels={kernels}"])
+    with monkeypatch.context() as m:
+        _no_pure(m)
+        ref, ref_steps = _rigid(extra=[f"run.kernels={kernels}"])
+    a, b = sim.checkpoint_arrays(), ref.checkpoint_arrays()
+    for k in b:
+        if k != "meta":
+            assert np.array_equal(a[k], b[k]), k
+    for name, ro in ref.model.readouts.items():
+        assert np.array_equal(ro.read().values, sim.model.readouts[name].read().values), name
+    tx = [s for s, names in enumerate(per_step) if "Tx" in names]
+    tx_ref = [s for s, names in enumerate(ref_steps) if "Tx" in names]
+    assert len(tx_ref) >= 3 * 9 + 1  # before: whenever a source ran
+    per_frame = np.bincount(np.array(tx) // 6, minlength=9)
+    # Once a frame when the records arrive; three times in the frame where omega* first
+    # appears and settles.
+    assert per_frame.min() >= 1 and per_frame.max() <= 3, per_frame.tolist()
+    assert len(tx) <= 12 < len(tx_ref), (len(tx), len(tx_ref))
+    assert sum(len(n) for n in per_step) < 0.6 * sum(len(n) for n in ref_steps)
+
+
+def test_readout_confidence_counts_only_when_the_relation_reads_it():
+    from netsim.simulate.simulator import _same_readouts
+    from netsim.relations import ReadoutValue
+
+    a = ReadoutValue(("b",), np.array([[1.0]]), np.array([0.5]), np.array([[3]]))
+    b = ReadoutValue(("b",), np.array([[1.0]]), np.array([0.7]), np.array([[3]]))
+    c = ReadoutValue(("b",), np.array([[-0.0]]), np.array([0.5]), np.array([[3]]))
+    assert _same_readouts([(a, False)], [(b, False)])
+    assert not _same_readouts([(a, True)], [(b, True)])
+    assert not _same_readouts(None, [(a, False)])
+    z = ReadoutValue(("b",), np.array([[0.0]]), np.array([0.5]), np.array([[3]]))
+    assert not _same_readouts([(z, False)], [(c, False)])  # -0.0 is another bit pattern
+
+
+def test_same_bits_is_bitwise_with_early_exit(rng):
+    x = rng.standard_normal((3, 700, 50)).astype(np.float32)
+    y = x.copy()
+    assert _same_bits(x, y)
+    y[2, 699, 49] = np.nextafter(y[2, 699, 49], np.float32(np.inf))  # the last element
+    assert not _same_bits(x, y)
+    n = np.full(10, np.nan)
+    assert _same_bits(n, n.copy()) and not np.array_equal(n, n.copy())
+    assert not _same_bits(np.zeros(4), -np.zeros(4))
+    assert not _same_bits(np.zeros(4), np.zeros(4, np.float32))
