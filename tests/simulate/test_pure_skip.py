@@ -13,10 +13,10 @@ import dataclasses
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
 import netsim
 import netsim.builder.units.rigid  # noqa: F401 - registers delay
-from conftest import ROOT
 from netsim.builder.builder import build
 from netsim.registry import UNIT_FUNCTIONS, unit_function
 from netsim.simulate.simulator import Simulator, _same_bits
@@ -121,12 +121,15 @@ def test_rigid_network_same_bits_fewer_evaluations(monkeypatch, kernels):
     # appears and settles.
     assert per_frame.min() >= 1 and per_frame.max() <= 3, per_frame.tolist()
     assert len(tx) <= 12 < len(tx_ref), (len(tx), len(tx_ref))
-    assert sum(len(n) for n in per_step) < 0.6 * sum(len(n) for n in ref_steps)
+    spaces = {f"T{k}{s}" for k in "xyz" for s in ("", "_fine")}
+    n_new = sum(len(spaces.intersection(n)) for n in per_step)
+    n_ref = sum(len(spaces.intersection(n)) for n in ref_steps)
+    assert n_new < 0.5 * n_ref, (n_new, n_ref)
 
 
 def test_readout_confidence_counts_only_when_the_relation_reads_it():
-    from netsim.simulate.simulator import _same_readouts
     from netsim.relations import ReadoutValue
+    from netsim.simulate.simulator import _same_readouts
 
     a = ReadoutValue(("b",), np.array([[1.0]]), np.array([0.5]), np.array([[3]]))
     b = ReadoutValue(("b",), np.array([[1.0]]), np.array([0.7]), np.array([[3]]))
