@@ -84,4 +84,35 @@ def resolve(kernels: str) -> str:
     return kernels
 
 
-__all__ = ["KERNELS", "numba_available", "resolve"]
+def threads() -> int:
+    """How many threads the compiled kernels may use: ``$NETSIM_THREADS`` when set (1
+    turns threading off), else the cores this process may run on.
+
+    Threads split only work whose result does not depend on the split (votes that each
+    add exactly 1, whose sums in float64 are exact in any order), so the numbers are the
+    same for every thread count.
+
+    Examples
+    --------
+    >>> import os
+    >>> from unittest import mock
+    >>> with mock.patch.dict(os.environ, {"NETSIM_THREADS": "1"}):
+    ...     print(threads())
+    1
+    >>> threads() >= 1
+    True
+    """
+    env = os.environ.get("NETSIM_THREADS", "").strip()
+    if env:
+        try:
+            return max(1, int(env))
+        except ValueError:
+            raise NetsimError(f"NETSIM_THREADS must be a whole number, found '{env}'",
+                              key="NETSIM_THREADS") from None
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+__all__ = ["KERNELS", "numba_available", "resolve", "threads"]

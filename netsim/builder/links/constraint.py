@@ -579,6 +579,50 @@ class ConstraintLinks(LinkFamily):
         return out
 
 
+PARALLEL_MIN = 250_000  # votes (sources x samples) per thread below which one thread is used
+_POOL: list = []
+
+
+def _pool():
+    """The threads of the compiled scatter (created on first use)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from netsim.kernels import threads
+
+    n = threads()
+    if not _POOL or _POOL[0][0] != n:
+        _POOL[:] = [(n, ThreadPoolExecutor(max_workers=n, thread_name_prefix="netsim"))]
+    return _POOL[0][1]
+
+
+def _parts(shape: tuple[int, int], weighted: bool, distinct: bool) -> list[tuple[int, int]]:
+    """Row ranges of one kernel call for the threads: several only for unweighted,
+    distinct votes (whole-number sums) and at least ``PARALLEL_MIN`` votes a thread."""
+    from netsim.kernels import threads
+
+    n, k = shape
+    m = min(threads(), n * k // PARALLEL_MIN, n) if not weighted and distinct else 1
+    if m <= 1:
+        return [(0, n)]
+    edges = np.linspace(0, n, m + 1).astype(int)
+    return [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:])]
+
+
+def _rows(args: list, a: int, b: int, none: np.ndarray) -> list:
+    """The kernel's per-axis arguments (points, Outer a-terms, b-terms, spread flags) for
+    sources ``a:b``: per-source arrays are cut, per-sample ones and placeholders kept."""
+    out = []
+    for j, x in enumerate(args):
+        role = j % 4
+        if x is none or role == 2:  # placeholder, or b-terms (terms, K)
+            out.append(x)
+        elif role == 1:  # Outer a-terms (terms, N)
+            out.append(x[:, a:b])
+        else:  # points or spread flags, broadcast to (N, K)
+            out.append(x[a:b])
+    return out
+
+
 def _flat_in(flat: int, order: tuple[int, ...], shape: tuple[int, ...]) -> int:
     """A C-order flat index of ``shape`` re-expressed in the axis order ``order``."""
     idx = np.unravel_index(flat, shape)
@@ -672,11 +716,30 @@ class _Scatter:
             acc = totals[order] = np.zeros(self.size, np.float64)
             self.integral[order] = True
         target = acc if direct else np.zeros(self.size, np.float64)
-        count = mod.kernel(layout)(
-            target, self.stamp if self.stamp is not None else self.no_stamp, self.base,
-            shape[0], shape[1], *args, np.ascontiguousarray(src_weight, np.float64),
-            vote_weight, self.c0, self.step, self.i0, self.bins, self.cstride,
-            fam.delta - 0.5, fam._width())
+        kernel = mod.kernel(layout)
+        src_weight = np.ascontiguousarray(src_weight, np.float64)
+        stamp = self.stamp if self.stamp is not None else self.no_stamp
+        tail = (self.c0, self.step, self.i0, self.bins, self.cstride, fam.delta - 0.5,
+                fam._width())
+        parts = _parts(shape, weighted, distinct)
+        if len(parts) == 1:
+            count = kernel(target, stamp, self.base, shape[0], shape[1], *args, src_weight,
+                           vote_weight, *tail)
+        else:
+            # Votes of weight 1 into accumulators of whole numbers: the sums are exact in
+            # any order, so rows split between threads (the kernel releases the GIL), each
+            # into its own accumulator, give the one-thread numbers bit for bit.
+            targets = [target] + [np.zeros(self.size, np.float64) for _ in parts[1:]]
+
+            def run(j):
+                a, b = parts[j]
+                return kernel(targets[j], stamp, self.base + a, b - a, shape[1],
+                              *_rows(args, a, b, self.none), src_weight[a:b],
+                              vote_weight[a:b], *tail)
+
+            count = sum(_pool().map(run, range(len(parts))))
+            for t in targets[1:]:
+                target += t
         self.base += n_src
         if not direct:
             acc += target
