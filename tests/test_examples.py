@@ -33,7 +33,7 @@ EXEMPT_MODULES = {
 # Functions a user runs from the shell, not from Python.
 EXEMPT_FUNCTIONS = {"main"}
 # Modules that import numba (the optional 'fast' extra).
-NEEDS_NUMBA = {"netsim.kernels.scatter"}
+NEEDS_NUMBA = {"netsim.kernels.scatter", "netsim.kernels.relax"}
 
 
 def public_functions(module) -> list[str]:

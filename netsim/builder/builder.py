@@ -105,6 +105,7 @@ def build(spec: NetworkSpec, retina: tuple[int, int] | None = None,
         info = UNIT_FUNCTIONS[p.unit.function] if p.unit else None
         pop = Population(name, p.kind, spec.shape_of(name, retina), p.fields, p.output, dtype,
                          info, dict(p.unit.params) if p.unit else None, p.axes)
+        pop.kernels = kernels
         for site, fn in p.sites.items():
             pop.sites[site] = Site(site, fn)
         pops[name] = pop

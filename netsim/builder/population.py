@@ -72,6 +72,7 @@ class Population:
         self.cache: dict[str, Any] = {}
         self.axes = tuple(axes)
         self.sources: set[str] = set()  # populations feeding any site
+        self.kernels = "numpy"  # resolved by build(): how unit functions may compute
 
     @property
     def size(self) -> int:

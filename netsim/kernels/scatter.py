@@ -308,8 +308,25 @@ def kernel(lay: Layout):
     fn = _KERNELS.get(lay)
     if fn is not None:
         return fn
-    text = source(lay)
-    name = "scatter_" + hashlib.sha1(text.encode()).hexdigest()[:16]
+    fn = _KERNELS[lay] = load_generated(source(lay), "scatter")
+    return fn
+
+
+def load_generated(text: str, prefix: str, function: str = "kernel"):
+    """Compile generated source ``text`` and return its function ``function``.
+
+    The source is written to :func:`cache_dir` (else the temporary folder) under a name
+    made of ``prefix`` and its hash, and imported from there, so that numba's
+    ``cache=True`` keeps the machine code between sessions; with nowhere to write it is
+    compiled from memory, without numba's cache.
+
+    Examples
+    --------
+    >>> f = load_generated("def kernel(x):\\n    return 2 * x\\n", "example")
+    >>> f(21)
+    42
+    """
+    name = prefix + "_" + hashlib.sha1(text.encode()).hexdigest()[:16]
     path = None
     for folder in (cache_dir(), Path(tempfile.gettempdir()) / "netsim-kernels"):
         try:
@@ -325,13 +342,10 @@ def kernel(lay: Layout):
     if path is None:  # nowhere to write: compile from memory, without numba's cache
         ns: dict = {}
         exec(compile(text.replace("cache=True, ", ""), f"<{name}>", "exec"), ns)  # noqa: S102
-        fn = ns["kernel"]
-    else:
-        modname = f"netsim_kernels_{name}"
-        spec = importlib.util.spec_from_file_location(modname, path)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[modname] = module  # numba's cache re-imports it by name
-        spec.loader.exec_module(module)
-        fn = module.kernel
-    _KERNELS[lay] = fn
-    return fn
+        return ns[function]
+    modname = f"netsim_kernels_{name}"
+    spec = importlib.util.spec_from_file_location(modname, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[modname] = module  # numba's cache re-imports it by name
+    spec.loader.exec_module(module)
+    return getattr(module, function)

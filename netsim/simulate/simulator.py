@@ -396,7 +396,9 @@ def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
     kind = np.dtype(f"u{a.dtype.itemsize}") if a.dtype.itemsize in (1, 2, 4, 8) else None
     x = a.reshape(-1).view(kind) if kind is not None else a.reshape(-1).view(np.uint8)
     y = b.reshape(-1).view(kind) if kind is not None else b.reshape(-1).view(np.uint8)
-    start, block = 0, 512
+    if x[:64].tobytes() != y[:64].tobytes():  # the common case, in a microsecond
+        return False
+    start, block = 64, 512
     while start < x.size:
         stop = min(x.size, start + block)
         if not np.array_equal(x[start:stop], y[start:stop]):

@@ -139,7 +139,7 @@ class FlatSum:
             self._profiles.append((D, lo, hi, fix))
         self._buffers = {D: np.empty((n_fields, N), dtype) for D, *_ in self._profiles}
         steps, self.w_last = _horner(terms)
-        plan = []
+        plan, self.plan = [], []
         for ratio, keys in steps:
             keys = sorted(keys, key=lambda k: abs(k[0]))  # widest coverage first
             ops = []
@@ -148,7 +148,11 @@ class FlatSum:
                 t0, t1 = max(0, -s), N - max(0, s)
                 ops.append((D, slice(t0, t1), slice(t0 + s, t1 + s)))
             plan.append((ratio, ops))
+            self.plan.append((ratio, tuple(keys)))
         self._plan = plan
+        # The same plan as (ratio, ((d_row, column offsets), ...)) per step: the order of
+        # the operations, which the fused kernels (netsim.kernels.relax) follow.
+        self.plan = tuple(self.plan)
         first = plan[0][1][0][1] if plan else slice(0, 0)
         self._blank = [r for r in (slice(0, first.start), slice(first.stop, N))
                        if r.stop > r.start]

@@ -195,13 +195,19 @@ def horn_schunck(ctx):
     >>> float(sim["flow"].field("u")[1, 2])
     0.75
     """
-    avg = ctx.site("avg")
     cache = ctx.cache
     if "cx" not in cache or ctx.site_changed("grad"):
         fx, fy, ft = (np.array(a) for a in ctx.site("grad"))
         d = ctx.params["lambda"] ** 2 + fx * fx + fy * fy
         cache.update(fx=fx, fy=fy, ft=ft, cx=fx / d, cy=fy / d)
     fx, fy, ft, cx, cy = (cache[k] for k in ("fx", "fy", "ft", "cx", "cy"))
+    fused = _fused(ctx)
+    if fused is not None:  # the same numbers in one pass (netsim.kernels.relax)
+        run, link, args = fused
+        run(link.source.state, *args[:2], fx, fy, ft, cx, cy, *args[2:],
+            ctx.out[ctx.index("u")], ctx.out[ctx.index("v")])
+        return
+    avg = ctx.site("avg")
     ua, va = avg[0], avg[1]
     u, v = ctx.out[ctx.index("u")], ctx.out[ctx.index("v")]
     # ``out`` is read by no one during the step, so u and v double as the temporaries:
@@ -215,3 +221,41 @@ def horn_schunck(ctx):
     np.subtract(ua, u, out=u)
     np.multiply(cy, p, out=v)
     np.subtract(va, v, out=v)
+
+
+def _fused(ctx):
+    """(kernel, stencil family, its constant arguments) when the fused relaxation kernel
+    applies: numba kernels, one unmasked 3 x 3 stencil family on two fields at a ``mean``
+    avg site; else None (the numpy path)."""
+    pop = ctx.pop
+    if getattr(pop, "kernels", "numpy") != "numba":
+        return None
+    site = pop.sites["avg"]
+    if site.function != "mean" or len(site.links) != 1:
+        return None
+    link = site.links[0]
+    flat = getattr(link, "_flat", None)
+    if flat is None or getattr(link, "masked", True) or link.source.shape != pop.shape:
+        return None
+    key = ("fused", id(link), id(link._scaled_inv_den))  # new bits: a new array
+    got = ctx.cache.get(key, False)
+    if got is not False:
+        return got
+    rows = link._rows
+    idx = list(range(rows.start, rows.stop)) if isinstance(rows, slice) else list(rows)
+    from netsim.kernels import relax
+
+    for k in [k for k in ctx.cache if isinstance(k, tuple) and k[0] == "fused"]:
+        del ctx.cache[k]  # an older enabled-bit state's entry
+    if not relax.fusable(flat.plan, len(idx)) or link.source.dtype != pop.dtype:
+        ctx.cache[key] = None
+        return None
+    from netsim.kernels import threads
+
+    sid = np.ascontiguousarray(link._scaled_inv_den)
+    H, W = pop.shape
+    s_in = sid[1, 1] if H > 2 and W > 2 else sid.dtype.type(0)
+    parallel = pop.size >= relax.PARALLEL_MIN and threads() > 1
+    got = ctx.cache[key] = (relax.kernel(flat.plan, parallel), link,
+                            (idx[0], idx[1], sid, s_in, relax.ratios(flat.plan, pop.dtype)))
+    return got
