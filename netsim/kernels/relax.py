@@ -97,7 +97,8 @@ def source(plan: Plan, parallel: bool) -> str:
     ...         (0.5, ((0, (-1, 1)), (-1, (0,)), (1, (0,)))))
     >>> text = source(plan, parallel=False)
     >>> body = text.split("for c in range(1, W - 1):")[1].split("p = ")[0]
-    >>> print("\n".join(line.strip() for line in body.strip().splitlines()[:7]))
+    >>> for line in body.strip().splitlines()[:7]:
+    ...     print(line.strip())
     a0 = (x[i0, r - 1, c - 1] + x[i0, r - 1, c + 1])
     a0 = a0 + (x[i0, r + 1, c - 1] + x[i0, r + 1, c + 1])
     a0 = a0 * ratios[1]
