@@ -142,3 +142,26 @@ def write_json(path: str | Path, data: dict[str, Any]) -> None:
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(data, indent=2, default=str) + "\n", encoding="utf-8")
     os.replace(tmp, path)
+
+
+def bandwidth(mbytes: int = 256, repeats: int = 5) -> dict[str, float]:
+    """Memory bandwidth in GB/s (bytes read + written per second), best of ``repeats``:
+    ``one_core`` from ``numpy.copyto`` of a ``mbytes`` array (numpy uses one thread) and,
+    with numba, ``all_cores`` from a ``prange`` copy on every usable core."""
+    n = mbytes * 2**20 // 8
+    a = np.ones(n)
+    b = np.empty_like(a)
+    out = {"one_core": 2 * a.nbytes / best_of(lambda: np.copyto(b, a), repeats) / 1e9}
+    try:
+        import numba
+    except ImportError:
+        return out
+
+    @numba.njit(parallel=True, cache=False)
+    def copy(dst, src):
+        for i in numba.prange(src.size):
+            dst[i] = src[i]
+
+    copy(b, a)
+    out["all_cores"] = 2 * a.nbytes / best_of(lambda: copy(b, a), repeats) / 1e9
+    return out

@@ -7,7 +7,9 @@ neighbour average.  Measured, in one run, on the same derivatives and lambda:
 
 (a) ``netsim``: :meth:`netsim.Simulator.step` on ``networks/horn_schunck.yaml`` (loaded
     through a ``configs/hs_*.yaml`` config with ``dtype`` overridden) after the derivative
-    step and the first relaxation step, so only relaxation iterations are timed;
+    step and the first relaxation step, so only relaxation iterations are timed, with
+    ``run.kernels=numba`` (the fused kernel, :mod:`netsim.kernels.relax`; checked bit for
+    bit against the numpy path first) and ``run.kernels=numpy``;
 (b) ``hand 2-D``: plain numpy written for this one problem: shifted 2-D slices of a
     zero-padded array, preallocated buffers, f_x/D and f_y/D and the border weights
     precomputed (:class:`HandSlices2D`);
@@ -34,19 +36,26 @@ iterations; netsim and the hand kernels are timed alternately.  Run from the rep
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 
 import numpy as np
-from _common import REPO, best_of, interleaved, machine, print_machine, table, write_json
+from _common import REPO, bandwidth, best_of, interleaved, machine, print_machine, table, write_json
 
 import netsim
 
-#: Goal of the benchmark at 256 x 256 (float32): netsim within this factor of the
-#: hand-written kernels ...
+#: Goals (issue 14), float32: the numpy path within this factor of the best
+#: hand-written numpy kernel ...
 GOAL_HAND = 1.3
-#: ... and at least this many times faster than pyoptflow.
-GOAL_PYOPTFLOW = 5.0
+#: ... the network (numba, fused kernel) at least this many times faster than pyoptflow
+#: at 256 x 256 ...
+GOAL_PYOPTFLOW = 30.0
+#: ... and at most this many ms per iteration at these sizes.
+GOAL_MS = {256: 0.15, 1024: 3.0}
+#: Bytes streamed per pixel and iteration by one fused pass: u, v read and written,
+#: f_x, f_y, f_t, f_x/D, f_y/D read (9 arrays; the issue's bound counts 8).
+ARRAYS_PER_PIXEL = 9
 
 CONFIGS = {"camera": "configs/hs_camera_translate.yaml", "sinusoid": "configs/hs_sinusoid1.yaml"}
 
@@ -219,9 +228,10 @@ class HandFlat:
             self.buf.reverse()
 
 
-def load_network(size: int, dtype: str, stimulus: str) -> netsim.Simulator:
+def load_network(size: int, dtype: str, stimulus: str, kernels: str = "numpy"
+                 ) -> netsim.Simulator:
     """The Horn-Schunck network on a ``size`` x ``size`` stimulus, at ``dtype``."""
-    over = [f"dtype={dtype}", "probes=[]"]
+    over = [f"dtype={dtype}", "probes=[]", f"run.kernels={kernels}"]
     if stimulus == "camera":
         over.append(f"stimulus.size={size}")
     else:
@@ -230,10 +240,16 @@ def load_network(size: int, dtype: str, stimulus: str) -> netsim.Simulator:
 
 
 def bench_one(size: int, dtype: str, stimulus: str, iters: int, pyo_iters: int,
-              repeats: int, with_pyoptflow: bool) -> dict:
+              repeats: int, with_pyoptflow: bool, bw: dict) -> dict:
     """All measurements for one image size and dtype; times in ms per iteration."""
+    from netsim.kernels import numba_available
+
     sim = load_network(size, dtype, stimulus)
     sim.step(2)  # derivatives, then the first relaxation (fills the f_x/D cache)
+    fast = None
+    if numba_available():
+        fast = load_network(size, dtype, stimulus, "numba")
+        fast.step(2 + 5)  # compiled on its first relaxation; compared after 5 more
     grad = sim.model.populations["gradient"]
     flow = sim.model.populations["flow"]
     lam = float(flow.params["lambda"])
@@ -253,12 +269,22 @@ def bench_one(size: int, dtype: str, stimulus: str, iters: int, pyo_iters: int,
         row[f"check_{name}"] = float(np.abs(k.uv - ref).max()) / scale
     tiny = np.finfo(flow.dtype).tiny
     row["subnormals"] = int(np.count_nonzero((np.abs(ref) < tiny) & (ref != 0)))
-
-    best = interleaved({"netsim": lambda: sim.step(iters),
-                        "hand2d": lambda: kernels["hand2d"].run(iters),
-                        "handflat": lambda: kernels["handflat"].run(iters)}, repeats)
+    timed = {"netsim": lambda: sim.step(iters)}
+    if fast is not None:
+        row["numba_bits_equal"] = bool(
+            fast.model.populations["flow"].state.tobytes()
+            == sim.model.populations["flow"].state.tobytes())
+        timed["numba"] = lambda: fast.step(iters)
+    timed.update({"hand2d": lambda: kernels["hand2d"].run(iters),
+                  "handflat": lambda: kernels["handflat"].run(iters)})
+    best = interleaved(timed, repeats)
     for name, seconds in best.items():
         row[f"{name}_ms"] = 1e3 * seconds / iters
+    nbytes = ARRAYS_PER_PIXEL * np.dtype(dtype).itemsize * size * size
+    gbs = max(bw.values())  # the better of one core and all cores
+    row["bound_ms"] = 1e3 * nbytes / (gbs * 1e9)
+    if fast is not None:
+        row["numba_over_bound"] = row["numba_ms"] / row["bound_ms"]
     if with_pyoptflow:
         import pyoptflow
 
@@ -271,17 +297,20 @@ def bench_one(size: int, dtype: str, stimulus: str, iters: int, pyo_iters: int,
         row["pyoptflow_ms"] = 1e3 * (tn - t1) / pyo_iters
         row["pyoptflow_iters"] = pyo_iters
         row["pyoptflow_over_netsim"] = row["pyoptflow_ms"] / row["netsim_ms"]
+        if fast is not None:
+            row["pyoptflow_over_numba"] = row["pyoptflow_ms"] / row["numba_ms"]
     row["netsim_over_hand2d"] = row["netsim_ms"] / row["hand2d_ms"]
     row["netsim_over_handflat"] = row["netsim_ms"] / row["handflat_ms"]
     return row
 
 
 COLUMNS = [("size", "size", "d"), ("stimulus", "stimulus", ""), ("iters", "N", "d"),
-           ("netsim_ms", "netsim ms", ".3f"), ("hand2d_ms", "hand 2-D ms", ".3f"),
+           ("numba_ms", "numba ms", ".3f"), ("netsim_ms", "numpy ms", ".3f"),
+           ("hand2d_ms", "hand 2-D ms", ".3f"),
            ("handflat_ms", "hand flat ms", ".3f"), ("pyoptflow_ms", "pyoptflow ms", ".2f"),
-           ("netsim_over_hand2d", "net/2-D", ".2f"),
-           ("netsim_over_handflat", "net/flat", ".2f"),
-           ("pyoptflow_over_netsim", "pyoptflow/net", ".1f"),
+           ("bound_ms", "bound ms", ".3f"), ("numba_over_bound", "numba/bound", ".2f"),
+           ("netsim_over_handflat", "numpy/flat", ".2f"),
+           ("pyoptflow_over_numba", "pyoptflow/numba", ".1f"),
            ("check_handflat", "check", ".1e")]
 
 
@@ -323,6 +352,10 @@ def main(argv: list[str] | None = None) -> int:
     print("Horn-Schunck relaxation, ms per iteration (best of "
           f"{args.repeats}; netsim and hand kernels interleaved)")
     print_machine(info)
+    bw = bandwidth()
+    info["bandwidth_GBps"] = bw
+    print("     bandwidth: " + ", ".join(f"{k.replace('_', ' ')} {v:.1f} GB/s"
+                                          for k, v in bw.items()) + " (copy, read + write)")
     results = []
     t_start = time.perf_counter()
     for dtype in args.dtypes:
@@ -333,7 +366,7 @@ def main(argv: list[str] | None = None) -> int:
             iters = args.iters or auto_iters(size, 20)
             pyo = args.pyoptflow_iters or auto_iters(size, 20)
             rows.append(bench_one(size, dtype, stim, iters, pyo, args.repeats,
-                                  not args.no_pyoptflow))
+                                  not args.no_pyoptflow, bw))
         print(f"\n{dtype}" + ("  (pyoptflow always computes in float32)"
                              if dtype != "float32" and not args.no_pyoptflow else ""))
         table(rows, COLUMNS)
@@ -341,22 +374,37 @@ def main(argv: list[str] | None = None) -> int:
     print(f"\ncheck: max |hand - netsim| / max |uv| after 5 iterations from the same state "
           f"(hand 2-D: {max(r['check_hand2d'] for r in results):.1e}); "
           f"subnormal values in the flow: {sum(r['subnormals'] for r in results)}")
-    goal = [r for r in results if r["size"] == 256 and r["dtype"] == "float32"]
-    for r in goal:
-        ok_hand = r["netsim_over_handflat"] <= GOAL_HAND
-        line = (f"goal at 256, float32: netsim/hand flat {r['netsim_over_handflat']:.2f} "
-                f"(<= {GOAL_HAND}: {'met' if ok_hand else 'NOT met'})")
-        if "pyoptflow_over_netsim" in r:
-            ok_pyo = r["pyoptflow_over_netsim"] >= GOAL_PYOPTFLOW
-            line += (f", pyoptflow/netsim {r['pyoptflow_over_netsim']:.1f} "
-                     f"(>= {GOAL_PYOPTFLOW:g}: {'met' if ok_pyo else 'NOT met'})")
-        print(line)
+    if any("numba_bits_equal" in r for r in results):
+        print("numba (fused) and numpy flow after 5 iterations equal bit for bit: "
+              + ", ".join(f"{r['size']} {r['dtype']} {r['numba_bits_equal']}"
+                          for r in results if "numba_bits_equal" in r))
+    print(f"bound: {ARRAYS_PER_PIXEL} arrays x itemsize x pixels at the better copy "
+          "bandwidth (one core or all)")
+
+    def verdict(ok: bool) -> str:
+        return "met" if ok else "NOT met"
+
+    for r in results:
+        if r["dtype"] != "float32":
+            continue
+        parts = [f"numpy/hand flat {r['netsim_over_handflat']:.2f} (<= {GOAL_HAND}: "
+                 f"{verdict(r['netsim_over_handflat'] <= GOAL_HAND)})"]
+        if "numba_ms" in r and r["size"] in GOAL_MS:
+            g = GOAL_MS[r["size"]]
+            parts.append(f"numba {r['numba_ms']:.3f} ms (<= {g}: {verdict(r['numba_ms'] <= g)})")
+        if "pyoptflow_over_numba" in r and r["size"] == 256:
+            parts.append(f"pyoptflow/numba {r['pyoptflow_over_numba']:.1f} (>= "
+                         f"{GOAL_PYOPTFLOW:g}: "
+                         f"{verdict(r['pyoptflow_over_numba'] >= GOAL_PYOPTFLOW)})")
+        print(f"goal at {r['size']}, float32: " + "; ".join(parts))
+    print(f"load average: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     print(f"total {time.perf_counter() - t_start:.1f} s")
     if args.json:
         write_json(args.json, {"benchmark": "hs", "command": [sys.executable] + sys.argv,
-                               "machine": info, "goal": {"netsim_over_hand": GOAL_HAND,
-                                                         "pyoptflow_over_netsim":
-                                                             GOAL_PYOPTFLOW},
+                               "machine": info, "goal": {"numpy_over_hand": GOAL_HAND,
+                                                         "pyoptflow_over_numba":
+                                                             GOAL_PYOPTFLOW,
+                                                         "numba_ms": GOAL_MS},
                                "results": results})
         print(f"wrote {args.json}")
     return 0
