@@ -76,8 +76,9 @@ def _quantise(d: int, lay: Layout, p: str, ind: str, i: str, k: str) -> list[str
 
     def rnd(name: str, expr: str) -> list[str]:
         if lay.half_away:  # copysign(0.5, x) + x, truncated: the reference's operations
-            return [f"{ind}t = {expr}", f"{ind}{name} = int(t + 0.5) if t >= 0.0 "
-                    f"else int(t - 0.5)"]
+            # Branch-free: the sign of a line's r changes along it, which a branch on
+            # t >= 0 would mispredict half the time.
+            return [f"{ind}t = {expr}", f"{ind}{name} = int(t + math.copysign(0.5, t))"]
         return [f"{ind}{name} = int(np.rint({expr}))"]
 
     if lay.widen[d]:
@@ -143,7 +144,7 @@ def source(lay: Layout) -> str:
     nd = len(lay.kinds)
     modes = _modes(lay)
     args = ", ".join(f"P{d}, A{d}, B{d}, S{d}" for d in range(nd))
-    L = ["import numba", "import numpy as np", "",
+    L = ["import math", "import numba", "import numpy as np", "",
          "@numba.njit(cache=True, nogil=True, error_model='numpy')",
          f"def kernel(acc, stamp, stamp_base, n, k_pts, {args}, src_weight, vote_weight, "
          "c0, step, i0, bins, cstride, half, width):", "    count = 0"]

@@ -28,8 +28,8 @@ def split(monkeypatch):
     seen = []
     parts = constraint._parts
 
-    def spy(shape, weighted, distinct):
-        out = parts(shape, weighted, distinct)
+    def spy(shape, weighted, distinct, size=0):
+        out = parts(shape, weighted, distinct, size)
         seen.append(len(out))
         return out
 
@@ -46,6 +46,7 @@ def test_parts_cover_the_rows_once_and_only_for_unweighted_votes(monkeypatch):
     assert constraint._parts((101, 7), True, True) == [(0, 101)]   # weighted
     assert constraint._parts((101, 7), False, False) == [(0, 101)]  # repeated bins
     assert constraint._parts((2, 7), False, True) == [(0, 2)]       # 14 votes < 2 x 10
+    assert constraint._parts((101, 7), False, True, 1000) == [(0, 101)]  # 707 votes, 1000 bins
 
 
 def test_hough_line_split_between_threads(split):

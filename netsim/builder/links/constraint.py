@@ -579,7 +579,8 @@ class ConstraintLinks(LinkFamily):
         return out
 
 
-PARALLEL_MIN = 250_000  # votes (sources x samples) per thread below which one thread is used
+#: Votes (sources x samples) per thread below which one thread is used.
+PARALLEL_MIN = 100_000
 _POOL: list = []
 
 
@@ -595,13 +596,18 @@ def _pool():
     return _POOL[0][1]
 
 
-def _parts(shape: tuple[int, int], weighted: bool, distinct: bool) -> list[tuple[int, int]]:
+def _parts(shape: tuple[int, int], weighted: bool, distinct: bool, size: int = 0
+           ) -> list[tuple[int, int]]:
     """Row ranges of one kernel call for the threads: several only for unweighted,
-    distinct votes (whole-number sums) and at least ``PARALLEL_MIN`` votes a thread."""
+    distinct votes (whole-number sums), at least ``PARALLEL_MIN`` votes a thread and
+    more votes than accumulator bins (each extra thread zeroes and adds one of ``size``
+    bins)."""
     from netsim.kernels import threads
 
     n, k = shape
-    m = min(threads(), n * k // PARALLEL_MIN, n) if not weighted and distinct else 1
+    m = 1
+    if not weighted and distinct and n * k >= size:
+        m = min(threads(), n * k // PARALLEL_MIN, n)
     if m <= 1:
         return [(0, n)]
     edges = np.linspace(0, n, m + 1).astype(int)
@@ -721,7 +727,7 @@ class _Scatter:
         stamp = self.stamp if self.stamp is not None else self.no_stamp
         tail = (self.c0, self.step, self.i0, self.bins, self.cstride, fam.delta - 0.5,
                 fam._width())
-        parts = _parts(shape, weighted, distinct)
+        parts = _parts(shape, weighted, distinct, self.size)
         if len(parts) == 1:
             count = kernel(target, stamp, self.base, shape[0], shape[1], *args, src_weight,
                            vote_weight, *tail)
