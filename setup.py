@@ -12,5 +12,6 @@ setup(
     packages=[*find_packages(include=["netsim", "netsim.*"]), "netsim.networks",
               "netsim.configs"],
     package_dir={"netsim.networks": "networks", "netsim.configs": "configs"},
-    package_data={"netsim.networks": ["*.yaml"], "netsim.configs": ["*.yaml"]},
+    package_data={"netsim.networks": ["*.yaml"], "netsim.configs": ["*.yaml"],
+                  "netsim.kernels": ["costs.json"]},
 )

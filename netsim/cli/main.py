@@ -159,6 +159,9 @@ def cmd_validate(args) -> int:
                   f"{m.n_units:,} units, {m.n_links:,} links, {m.state_bytes:,} bytes of "
                   f"state; pipeline depth {max(m.pipeline_depth().values(), default=0)}"
                   + _decomposition_text(exp.network))
+            from netsim.kernels.costs import describe
+
+            print(f"  {describe(m)}")
     return 0
 
 
