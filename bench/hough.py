@@ -17,6 +17,7 @@ Run: python bench/hough.py [--repeat 20]   (pip install '.[bench]' for numba)
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -29,7 +30,7 @@ from netsim.spec.network import network_from_data
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import best_of, interleaved, machine, print_machine  # noqa: E402
 
-from netsim.kernels import numba_available  # noqa: E402
+from netsim.kernels import numba_available, threads  # noqa: E402
 
 KERNELS = ("numba", "numpy") if numba_available() else ("numpy",)
 
@@ -58,6 +59,8 @@ def line_bench(repeat: int) -> None:
         family = model.links["votes"]
         assert np.array_equal(family.votes(), ref), f"accumulators differ ({k})"
         fns[k] = family.votes
+        if k == "numba" and threads() > 1:
+            fns["numba, 1 thread"] = _one_thread(family.votes)
     floor = numpy_line_hough(image, theta, d)
     assert np.array_equal(floor(), ref), "hand-written numpy accumulator differs"
     fns["hand-written numpy"] = floor
@@ -65,16 +68,34 @@ def line_bench(repeat: int) -> None:
     votes = 2000 * 180
     print(f"line transform, 2,000 edge pixels x 180 angles ({votes:,} votes), identical "
           f"accumulators (best of {repeat} x 3, interleaved):")
-    labels = {"numba": "constraint link, kernels: numba", "numpy":
+    labels = {"numba": f"constraint link, kernels: numba ({threads()} threads)",
+              "numba, 1 thread": "constraint link, numba, 1 thread", "numpy":
               "constraint link, kernels: numpy", "hough_line": "skimage hough_line",
               "hand-written numpy": "hand-written numpy (fewest passes)"}
     for k, sec in t.items():
         print(f"  {labels[k]:<36}{1e3 * sec:8.3f} ms  ({votes / sec / 1e6:6.1f} M votes/s)"
               f"  {sec / t['hough_line']:5.2f}x hough_line")
     best = min(KERNELS, key=lambda k: t[k])
-    print(f"  ratio constraint link ({best}) / hough_line: {t[best] / t['hough_line']:.2f}x "
-          f"(goal <= 2x)" + ("" if "numba" in KERNELS else
-                             "  [numba not installed: pip install '.[bench]']"))
+    ratio = t[best] / t['hough_line']
+    print(f"  ratio constraint link ({best}) / hough_line: {ratio:.2f}x (goal <= 1.0x: "
+          f"{'met' if ratio <= 1.0 else 'NOT met'}; threads {threads()}, load average "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())})"
+          + ("" if "numba" in KERNELS else "  [numba not installed: pip install '.[bench]']"))
+
+
+def _one_thread(fn):
+    """``fn`` run with ``NETSIM_THREADS=1`` (the compiled scatter on one thread)."""
+    def run():
+        old = os.environ.get("NETSIM_THREADS")
+        os.environ["NETSIM_THREADS"] = "1"
+        try:
+            return fn()
+        finally:
+            if old is None:
+                del os.environ["NETSIM_THREADS"]
+            else:
+                os.environ["NETSIM_THREADS"] = old
+    return run
 
 
 def numpy_line_hough(image: np.ndarray, theta: np.ndarray, d: int):

@@ -29,8 +29,9 @@ import numpy as np
 
 from netsim.kernels.scatter import load_generated
 
-#: Pixels from which the parallel kernel (numba.prange over rows) is used.
-PARALLEL_MIN = 128 * 128
+#: Pixels from which the parallel kernel (numba.prange over rows) is used: below, the
+#: threads' start and join cost more than they save (and much more on a busy machine).
+PARALLEL_MIN = 512 * 512
 
 Plan = tuple[tuple[float | None, tuple[tuple[int, tuple[int, ...]], ...]], ...]
 
