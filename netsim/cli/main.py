@@ -137,6 +137,7 @@ def _is_network(path: str) -> bool:
 
 def cmd_validate(args) -> int:
     from netsim.experiment import simulator_for
+    from netsim.kernels.costs import describe
     from netsim.spec.config import load_config, load_network, parse_set
     from netsim.spec.network import DEFAULT_MAX_BYTES, check_size
 
@@ -158,10 +159,7 @@ def cmd_validate(args) -> int:
             print(f"ok {path}: config '{exp.name}' -> network '{exp.network.name}': "
                   f"{m.n_units:,} units, {m.n_links:,} links, {m.state_bytes:,} bytes of "
                   f"state; pipeline depth {max(m.pipeline_depth().values(), default=0)}"
-                  + _decomposition_text(exp.network))
-            from netsim.kernels.costs import describe
-
-            print(f"  {describe(m)}")
+                  + _decomposition_text(exp.network) + "; " + describe(m))
     return 0
 
 

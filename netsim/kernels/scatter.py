@@ -134,9 +134,9 @@ def source(lay: Layout) -> str:
     ...              shift=(False,), scale=(False,), weighted=False, distinct=True,
     ...              half_away=True, check_finite=False)
     >>> text = source(lay)
-    >>> print(text.splitlines()[4])
+    >>> print(text.splitlines()[5])
     def kernel(acc, stamp, stamp_base, n, k_pts, P0, A0, B0, S0, src_weight, ...):
-    >>> "int(t + 0.5) if t >= 0.0 else int(t - 0.5)" in text, "np.rint" in text
+    >>> "int(t + math.copysign(0.5, t))" in text, "np.rint" in text
     (True, False)
     >>> "np.rint" in source(dataclasses.replace(lay, half_away=False))  # ties to even
     True
