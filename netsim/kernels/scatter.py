@@ -175,6 +175,8 @@ def source(lay: Layout) -> str:
         L += [f"    lo_k = np.empty((k_pts, {max(1, nd)}), np.int64)",
               f"    hi_k = np.empty((k_pts, {max(1, nd)}), np.int64)",
               "    fx_k = np.empty(k_pts, np.int64)"]
+    if lay.distinct and not any(lay.widen) and modes.count("point") == 1:
+        L.append("    fl = np.empty(k_pts, np.int64)")
     L += ["    for i in range(n):"]
     if not lay.distinct:
         L.append("        tag = stamp_base + i")
@@ -193,6 +195,11 @@ def source(lay: Layout) -> str:
                 L += [f"        if not ok{d}:", "            continue"]
         elif modes[d] == "point" and lay.kinds[d] == OUTER:
             L += [f"        a{d}_{j} = A{d}[{j}, i]" for j in range(lay.terms[d])]
+    points = [d for d in range(nd) if modes[d] == "point"]
+    if lay.distinct and not any(lay.widen) and len(points) == 1:
+        L += _two_pass(lay, modes, points[0], fixed)
+        L.append("    return count")
+        return "\n".join(L) + "\n"
     L.append("        for k in range(k_pts):")
     ind = "            "
     if not lay.distinct:
@@ -221,6 +228,47 @@ def source(lay: Layout) -> str:
         L += _votes(lay, lohi, "        ", store=True)
     L.append("    return count")
     return "\n".join(L) + "\n"
+
+
+def _two_pass(lay: Layout, modes: list[str], d: int, fixed: list[str]) -> list[str]:
+    """The inner loop of a layout with one bin per vote and one axis computed per point:
+    first every sample's flat index (or -1) without a branch, so that the compiler can
+    vectorise the arithmetic (the division by the step above all), then the votes, in
+    the same order as the one-pass loop."""
+    ind = "            "
+    L = ["        for k in range(k_pts):"]
+    ok = []
+    for e in range(len(modes)):
+        if modes[e] == "rowflat":
+            L.append(f"{ind}f{e} = rf{e}[k]")
+            fixed = [*fixed, f"f{e}"]
+            ok.append(f"(f{e} >= 0)")
+    p = f"p{d}"
+    L.append(f"{ind}{p} = {_point(d, lay, 'i', 'k')}")
+    if lay.check_finite:
+        L += [f"{ind}okf = np.isfinite({p})", f"{ind}{p} = {p} if okf else 0.0"]
+        ok.append("okf")
+    q = p
+    if lay.shift[d]:
+        L.append(f"{ind}q{d} = {q} - c0_{d}")
+        q = f"q{d}"
+    if lay.scale[d]:
+        L.append(f"{ind}q{d} = {q} / step_{d}")
+        q = f"q{d}"
+    if lay.half_away:
+        L += [f"{ind}t = {q}", f"{ind}b{d} = int(t + math.copysign(0.5, t)) + i0_{d}"]
+    else:
+        L.append(f"{ind}b{d} = int(np.rint({q})) + i0_{d}")
+    ok += [f"(b{d} >= 0)", f"(b{d} < bins_{d})"]
+    base = " + ".join([*fixed, f"b{d} * cs_{d}"])
+    L += [f"{ind}fl[k] = {base} if {' & '.join(ok)} else -1",
+          "        for k in range(k_pts):",
+          f"{ind}flat = fl[k]",
+          f"{ind}if flat >= 0:"]
+    L.append(f"{ind}    acc[flat] += ws * vote_weight[i, k]" if lay.weighted
+             else f"{ind}    acc[flat] += 1.0")
+    L.append(f"{ind}    count += 1")
+    return L
 
 
 def _votes(lay: Layout, lohi: list[int], ind: str, store: bool) -> list[str]:
