@@ -41,7 +41,7 @@ def test_parts_cover_the_rows_once_and_only_for_unweighted_votes(monkeypatch):
     monkeypatch.setenv("NETSIM_THREADS", "3")
     monkeypatch.setattr(constraint, "PARALLEL_MIN", 10)
     p = constraint._parts((101, 7), False, True)
-    assert len(p) == 3 and p[0][0] == 0 and p[-1][1] == 101
+    assert len(p) == 12 and p[0][0] == 0 and p[-1][1] == 101  # four a thread
     assert all(a[1] == b[0] for a, b in zip(p, p[1:]))
     assert constraint._parts((101, 7), True, True) == [(0, 101)]   # weighted
     assert constraint._parts((101, 7), False, False) == [(0, 101)]  # repeated bins
@@ -58,7 +58,7 @@ def test_hough_line_split_between_threads(split):
     model = build(line_network(image.shape, angles), kernels="numba")
     model.populations["edges"].state[0] = image
     H = model.links["votes"].votes()
-    assert max(split) == 2
+    assert max(split) == 8  # two threads, four parts each
     assert_bits_equal(H, hough_line(image, angles)[0].astype(np.float64), "H")
 
 
@@ -72,7 +72,7 @@ def test_rigid_network_split_between_threads_equals_numpy(split):
         sim = netsim.load(ROOT / "configs/experiment2.yaml", [*over, f"run.kernels={kernels}"])
         sim.step(54)
         arrays[kernels] = sim.checkpoint_arrays()
-    assert max(split) == 2
+    assert max(split) == 8  # two threads, four parts each
     for k, a in arrays["numpy"].items():
         if k != "meta":
             assert_bits_equal(arrays["numba"][k], a, k)

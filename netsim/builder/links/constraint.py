@@ -601,7 +601,7 @@ def _parts(shape: tuple[int, int], weighted: bool, distinct: bool, size: int = 0
     """Row ranges of one kernel call for the threads: several only for unweighted,
     distinct votes (whole-number sums), at least ``PARALLEL_MIN`` votes a thread and
     more votes than accumulator bins (each extra thread zeroes and adds one of ``size``
-    bins)."""
+    bins); four ranges a thread, which the threads take as they come (:func:`_shared`)."""
     from netsim.kernels import threads
 
     n, k = shape
@@ -610,8 +610,57 @@ def _parts(shape: tuple[int, int], weighted: bool, distinct: bool, size: int = 0
         m = min(threads(), n * k // PARALLEL_MIN, n)
     if m <= 1:
         return [(0, n)]
+    m = min(n, 4 * m)
     edges = np.linspace(0, n, m + 1).astype(int)
     return [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:])]
+
+
+def _shared(run, n_parts: int, target: np.ndarray, size: int):
+    """Run ``run(accumulator, j)`` for every part j on this thread and the pool's, each
+    thread taking the next part when it is free; returns (the summed counts, the
+    accumulators of the pool threads that took part, to be added to ``target``).
+
+    This thread works into ``target`` and never waits for a pool thread that has not
+    started (on a busy machine it may then do every part itself), only for one busy
+    with a part."""
+    import itertools
+    import threading
+
+    from netsim.kernels import threads
+
+    nxt = itertools.count()  # next() of a count is atomic under the GIL
+    lock = threading.Lock()
+    closed, started = [False], []
+
+    def work(acc):
+        done = 0
+        while (j := next(nxt)) < n_parts:
+            done += run(acc, j)
+        return done
+
+    def helper():
+        with lock:
+            if closed[0]:
+                return None
+            acc = np.zeros(size, np.float64)
+            started.append(acc)
+        return acc, work(acc)
+
+    futures = [_pool().submit(helper) for _ in range(threads() - 1)]
+    count = work(target)
+    with lock:
+        closed[0] = True
+        mine = list(started)
+    extra = []
+    for f in futures:
+        if not mine:
+            break
+        got = f.result() if f.running() or f.done() else None
+        if got is not None:
+            count += got[1]
+            extra.append(got[0])
+            mine = [a for a in mine if a is not got[0]]
+    return count, extra
 
 
 def _rows(args: list, a: int, b: int, none: np.ndarray) -> list:
@@ -735,16 +784,14 @@ class _Scatter:
             # Votes of weight 1 into accumulators of whole numbers: the sums are exact in
             # any order, so rows split between threads (the kernel releases the GIL), each
             # into its own accumulator, give the one-thread numbers bit for bit.
-            targets = [target] + [np.zeros(self.size, np.float64) for _ in parts[1:]]
-
-            def run(j):
+            def run(tgt, j):
                 a, b = parts[j]
-                return kernel(targets[j], stamp, self.base + a, b - a, shape[1],
+                return kernel(tgt, stamp, self.base + a, b - a, shape[1],
                               *_rows(args, a, b, self.none), src_weight[a:b],
                               vote_weight[a:b], *tail)
 
-            count = sum(_pool().map(run, range(len(parts))))
-            for t in targets[1:]:
+            count, extra = _shared(run, len(parts), target, self.size)
+            for t in extra:
                 target += t
         self.base += n_src
         if not direct:
