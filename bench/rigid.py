@@ -18,6 +18,7 @@ network's estimate is checked against the truth so that a fast wrong answer is s
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from pathlib import Path
@@ -26,6 +27,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _common import REPO, best_of, machine, print_machine, table, write_json  # noqa: E402
+
+#: Issue 14: the network within this factor of least squares per frame at 10^5 records.
+GOAL = 5.0
 
 
 def run_network(overrides: list[str], kernels: str) -> dict:
@@ -96,6 +100,11 @@ def main(argv=None) -> int:
         print(f"  network estimate: omega {err['omega_deg']:.4f} deg, |Omega| "
               f"{100 * err['magnitude_rel']:+.3f} %, v_T {100 * err['v_T_rel']:.3f} % of RMS "
               f"speed, precision {err['precision']:.4f}, recall {err['recall']:.4f}")
+    for r in runs:
+        ratio = r["s_per_frame"] / lstsq
+        print(f"goal ({r['kernels']}): network <= {GOAL:g}x least squares per frame: "
+              f"{ratio:.1f}x ({'met' if ratio <= GOAL else 'NOT met'})")
+    print(f"load average: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     if args.json:
         write_json(args.json, {"machine": info, "records": n, "lstsq_s": lstsq, "runs": [
             {k: val for k, val in r.items() if k not in ("x", "v")} | {
