@@ -491,6 +491,18 @@ def _records(src: Sources) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 _ESTIMATES: list = []  # one entry: (key, whole, readouts, result); see _estimate
+_OMEGAS: list = []  # one entry: (readouts, names, omega); see _omega_once
+
+
+def _omega_once(readouts, names) -> np.ndarray | None:
+    """:func:`omega_from_readouts`, computed once for the readouts of one family call
+    (the same dict for all its chunks) and reused for the other chunks."""
+    names = tuple(names)
+    if _OMEGAS and _OMEGAS[0][0] is readouts and _OMEGAS[0][1] == names:
+        return _OMEGAS[0][2]
+    omega = omega_from_readouts(readouts, names)
+    _OMEGAS[:] = [(readouts, names, omega)]
+    return omega
 
 
 def _estimate(src: Sources, params: dict
@@ -571,7 +583,7 @@ def rigid_translation_component(src: Sources, space: Space, params: dict
     """
     n = src.n
     nan = Votes((np.full((n, 1), np.nan), np.full((n, 1), np.nan)), distinct=True)
-    omega = omega_from_readouts(src.readouts, params["omega"])
+    omega = _omega_once(src.readouts, params["omega"])
     if omega is None or n == 0:
         return nan
     got = _rho(src, params)

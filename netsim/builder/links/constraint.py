@@ -376,6 +376,9 @@ class ConstraintLinks(LinkFamily):
         if src.n:
             step = max(1, self.chunk // max(1, self.n_links // max(1, self.source.size)))
             scatter = _Scatter(self, size) if compiled else None
+            if src.whole is None and src.n > step:  # positions among all: once, not per chunk
+                src = Sources(src.values, src.coords, src.weight, src.index, src.readouts,
+                              src, np.arange(src.n))
             for start in range(0, src.n, step):
                 sub = _take(src, slice(start, start + step))
                 if compiled:
