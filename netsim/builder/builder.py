@@ -28,19 +28,12 @@ class Model:
     masks: list[MaskLinks] = field(default_factory=list)
     readouts: dict[str, object] = field(default_factory=dict)
 
-    def graph(self) -> nx.DiGraph:
-        """Populations as nodes, link families as edges (source -> target)."""
-        g = nx.MultiDiGraph()
-        g.add_nodes_from(self.populations)
-        for name, link in self.links.items():
-            g.add_edge(link.source.name, link.target.name, key=name, kind=link.spec.kind)
-        for m in self.masks:
-            g.add_edge(m.source.name, m.family.target.name, key=m.name, kind="mask")
-        for name, link in self.links.items():  # b1* of a decomposition reaches the target
-            for r in getattr(link, "readouts", {}).values():
-                g.add_edge(r.source.name, link.target.name, key=f"{r.name}>{name}",
-                           kind="readout")
-        return g
+    def graph(self) -> nx.MultiDiGraph:
+        """Populations as nodes, link families as edges (source -> target), with unit and
+        link counts: :func:`netsim.builder.graph.network_graph` of the built model."""
+        from netsim.builder.graph import network_graph
+
+        return network_graph(self.spec, model=self)
 
     def pipeline_depth(self) -> dict[str, int]:
         """Steps after an input change before each population can reflect it.
@@ -117,6 +110,10 @@ def build(spec: NetworkSpec, retina: tuple[int, int] | None = None,
             vf = ls.params.get("values_from")
             readouts[name] = LINK_KINDS[ls.kind].cls(ls, pops[ls.source],
                                                      pops[vf] if vf else None)
+    for name, ro in readouts.items():  # coarse-to-fine: a readout of offsets reads its base
+        base = spec.links[name].params.get("offset_by")
+        if base is not None:
+            ro.offset_by = readouts[base]
     for name, ls in spec.links.items():
         if LINK_KINDS[ls.kind].targets_link or LINK_KINDS[ls.kind].no_target:
             continue
@@ -143,9 +140,12 @@ def build(spec: NetworkSpec, retina: tuple[int, int] | None = None,
         site.links.append(family)
         tgt.sources.update(getattr(family, "upstream", {src.name}))
         links[name] = family
-    for ls in spec.links.values():
+    for name, ls in spec.links.items():
         if LINK_KINDS[ls.kind].targets_link:
-            masks.append(LINK_KINDS[ls.kind].cls(ls, pops[ls.source], links[ls.target]))
+            try:
+                masks.append(LINK_KINDS[ls.kind].cls(ls, pops[ls.source], links[ls.target]))
+            except NetsimError as exc:
+                raise _located(exc, spec, ("links", name)) from None
     return Model(spec, pops, links, masks, readouts)
 
 

@@ -114,6 +114,9 @@ def _scalar(node: Scalar) -> dict:
             out["enum"] = sorted(names, key=str) + ([None] if node.nullable else [])
     elif t == "int":
         out["type"] = _types(["integer"], node.nullable)
+    elif t == "quantity":
+        # A number, a fraction string, or an expression over stimulus quantities.
+        out["type"] = _types(["number", "string"], node.nullable)
     elif t == "float":
         # A number, or a string such as "1/6": `pattern` applies to strings only and the
         # bounds to numbers only, so one schema states both.
@@ -121,7 +124,7 @@ def _scalar(node: Scalar) -> dict:
         out["pattern"] = FRACTION_PATTERN
     else:  # pragma: no cover - schema bug
         raise AssertionError(f"unknown scalar type {t}")
-    if t in ("int", "float"):
+    if t in ("int", "float", "quantity"):
         if node.minimum is not None:
             out["minimum"] = node.minimum
         if node.exclusive_minimum is not None:
@@ -277,7 +280,7 @@ def json_schema(node: Node, *, variant_doc: VariantDoc = default_variant_doc) ->
         return _annotate(array, node, node.default)
     if isinstance(node, Map):
         out = {"type": _types(["object"], node.nullable),
-               "propertyNames": {"pattern": node.key_pattern},
+               "propertyNames": {"pattern": node.editor_key_pattern or node.key_pattern},
                "additionalProperties": convert(node.value)}
         return _annotate(out, node, node.default)
     if isinstance(node, Obj):
@@ -307,8 +310,8 @@ def document_schema(kind: str) -> dict:
     Examples
     --------
     >>> s = document_schema("network")
-    >>> s["$schema"], sorted(s["required"])
-    ('https://json-schema.org/draft/2020-12/schema', ['name', 'populations'])
+    >>> s["$schema"], sorted(s["required"]), s["else"]
+    ('https://json-schema.org/draft/2020-12/schema', ['name'], {'required': ['populations']})
     >>> "p_unit" in s["properties"]["populations"]["additionalProperties"][
     ...     "properties"]["unit"]["properties"]["function"]["enum"]
     True
@@ -317,6 +320,12 @@ def document_schema(kind: str) -> dict:
 
     _ensure_builtins()
     body = json_schema(_root(kind))
+    if kind == "network":
+        # A network that extends another may leave its populations to the base
+        # (netsim.spec.expand); the loader checks the merged network.
+        body["required"] = [k for k in body["required"] if k != "populations"]
+        body["if"] = {"required": ["extends"]}
+        body["else"] = {"required": ["populations"]}
     return {
         "$schema": DIALECT,
         "title": f"netsim {kind} file",

@@ -22,6 +22,7 @@ from netsim.registry import (
     _ensure_builtins,
     link_kind_names,
 )
+from netsim.spec.expand import expand_network
 from netsim.spec.schema import (
     Context,
     List,
@@ -40,8 +41,15 @@ DEFAULT_MAX_BYTES = 2 * 1024**3
 # ----------------------------------------------------------------------------- schema
 
 NAME = Scalar("str", doc="A name: letters, digits and _.")
-RANGE = List(Scalar("float"), min_items=2, max_items=2,
-             doc="[low, high] of the axis; bin centres run from low to high inclusive.")
+RANGE = List(Scalar("quantity", doc="A number, or an expression over stimulus quantities "
+                                     "(width, height, diagonal, focal_length, n_frames, "
+                                     "n_records, speed_max, distance_max), e.g. "
+                                     "2 * width, resolved when the network is built for a "
+                                     "stimulus."),
+             min_items=2, max_items=2,
+             doc="[low, high] of the axis; bin centres run from low to high inclusive. "
+                 "Either may be an expression over stimulus quantities "
+                 "(docs/your-data.md): the space then follows the data.")
 AXIS = Obj(
     {
         "name": Scalar("str", doc="Axis name, e.g. omega_y (used in plots and readouts)."),
@@ -81,6 +89,14 @@ SITE = Obj(
     },
     doc="A named input port of the units.",
 )
+# foreach and extends are resolved before validation (netsim.spec.expand); they are in the
+# schema so that editors know them.
+FOREACH = Map(List(Scalar("any", doc="A value: a name or a number."), min_items=1),
+              default=None, nullable=True,
+              doc="Repeat this entry once per value (per combination of values, for several "
+                  "variables): <var> in its name and in its strings is replaced by the value, "
+                  "e.g. foreach: {k: [x, y, z]} with the name T<k>.")
+TEMPLATE_NAME = r"^([A-Za-z_]|<[A-Za-z_][A-Za-z0-9_]*>)([A-Za-z0-9_]|<[A-Za-z_][A-Za-z0-9_]*>)*$"
 _POP_COMMON = {
     "fields": List(NAME, default=None, min_items=1, nullable=True,
                    doc="Named state fields of each unit (a variable record). Default: "
@@ -91,6 +107,7 @@ _POP_COMMON = {
     "unit": UNIT,
     "sites": Map(SITE, default={}, doc="Named sites (input ports)."),
     "doc": Scalar("str", default="", doc="Free text."),
+    "foreach": FOREACH,
 }
 POPULATION = Tagged(
     "kind",
@@ -117,6 +134,7 @@ LINK = Tagged(
                      doc="Target 'population.site' (for mask: a link family name; a readout "
                          "has none)."),
         "doc": Scalar("str", default="", doc="Free text."),
+        "foreach": FOREACH,
     },
     doc="A family of links declared once.",
     tag_doc="Name of a registered link kind.",
@@ -130,8 +148,14 @@ NETWORK = Obj(
         "retina": Scalar("any", default="input",
                          doc="[H, W] of retinotopic populations, or 'input' to take it from "
                              "the stimulus."),
-        "populations": Map(POPULATION, doc="The populations, by name."),
-        "links": Map(LINK, default={}, doc="The link families, by name."),
+        "extends": Scalar("str", default=None, nullable=True,
+                          doc="A network file (read from this file's folder) that this one "
+                              "extends: an entry here replaces the base's entry of that name "
+                              "whole, null removes one, other keys replace the base's."),
+        "populations": Map(POPULATION, doc="The populations, by name.",
+                           editor_key_pattern=TEMPLATE_NAME),
+        "links": Map(LINK, default={}, doc="The link families, by name.",
+                     editor_key_pattern=TEMPLATE_NAME),
     },
     doc="A netsim network file.",
 )
@@ -184,6 +208,16 @@ class NetworkSpec:
     file: str | None = None
     # Line numbers of the network's keys, so build-time errors can name a line too.
     lines: LineMap | None = field(default=None, compare=False, repr=False)
+    # The data as declared (foreach and extends expanded, overrides applied, no defaults
+    # filled in): what `netsim validate --expand` prints.
+    declared: Mapping[str, Any] | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def sized_from_data(self) -> list[tuple[str, int]]:
+        """``(population, axis index)`` of every axis whose range is an expression over
+        stimulus quantities, still to be resolved (:func:`resolve_network`)."""
+        return [(name, i) for name, p in self.populations.items()
+                for i, a in enumerate(p.axes) if any(isinstance(v, str) for v in a["range"])]
 
     def shape_of(self, pop: str, retina: tuple[int, int] | None = None) -> tuple[int, ...]:
         p = self.populations[pop]
@@ -222,8 +256,14 @@ def network_from_data(data: Any, lines: LineMap | None = None, file: str | None 
     >>> spec.shape_of("a")
     (4, 4)
     """
+    data, lines = expand_network(data, lines, file)
     ctx = Context(lines, file)
     d = check(data, NETWORK, (), ctx)
+    # Resolved above: not part of the network any more.
+    d.pop("extends", None)
+    for section in ("populations", "links"):
+        for entry in d[section].values():
+            entry.pop("foreach", None)
     retina = d["retina"]
     if retina != "input":
         if (not isinstance(retina, list) or len(retina) != 2
@@ -271,6 +311,8 @@ def network_from_data(data: Any, lines: LineMap | None = None, file: str | None 
         for i, a in enumerate(axes):
             lo, hi = a["range"]
             apath = path + (("axes", i) if p["kind"] == "parameter" else ("axis",))
+            if isinstance(lo, str) or isinstance(hi, str):
+                continue  # sized from the data: checked when resolved (resolve_network)
             if not hi > lo:
                 raise ctx.error(apath + ("range",), f"expected low < high, found [{lo}, {hi}]")
         names = [a["name"] for a in axes]
@@ -316,7 +358,7 @@ def network_from_data(data: Any, lines: LineMap | None = None, file: str | None 
         links[name] = LinkSpec(name, link["kind"], src, target, site, frozen(params))
 
     spec = NetworkSpec(d["name"], d["dtype"], retina, MappingProxyType(pops),
-                       MappingProxyType(links), frozen(d), file, lines)
+                       MappingProxyType(links), frozen(d), file, lines, frozen(data))
     # Kind-specific checks (field names, shapes, weight lengths) belong to each link kind.
     for name, link in links.items():
         cls = LINK_KINDS[link.kind].cls
@@ -325,6 +367,57 @@ def network_from_data(data: Any, lines: LineMap | None = None, file: str | None 
             check_fn(spec, link, lambda key, msg, _n=name: ctx.error(("links", _n) + key, msg))
     _check_site_fields(spec, ctx)
     return spec
+
+
+def resolve_network(spec: NetworkSpec, quantities: Mapping[str, float | None]
+                    ) -> NetworkSpec:
+    """``spec`` with every axis range that names stimulus quantities evaluated for
+    ``quantities`` (:mod:`netsim.spec.quantities`); ``spec`` itself when there are none.
+
+    An expression that names a quantity the stimulus lacks, or a range that comes out
+    empty, is a one-line error naming the axis's line.
+
+    Examples
+    --------
+    >>> spec = network_from_data({"name": "n", "populations": {"foe": {
+    ...     "kind": "parameter", "axes": [
+    ...         {"name": "x", "range": ["-width", "2 * width"], "bins": 5}]}}})
+    >>> spec.sized_from_data
+    [('foe', 0)]
+    >>> resolve_network(spec, {"width": 64}).populations["foe"].axes[0]["range"]
+    (-64.0, 128.0)
+    >>> resolve_network(spec, {"width": 0})
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: populations.foe.axes.0.range: sized from the data as ...
+    """
+    from netsim.spec.quantities import evaluate, names_in
+    from netsim.spec.schema import thawed
+
+    todo = spec.sized_from_data
+    if not todo:
+        return spec
+    data = thawed(spec.declared if spec.declared is not None else spec.raw)
+    ctx = Context(spec.lines, spec.file)
+    for pop, i in todo:
+        p = spec.populations[pop]
+        path = ("populations", pop) + (("axes", i) if p.kind == "parameter" else ("axis",))
+        axis = data["populations"][pop]["axes"][i] if p.kind == "parameter" \
+            else data["populations"][pop]["axis"]
+        exprs = list(p.axes[i]["range"])
+        try:
+            values = [evaluate(e, quantities) if isinstance(e, str) else float(e)
+                      for e in exprs]
+        except ValueError as exc:
+            raise ctx.error(path + ("range",), f"sized from the data as {exprs}: "
+                            f"{exc}") from None
+        if not values[1] > values[0]:
+            used = sorted({n for e in exprs if isinstance(e, str) for n in names_in(e)})
+            given = ", ".join(f"{n}={quantities.get(n)!r}" for n in used)
+            raise ctx.error(path + ("range",), f"sized from the data as {exprs} = "
+                            f"{values} for this stimulus ({given}); expected low < high")
+        axis["range"] = values
+    return network_from_data(data, spec.lines, spec.file)
 
 
 def _check_site_fields(spec: NetworkSpec, ctx: Context) -> None:

@@ -9,8 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import ROOT
-from test_hough_line import line_network
+from conftest import ROOT, line_network
 from test_kernels import assert_bits_equal, needs_numba
 
 import netsim
