@@ -13,7 +13,8 @@ setup(
               "netsim.configs"],
     package_dir={"netsim.networks": "networks", "netsim.configs": "configs"},
     # configs/sweeps/*.yaml: the shipped sweep files (netsim sweep NAME), whose `config:
-    # ../NAME.yaml` resolves beside them in the wheel as in a checkout.
-    package_data={"netsim.networks": ["*.yaml"], "netsim.configs": ["*.yaml",
-                                                                     "sweeps/*.yaml"]},
+    # ../NAME.yaml` resolves beside them in the wheel as in a checkout; kernels/costs.json:
+    # the measured per-kernel costs behind netsim validate's time estimate.
+    package_data={"netsim.networks": ["*.yaml"], "netsim.configs": ["*.yaml", "sweeps/*.yaml"],
+                  "netsim.kernels": ["costs.json"]},
 )
