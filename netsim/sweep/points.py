@@ -218,8 +218,11 @@ def import_module(name: str, base: Path | None = None) -> None:
 
 
 def _read_files(folder: Path) -> dict[str, bytes]:
+    from netsim.rundir import LOCK_NAME
+
+    # The run's lock file guards the folder while it runs; the point's folder needs none.
     return {p.relative_to(folder).as_posix(): p.read_bytes()
-            for p in sorted(folder.rglob("*")) if p.is_file()}
+            for p in sorted(folder.rglob("*")) if p.is_file() and p.name != LOCK_NAME}
 
 
 def execute(task: Mapping[str, Any]) -> dict:

@@ -102,12 +102,13 @@ def rigid_noise(exp, out: Path, params: Mapping[str, Any], seed: int | None) -> 
                            "(netsim.analysis.foe.with_outliers, seeded by the point's seed)."),
     "flow": Scalar("str", default="truth", choices=("truth", "network"),
                    doc="truth: the stimulus's exact flow, written into population flow, "
-                       "then 4 steps; network: the config's own flow after its run.steps "
+                       "then the config's run.steps; network: the config's own flow after "
+                       "its run.steps "
                        "(Horn-Schunck), no outliers."),
 })
 def foe_outliers(exp, out: Path, params: Mapping[str, Any], seed: int | None) -> dict:
     """FOE error in px (``error_px``) of one method on one flow field: the stimulus's
-    exact flow with a fraction of random vectors (the network then steps 4 times), or the
+    exact flow with a fraction of random vectors (the network then steps run.steps), or the
     network's own Horn-Schunck flow; the baselines see the same vectors.
 
     Examples
@@ -135,7 +136,7 @@ def foe_outliers(exp, out: Path, params: Mapping[str, Any], seed: int | None) ->
         if method == "network":
             pop = sim.model.populations["flow"]
             pop.state[0], pop.state[1] = flow[..., 0], flow[..., 1]
-            sim.step(4)
+            sim.step(int(exp.config["run"]["steps"]))  # the network's pipeline depth
     if method == "network":
         est = sim.model.readouts["foe_star"].read().best
     else:

@@ -255,7 +255,7 @@ def test_checker_reports_a_lower_layer_importing_a_higher_one(layers, source, li
     bad = _check({"netsim.spec.schema": source}, layers)
     assert len(bad) == 1, bad
     assert bad[0].startswith(f"netsim.spec.schema:{line} imports netsim.cli")
-    assert "spec/schema (layer 2) may not import cli (layer 11)" in bad[0]
+    assert f"spec/schema (layer 2) may not import cli (layer {layers.layer['cli']})" in bad[0]
 
 
 def test_checker_allows_a_lower_layer_and_reports_a_same_layer_row(layers):
