@@ -59,8 +59,8 @@ populations:
     kind: parameter
     doc: H(d_foe_x, d_foe_y) around the coarse maximum; every flow vector votes along its line.
     axes:
-      - {name: d_foe_x, range: [-0.03 * diagonal, 0.03 * diagonal], bins: 241, units: px}
-      - {name: d_foe_y, range: [-0.03 * diagonal, 0.03 * diagonal], bins: 241, units: px}
+      - {name: d_foe_x, range: [-0.03 * diagonal, 0.03 * diagonal], bins: 121, units: px}
+      - {name: d_foe_y, range: [-0.03 * diagonal, 0.03 * diagonal], bins: 121, units: px}
     unit: {function: accumulator, mode: replace}   # re-voted as the coarse readout settles
     sites: {votes: {function: sum}}
 links:
