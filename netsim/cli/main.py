@@ -119,6 +119,24 @@ def _parser() -> argparse.ArgumentParser:
                     help="folder of experiment1.yaml and experiment2.yaml (default: ./configs, "
                          "else the shipped configs)")
     _add_list_and_graph(sub)
+
+    sh = sub.add_parser("show", help="an interactive stepper window: step, run/pause, reset, "
+                        "pick a population and field, click a unit to inspect it")
+    sh.add_argument("target", metavar="CONFIG|RUN_DIR",
+                    help="a config (or shipped config name), or a run directory")
+    sh.add_argument("--step", type=_nonneg, default=None, metavar="K",
+                    help="start from the state after K steps (as for inspect)")
+    sh.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V",
+                    help="override a config or network value by key path (repeatable)")
+    sh.add_argument("--population", default=None, metavar="POP",
+                    help="the population shown first (default: the input population)")
+    sh.add_argument("--field", default=None, help="the field shown first (default: flow as "
+                    "arrows, else the output)")
+    sh.add_argument("--save-frames", default=None, metavar="DIR",
+                    help="no window: write what it would show after each of --steps steps "
+                         "as DIR/step_KKKK.png, then exit")
+    sh.add_argument("--steps", type=_nonneg, default=None, metavar="N",
+                    help="steps to take with --save-frames (required with it)")
     return p
 
 
@@ -138,7 +156,8 @@ def main(argv: list[str] | None = None) -> int:
         return {"validate": cmd_validate, "run": cmd_run, "step": cmd_step,
                 "inspect": cmd_inspect, "plot": cmd_plot, "schema": cmd_schema,
                 "new": cmd_new, "figures": cmd_figures, "list": cmd_list,
-                "graph": cmd_graph, "animate": cmd_animate}[args.command](args) or 0
+                "graph": cmd_graph, "animate": cmd_animate,
+                "show": cmd_show}[args.command](args) or 0
     except NetsimError as exc:
         sys.stderr.write(f"netsim: error: {exc.one_line()}\n")
         return 2
@@ -340,6 +359,29 @@ def cmd_animate(args) -> int:
     out, n = animate_run(args.run_dir, args.population, args.out, field=args.field,
                          fps=args.fps)
     print(f"wrote {out} ({n} frames)")
+    return 0
+
+
+def cmd_show(args) -> int:
+    from netsim.cli.looking import open_target
+    from netsim.viz.stepper import Stepper, interactive_backend
+
+    if args.save_frames is None and args.steps is not None:
+        raise NetsimError("--steps goes with --save-frames DIR", key="--steps")
+    if args.save_frames is not None:
+        if args.steps is None:
+            raise NetsimError("--save-frames needs --steps N", key="--save-frames")
+        if Path(args.save_frames).exists() and not Path(args.save_frames).is_dir():
+            raise NetsimError("not a folder", key="--save-frames", file=args.save_frames)
+    else:
+        interactive_backend()  # before building: no window, nothing to do
+    sim = open_target(args.target, args.step, args.overrides)
+    st = Stepper(sim, args.population, args.field)
+    if args.save_frames is None:
+        st.show()
+        return 0
+    paths = st.save_frames(args.save_frames, args.steps)
+    print(f"wrote {len(paths)} frames to {args.save_frames}")
     return 0
 
 
