@@ -29,9 +29,9 @@ from netsim.viz.maps import plot_field, plot_flow
 from netsim.viz.masks import plot_mask
 
 #: Lines of a unit's inspection shown in the text panel (the rest is elided).
-PANEL_LINES = 26
+PANEL_LINES = 40
 #: Characters per line of the text panel (longer lines end in an ellipsis).
-PANEL_WIDTH = 96
+PANEL_WIDTH = 92
 #: Milliseconds between steps while running in a window.
 RUN_INTERVAL_MS = 50
 
@@ -276,8 +276,9 @@ class Stepper:
     def _draw_text(self) -> None:
         fig = self.fig
         if getattr(self, "_text", None) is None:
-            self._text = fig.text(0.6, 0.52, "", family="monospace", fontsize=7, va="top",
+            self._text = fig.text(0.6, 0.7, "", family="monospace", fontsize=7, va="top",
                                   ha="left")
+        self._text.set_y(getattr(self, "_panel_top", 0.7))
         if self.report is None:
             body = "click a unit of the image to inspect it"
         else:
@@ -322,6 +323,7 @@ class Stepper:
         rf.on_clicked(lambda f: self.select(self.population, None if f.startswith("(")
                                             else f))
         self._widgets["field"] = rf
+        self._panel_top = 0.92 - max(h, hf) - 0.04  # the text panel starts below them
         if not getattr(self, "_connected", False):
             fig.canvas.mpl_connect("button_press_event", self._on_press)
             self._connected = True
