@@ -16,6 +16,7 @@ sources it cut over its population's image.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from pathlib import Path
 
@@ -99,15 +100,18 @@ class Stepper:
         self._changed()
 
     def run(self, n: int | None = None) -> None:
-        """Step until :meth:`pause` or ``n`` steps (default: the config's ``run.steps``
-        less those done, at least 1).  In a window a matplotlib timer takes the steps, so
-        the window stays responsive; headless they are taken here, one at a time, and
-        :attr:`on_step` (or anything it calls, such as :meth:`pause`) runs after each."""
-        if n is None:
+        """Step until :meth:`pause` or ``n`` steps.  In a window a matplotlib timer takes
+        the steps, so the window stays responsive, and ``n=None`` runs until paused (the
+        "run" button); headless the steps are taken here, one at a time, with
+        :attr:`on_step` (which may call :meth:`pause`) after each, and ``n=None`` means the
+        config's ``run.steps`` less those done (at least 1), so a notebook never hangs."""
+        if n is None and self.live:
+            n = math.inf
+        elif n is None:
             exp = getattr(self.sim, "experiment", None)
             total = int(exp.config["run"]["steps"]) if exp is not None else self.step_n
             n = max(1, total - self.n_steps)
-        self._remaining = int(n)
+        self._remaining = n
         self.running = self._remaining > 0
         if not self.running:
             return
@@ -295,6 +299,7 @@ class Stepper:
 
         fig = self.fig
         for w in self._widgets.values():
+            w.disconnect_events()
             w.ax.remove()
         self._widgets = {}
         actions = [("step", lambda _: self.step()),
