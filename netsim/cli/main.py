@@ -1,7 +1,13 @@
 """``netsim``: validate, run, step, inspect, plot, list and graph networks.
 
 Exit codes: 0 success, 2 invalid input (config, data, arguments; one line on stderr),
-1 anything else (a netsim bug keeps its traceback).
+1 anything else (a netsim bug keeps its traceback) and Ctrl-C (one line, no traceback;
+files are written atomically, so none is left half-written).
+
+Plugins: every command takes ``--import MODULE`` (a module name or a ``.py`` file, may be
+repeated); the environment variable ``NETSIM_IMPORT`` (modules separated by ``:`` or ``,``)
+and installed packages' entry points in the group ``netsim.plugins`` are imported too, so
+the unit functions, link kinds and relations they register can be named in YAML.
 """
 
 from __future__ import annotations
@@ -25,7 +31,18 @@ def _parser() -> argparse.ArgumentParser:
     p = _Parser(prog="netsim", description="Feldman-Ballard connectionist network simulator.")
     p.add_argument("--version", action="version", version=_version(),
                    help="print netsim's version and exit")
+    plugins = argparse.ArgumentParser(add_help=False)
+    plugins.add_argument("--import", dest="imports", action="append", default=[],
+                         metavar="MODULE", help="import MODULE (a name or a .py file) first, "
+                         "so the unit functions, link kinds and relations it registers can "
+                         "be used (also: NETSIM_IMPORT, entry points netsim.plugins)")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add = sub.add_parser
+
+    def add_parser(*a, **k):
+        return _add(*a, parents=[plugins], **k)
+
+    sub.add_parser = add_parser
 
     v = sub.add_parser("validate", help="validate network and config files")
     v.add_argument("paths", nargs="+", metavar="PATH",
@@ -37,15 +54,22 @@ def _parser() -> argparse.ArgumentParser:
                         "applied) as plain YAML, instead of the summary")
 
     r = sub.add_parser("run", help="run a config into a run directory")
-    r.add_argument("config", help="a config file, or the name of a shipped config "
-                   "(experiment1, foe_plane, hs_sinusoid1, ...)")
-    r.add_argument("--out", default=None, help="run directory (default: runs/<config name>)")
+    r.add_argument("config", nargs="?", default=None,
+                   help="a config file, or the name of a shipped config (experiment1, "
+                   "foe_plane, hs_sinusoid1, ...); with --resume optional (the run's own "
+                   "config.resolved.yaml is used; a CONFIG given must describe the same run)")
+    r.add_argument("--out", default=None, help="run directory (default: runs/<config name>); "
+                   "must be new or empty")
+    r.add_argument("--force", action="store_true",
+                   help="replace the run already in --out (its files are removed first)")
     r.add_argument("--set", dest="overrides", action="append", default=[], metavar="K=V",
                    help="override a config or network value by key path")
     r.add_argument("--steps", type=_nonneg, default=None,
                    help="steps to run now (default: the config's run.steps, less any done)")
     r.add_argument("--resume", default=None, metavar="DIR",
-                   help="continue from DIR/checkpoint.npz (writes into DIR)")
+                   help="continue the run in DIR from its checkpoint, with its own "
+                   "config.resolved.yaml; --set may change only run.steps, run.progress, "
+                   "run.checkpoint_every, run.kernels")
     r.add_argument("--no-progress", action="store_true", help="no progress bar")
 
     s = sub.add_parser("step", help="step a config, printing a summary of a population")
@@ -92,14 +116,12 @@ def _parser() -> argparse.ArgumentParser:
     an.add_argument("--fps", type=float, default=5.0, help="frames per second (default 5)")
     an.add_argument("--out", required=True, metavar="GIF", help="the .gif file to write")
 
-    sc = sub.add_parser("schema", help="print or write the JSON Schema of network or config "
-                        "files (for editors)")
-    sc.add_argument("kind", choices=("network", "config"), help="network or config files")
+    sc = sub.add_parser("schema", help="print or write the JSON Schema of network, config or "
+                        "sweep files (for editors)")
+    sc.add_argument("kind", choices=("network", "config", "sweep"),
+                    help="network, config or sweep files")
     sc.add_argument("--out", default=None, metavar="FILE",
                     help="write the schema to FILE atomically (default: print it)")
-    sc.add_argument("--import", dest="imports", action="append", default=[],
-                    metavar="MODULE", help="import MODULE (a name or a .py file) first, so "
-                    "the unit functions, link kinds and relations it registers appear")
 
     n = sub.add_parser("new", help="write a commented starting network or config file")
     n.add_argument("kind", choices=("network", "config"), help="which file to start")
@@ -137,7 +159,36 @@ def _parser() -> argparse.ArgumentParser:
                          "as DIR/step_KKKK.png, then exit")
     sh.add_argument("--steps", type=_nonneg, default=None, metavar="N",
                     help="steps to take with --save-frames (required with it)")
+    _sweep_parser(sub)
     return p
+
+
+def _sweep_parser(sub) -> None:
+    sw = sub.add_parser("sweep", help="run a parameter sweep (restartable) on local cores "
+                        "or a Dask cluster")
+    sw.add_argument("sweep", metavar="SWEEP.yaml", help="a sweep file (docs/sweeps.md), or "
+                    "the name of a shipped one (noise_ratio, foe_outliers, ...)")
+    sw.add_argument("--out", default=None, metavar="DIR",
+                    help="output folder (default: sweeps/<sweep name>); finished points "
+                         "there are skipped")
+    sw.add_argument("--workers", type=_positive, default=None, metavar="N",
+                    help="worker processes (default: the usable cores; 1: in this process)")
+    sw.add_argument("--scheduler", choices=("local", "dask"), default="local",
+                    help="local: a process pool; dask: a distributed.LocalCluster, or the "
+                         "scheduler at --address")
+    sw.add_argument("--address", default=None, metavar="tcp://HOST:PORT",
+                    help="a running Dask scheduler (with --scheduler dask)")
+    sw.add_argument("--plot-dir", default=None, metavar="DIR",
+                    help="also write the sweep's plot and summary tables into DIR (as "
+                         "NAME.png and NAME.md)")
+    sw.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def _positive(text: str) -> int:
+    n = _nonneg(text)
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a number >= 1, found {n}")
+    return n
 
 
 def _nonneg(text: str) -> int:
@@ -151,16 +202,66 @@ def _nonneg(text: str) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = _parser().parse_args(argv)
     try:
-        return {"validate": cmd_validate, "run": cmd_run, "step": cmd_step,
-                "inspect": cmd_inspect, "plot": cmd_plot, "schema": cmd_schema,
-                "new": cmd_new, "figures": cmd_figures, "list": cmd_list,
-                "graph": cmd_graph, "animate": cmd_animate,
-                "show": cmd_show}[args.command](args) or 0
+        args = _parser().parse_args(argv)
+        try:
+            load_plugins(args.imports)
+            return {"validate": cmd_validate, "run": cmd_run, "step": cmd_step,
+                    "inspect": cmd_inspect, "plot": cmd_plot, "schema": cmd_schema,
+                    "new": cmd_new, "figures": cmd_figures, "list": cmd_list,
+                    "graph": cmd_graph, "animate": cmd_animate,
+                    "sweep": cmd_sweep, "show": cmd_show}[args.command](args) or 0
+        except NetsimError as exc:
+            sys.stderr.write(f"netsim: error: {exc.one_line()}\n")
+            return 2
+    except KeyboardInterrupt:
+        # Every file is written atomically: an interrupted write left its target as it was.
+        sys.stderr.write("netsim: interrupted (Ctrl-C); no file was left half-written\n")
+        return 1
+
+
+#: Environment variable naming plugin modules to import (``:`` or ``,`` between them).
+IMPORT_ENV = "NETSIM_IMPORT"
+#: Entry point group of installed plugin packages.
+PLUGIN_GROUP = "netsim.plugins"
+
+
+def load_plugins(imports: list[str] = ()) -> list[str]:
+    """Import the plugin modules: entry points of group ``netsim.plugins``, then
+    ``$NETSIM_IMPORT``, then ``imports`` (``--import``); return the names imported.
+
+    Examples
+    --------
+    >>> import os
+    >>> os.environ.pop("NETSIM_IMPORT", None) and None
+    >>> "netsim.builder.units" in load_plugins(["netsim.builder.units"])
+    True
+    >>> load_plugins(["no_such_plugin_xyz"])
+    Traceback (most recent call last):
+    ...
+    netsim.errors.NetsimError: --import: cannot import 'no_such_plugin_xyz': ...
+    """
+    import os
+    from importlib.metadata import entry_points
+
+    from netsim.spec.jsonschema import import_modules
+
+    done = []
+    for ep in entry_points(group=PLUGIN_GROUP):
+        try:
+            ep.load()
+        except Exception as exc:  # noqa: BLE001 - a broken installed plugin is named
+            raise NetsimError(f"cannot load plugin '{ep.name}' ({ep.value}) of entry point "
+                              f"group {PLUGIN_GROUP}: {type(exc).__name__}: {exc}",
+                              key="--import") from None
+        done.append(ep.value)
+    env = [m.strip() for m in re.split(r"[,:]", os.environ.get(IMPORT_ENV, "")) if m.strip()]
+    try:
+        import_modules(env)
     except NetsimError as exc:
-        sys.stderr.write(f"netsim: error: {exc.one_line()}\n")
-        return 2
+        raise NetsimError(exc.message, file=exc.file, key=IMPORT_ENV) from None
+    import_modules(list(imports))
+    return done + env + list(imports)
 
 
 # ---------------------------------------------------------------------------- commands
@@ -190,13 +291,34 @@ def _is_network(path: str) -> bool:
     return score(net_only) > score(cfg_only)
 
 
+def _is_sweep(path: str) -> bool:
+    """A sweep file names a base ``config`` and no ``network``."""
+    from netsim.spec.yamlio import load_yaml
+
+    data, _ = load_yaml(path)
+    return isinstance(data, dict) and "config" in data and "network" not in data
+
+
+def _validate_sweep(path: str) -> None:
+    from netsim.sweep.runner import prepare
+    from netsim.sweep.spec import load_sweep
+
+    spec = load_sweep(path)
+    tasks = prepare(spec)  # every point's config and parameters
+    print(f"ok {path}: sweep '{spec.name}': {len(tasks)} points of point function "
+          f"'{spec.data['point']['function']}'")
+
+
 def cmd_validate(args) -> int:
     from netsim.experiment import simulator_for
+    from netsim.kernels.costs import describe
     from netsim.spec.config import load_config, load_network, parse_set
     from netsim.spec.network import DEFAULT_MAX_BYTES, check_size
 
     for path in map(str, map(shipped.resolve, args.paths)):
-        if _is_network(path):
+        if _is_sweep(path):
+            _validate_sweep(path)
+        elif _is_network(path):
             overrides = [(*parse_set(o), ("--set", None)) for o in args.overrides]
             spec = load_network(path, overrides)
             if args.expand:
@@ -219,7 +341,8 @@ def cmd_validate(args) -> int:
             print(f"ok {path}: config '{exp.name}' -> network '{exp.network.name}': "
                   f"{m.n_units:,} units, {m.n_links:,} links, {m.state_bytes:,} bytes of "
                   f"state; pipeline depth {max(m.pipeline_depth().values(), default=0)}"
-                  + _decomposition_text(exp.network) + _graph_text(m.spec, m))
+                  + _decomposition_text(exp.network) + _graph_text(m.spec, m) + "; "
+                  + describe(m))
     return 0
 
 
@@ -259,19 +382,35 @@ def _graph_text(spec, model=None) -> str:
 
 
 def cmd_run(args) -> int:
-    from netsim.rundir import run_experiment
+    from netsim.rundir import check_out, resume_config, run_experiment
     from netsim.spec.config import load_config
 
-    exp = load_config(shipped.resolve(args.config, ("configs",)), args.overrides)
-    out = args.resume or args.out or str(Path("runs") / exp.name)
-    if args.resume and args.out and Path(args.out) != Path(args.resume):
-        raise NetsimError("--resume writes into the directory it resumes; leave out --out",
-                          key="--out")
-    if args.resume and not (Path(args.resume) / "checkpoint.npz").is_file():
-        raise NetsimError("no checkpoint.npz there; expected a run directory",
-                          key="--resume", file=args.resume)
-    result = run_experiment(exp, out, steps=args.steps, resume=bool(args.resume),
-                            progress=False if args.no_progress else None)
+    if args.resume is not None:
+        if args.out is not None and Path(args.out) != Path(args.resume):
+            raise NetsimError("--resume writes into the directory it resumes; leave out --out",
+                              key="--out")
+        if args.force:
+            raise NetsimError("--force replaces a run, --resume continues one; choose one",
+                              key="--force")
+        out = args.resume
+        check_out(out, resume=True)
+        config = shipped.resolve(args.config, ("configs",)) if args.config else None
+        exp = resume_config(out, config, args.overrides)
+    else:
+        if args.config is None:
+            raise NetsimError("give a CONFIG to run (or --resume RUN to continue one)",
+                              key="CONFIG")
+        if args.out is not None:
+            check_out(args.out, force=args.force)  # before the config is even read
+        config = shipped.resolve(args.config, ("configs",))
+        if Path(config).is_file() and _is_network(str(config)):
+            raise NetsimError("is a network file; netsim run takes a config that names it "
+                              "(network: FILE); `netsim new config NAME --network FILE` "
+                              "writes one", file=str(config))
+        exp = load_config(config, args.overrides)
+        out = args.out if args.out is not None else _default_out(exp)
+    result = run_experiment(exp, out, steps=args.steps, resume=args.resume is not None,
+                            progress=False if args.no_progress else None, force=args.force)
     metrics = result.get("metrics") or {}
     bits = [f"{k}={metrics[k]:.4g}" for k in ("aae_deg", "epe", "density")
             if isinstance(metrics.get(k), (int, float))]
@@ -292,6 +431,18 @@ def _print_answer(result: dict) -> None:
     for line in format_answer(result):
         stream = sys.stderr if line.startswith("warning:") else sys.stdout
         print(("netsim: " + line) if stream is sys.stderr else line, file=stream)
+
+
+_RUN_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_.-]*$")
+
+
+def _default_out(exp) -> str:
+    """``runs/<name>``; a name that is not one plain folder name would escape ``runs/``."""
+    if not _RUN_NAME.match(exp.name) or exp.name in (".", ".."):
+        raise exp.error(("name",), f"'{exp.name}' is not a plain folder name (letters, "
+                        "digits, _, - and ., not starting with .); it names the run folder "
+                        "runs/<name>: rename it or give --out")
+    return str(Path("runs") / exp.name)
 
 
 def cmd_step(args) -> int:
@@ -386,9 +537,8 @@ def cmd_show(args) -> int:
 
 
 def cmd_schema(args) -> int:
-    from netsim.spec.jsonschema import import_modules, schema_text, write_schema
+    from netsim.spec.jsonschema import schema_text, write_schema
 
-    import_modules(args.imports)
     if args.out is None or args.out == "-":
         sys.stdout.write(schema_text(args.kind))
         return 0
@@ -454,10 +604,9 @@ def cmd_new(args) -> int:
 
 def cmd_figures(args) -> int:
     from netsim.paper import make_paper
+    from netsim.rundir import check_folder
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise NetsimError("exists and is not a directory", key="--out", file=str(out))
+    out = check_folder(args.out, "--out")
     from netsim.paper import find_configs
 
     configs = find_configs(args.configs)  # before anything is written
@@ -552,6 +701,23 @@ def cmd_graph(args) -> int:
     save_graph(g, out)
     print(f"wrote {out}: {g.number_of_nodes():,} nodes, {g.number_of_edges():,} edges")
     return 0
+def cmd_sweep(args) -> int:
+    from netsim.sweep.runner import run_sweep
+
+    path = shipped.resolve_sweep(args.sweep)
+    res = run_sweep(path, args.out, workers=args.workers, scheduler=args.scheduler,
+                    address=args.address, progress=not args.no_progress,
+                    plot_dir=args.plot_dir)
+    rows = res["rows"]
+    n_ok = sum(r["status"] == "ok" for r in rows)
+    n_err = sum(r["status"] == "error" for r in rows)
+    print(f"{res['out']}: {n_ok} of {res['n_points']} points finished ({res['ran']} ran now, "
+          f"{res['skipped']} skipped as finished), {n_err} failed"
+          + ("; interrupted: run again to finish" if res["interrupted"] else ""))
+    for r in rows:
+        if r["status"] == "error":
+            print(f"  {r['point']}: {r['error']}")
+    return 1 if res["interrupted"] or n_err else 0
 
 
 if __name__ == "__main__":  # pragma: no cover

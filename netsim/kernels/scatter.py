@@ -76,8 +76,9 @@ def _quantise(d: int, lay: Layout, p: str, ind: str, i: str, k: str) -> list[str
 
     def rnd(name: str, expr: str) -> list[str]:
         if lay.half_away:  # copysign(0.5, x) + x, truncated: the reference's operations
-            return [f"{ind}t = {expr}", f"{ind}{name} = int(t + 0.5) if t >= 0.0 "
-                    f"else int(t - 0.5)"]
+            # Branch-free: the sign of a line's r changes along it, which a branch on
+            # t >= 0 would mispredict half the time.
+            return [f"{ind}t = {expr}", f"{ind}{name} = int(t + math.copysign(0.5, t))"]
         return [f"{ind}{name} = int(np.rint({expr}))"]
 
     if lay.widen[d]:
@@ -133,9 +134,9 @@ def source(lay: Layout) -> str:
     ...              shift=(False,), scale=(False,), weighted=False, distinct=True,
     ...              half_away=True, check_finite=False)
     >>> text = source(lay)
-    >>> print(text.splitlines()[4])
+    >>> print(text.splitlines()[5])
     def kernel(acc, stamp, stamp_base, n, k_pts, P0, A0, B0, S0, src_weight, ...):
-    >>> "int(t + 0.5) if t >= 0.0 else int(t - 0.5)" in text, "np.rint" in text
+    >>> "int(t + math.copysign(0.5, t))" in text, "np.rint" in text
     (True, False)
     >>> "np.rint" in source(dataclasses.replace(lay, half_away=False))  # ties to even
     True
@@ -143,7 +144,7 @@ def source(lay: Layout) -> str:
     nd = len(lay.kinds)
     modes = _modes(lay)
     args = ", ".join(f"P{d}, A{d}, B{d}, S{d}" for d in range(nd))
-    L = ["import numba", "import numpy as np", "",
+    L = ["import math", "import numba", "import numpy as np", "",
          "@numba.njit(cache=True, nogil=True, error_model='numpy')",
          f"def kernel(acc, stamp, stamp_base, n, k_pts, {args}, src_weight, vote_weight, "
          "c0, step, i0, bins, cstride, half, width):", "    count = 0"]
@@ -174,6 +175,8 @@ def source(lay: Layout) -> str:
         L += [f"    lo_k = np.empty((k_pts, {max(1, nd)}), np.int64)",
               f"    hi_k = np.empty((k_pts, {max(1, nd)}), np.int64)",
               "    fx_k = np.empty(k_pts, np.int64)"]
+    if lay.distinct and not any(lay.widen) and modes.count("point") == 1:
+        L.append("    fl = np.empty(k_pts, np.int64)")
     L += ["    for i in range(n):"]
     if not lay.distinct:
         L.append("        tag = stamp_base + i")
@@ -192,6 +195,11 @@ def source(lay: Layout) -> str:
                 L += [f"        if not ok{d}:", "            continue"]
         elif modes[d] == "point" and lay.kinds[d] == OUTER:
             L += [f"        a{d}_{j} = A{d}[{j}, i]" for j in range(lay.terms[d])]
+    points = [d for d in range(nd) if modes[d] == "point"]
+    if lay.distinct and not any(lay.widen) and len(points) == 1:
+        L += _two_pass(lay, modes, points[0], fixed)
+        L.append("    return count")
+        return "\n".join(L) + "\n"
     L.append("        for k in range(k_pts):")
     ind = "            "
     if not lay.distinct:
@@ -220,6 +228,47 @@ def source(lay: Layout) -> str:
         L += _votes(lay, lohi, "        ", store=True)
     L.append("    return count")
     return "\n".join(L) + "\n"
+
+
+def _two_pass(lay: Layout, modes: list[str], d: int, fixed: list[str]) -> list[str]:
+    """The inner loop of a layout with one bin per vote and one axis computed per point:
+    first every sample's flat index (or -1) without a branch, so that the compiler can
+    vectorise the arithmetic (the division by the step above all), then the votes, in
+    the same order as the one-pass loop."""
+    ind = "            "
+    L = ["        for k in range(k_pts):"]
+    ok = []
+    for e in range(len(modes)):
+        if modes[e] == "rowflat":
+            L.append(f"{ind}f{e} = rf{e}[k]")
+            fixed = [*fixed, f"f{e}"]
+            ok.append(f"(f{e} >= 0)")
+    p = f"p{d}"
+    L.append(f"{ind}{p} = {_point(d, lay, 'i', 'k')}")
+    if lay.check_finite:
+        L += [f"{ind}okf = np.isfinite({p})", f"{ind}{p} = {p} if okf else 0.0"]
+        ok.append("okf")
+    q = p
+    if lay.shift[d]:
+        L.append(f"{ind}q{d} = {q} - c0_{d}")
+        q = f"q{d}"
+    if lay.scale[d]:
+        L.append(f"{ind}q{d} = {q} / step_{d}")
+        q = f"q{d}"
+    if lay.half_away:
+        L += [f"{ind}t = {q}", f"{ind}b{d} = int(t + math.copysign(0.5, t)) + i0_{d}"]
+    else:
+        L.append(f"{ind}b{d} = int(np.rint({q})) + i0_{d}")
+    ok += [f"(b{d} >= 0)", f"(b{d} < bins_{d})"]
+    base = " + ".join([*fixed, f"b{d} * cs_{d}"])
+    L += [f"{ind}fl[k] = {base} if {' & '.join(ok)} else -1",
+          "        for k in range(k_pts):",
+          f"{ind}flat = fl[k]",
+          f"{ind}if flat >= 0:"]
+    L.append(f"{ind}    acc[flat] += ws * vote_weight[i, k]" if lay.weighted
+             else f"{ind}    acc[flat] += 1.0")
+    L.append(f"{ind}    count += 1")
+    return L
 
 
 def _votes(lay: Layout, lohi: list[int], ind: str, store: bool) -> list[str]:
@@ -308,8 +357,25 @@ def kernel(lay: Layout):
     fn = _KERNELS.get(lay)
     if fn is not None:
         return fn
-    text = source(lay)
-    name = "scatter_" + hashlib.sha1(text.encode()).hexdigest()[:16]
+    fn = _KERNELS[lay] = load_generated(source(lay), "scatter")
+    return fn
+
+
+def load_generated(text: str, prefix: str, function: str = "kernel"):
+    """Compile generated source ``text`` and return its function ``function``.
+
+    The source is written to :func:`cache_dir` (else the temporary folder) under a name
+    made of ``prefix`` and its hash, and imported from there, so that numba's
+    ``cache=True`` keeps the machine code between sessions; with nowhere to write it is
+    compiled from memory, without numba's cache.
+
+    Examples
+    --------
+    >>> f = load_generated("def kernel(x):\\n    return 2 * x\\n", "example")
+    >>> f(21)
+    42
+    """
+    name = prefix + "_" + hashlib.sha1(text.encode()).hexdigest()[:16]
     path = None
     for folder in (cache_dir(), Path(tempfile.gettempdir()) / "netsim-kernels"):
         try:
@@ -325,13 +391,10 @@ def kernel(lay: Layout):
     if path is None:  # nowhere to write: compile from memory, without numba's cache
         ns: dict = {}
         exec(compile(text.replace("cache=True, ", ""), f"<{name}>", "exec"), ns)  # noqa: S102
-        fn = ns["kernel"]
-    else:
-        modname = f"netsim_kernels_{name}"
-        spec = importlib.util.spec_from_file_location(modname, path)
-        module = importlib.util.module_from_spec(spec)
-        sys.modules[modname] = module  # numba's cache re-imports it by name
-        spec.loader.exec_module(module)
-        fn = module.kernel
-    _KERNELS[lay] = fn
-    return fn
+        return ns[function]
+    modname = f"netsim_kernels_{name}"
+    spec = importlib.util.spec_from_file_location(modname, path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[modname] = module  # numba's cache re-imports it by name
+    spec.loader.exec_module(module)
+    return getattr(module, function)

@@ -20,7 +20,9 @@ Mapping of the nodes:
 - ``Scalar("int")`` -> ``integer``; ``"float"`` -> a number *or* a fraction string
   (``pattern``); ``"str"`` -> ``string``, with ``enum`` when it has ``choices``;
   ``"bool"`` -> ``boolean``; ``"any"`` -> no constraint.  Bounds become ``minimum``,
-  ``exclusiveMinimum`` and ``maximum``; ``nullable`` adds ``null`` to the types.
+  ``exclusiveMinimum`` and ``maximum``, within the loader's magnitudes (``INT_MAX``,
+  ``FLOAT_MAX``; a float's "0 or at least ``FLOAT_TINY``" is a ``not``); ``nullable`` adds
+  ``null`` to the types.
 - ``List`` -> ``array`` with ``items``, ``minItems`` and ``maxItems`` (``scalar_ok``: or a
   lone item).
 - ``Map`` -> ``object`` with ``propertyNames`` (the name pattern) and
@@ -45,10 +47,22 @@ import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from netsim.spec.schema import _FRACTION, REQUIRED, List, Map, Node, Obj, Scalar, Tagged
+from netsim.spec.schema import (
+    _FRACTION,
+    FLOAT_MAX,
+    FLOAT_TINY,
+    INT_MAX,
+    REQUIRED,
+    List,
+    Map,
+    Node,
+    Obj,
+    Scalar,
+    Tagged,
+)
 
 DIALECT = "https://json-schema.org/draft/2020-12/schema"
-KINDS = ("network", "config")
+KINDS = ("network", "config", "sweep")
 #: The pattern of a fraction string such as ``"1/6"``: the loader's own regular expression.
 FRACTION_PATTERN = _FRACTION.pattern
 
@@ -125,12 +139,19 @@ def _scalar(node: Scalar) -> dict:
     else:  # pragma: no cover - schema bug
         raise AssertionError(f"unknown scalar type {t}")
     if t in ("int", "float", "quantity"):
+        # The loader's magnitude bounds (schema.check_number) hold for every number slot.
+        big = node.magnitude if node.magnitude is not None else (
+            INT_MAX if t == "int" else FLOAT_MAX)
         if node.minimum is not None:
-            out["minimum"] = node.minimum
+            out["minimum"] = max(node.minimum, -big)
+        elif node.exclusive_minimum is None:
+            out["minimum"] = -big
         if node.exclusive_minimum is not None:
             out["exclusiveMinimum"] = node.exclusive_minimum
-        if node.maximum is not None:
-            out["maximum"] = node.maximum
+        out["maximum"] = big if node.maximum is None else min(node.maximum, big)
+        if t in ("float", "quantity"):  # 0, or a magnitude of at least FLOAT_TINY
+            out["not"] = {"type": "number", "exclusiveMinimum": -FLOAT_TINY,
+                          "exclusiveMaximum": FLOAT_TINY, "not": {"const": 0}}
     return _annotate(out, node, node.default)
 
 
@@ -176,6 +197,13 @@ def default_variant_doc(node: Tagged, name: str) -> str:
 
         fn = STIMULI.get(name)
         return _prose(fn.__doc__) if fn else ""
+    from netsim.sweep.spec import SWEEP
+
+    if node is SWEEP.fields["point"]:
+        from netsim.sweep.points import POINT_FUNCTIONS
+
+        info = POINT_FUNCTIONS.get(name)
+        return _prose(info.doc) if info else ""
     return ""
 
 
@@ -261,7 +289,8 @@ def json_schema(node: Node, *, variant_doc: VariantDoc = default_variant_doc) ->
     >>> json_schema(Obj({"bins": Scalar("int", exclusive_minimum=0, doc="Bins.")}))
     ... # doctest: +NORMALIZE_WHITESPACE
     {'type': 'object', 'properties': {'bins': {'type': 'integer', 'exclusiveMinimum': 0,
-    'description': 'Bins.'}}, 'required': ['bins'], 'additionalProperties': False}
+    'maximum': 9007199254740992, 'description': 'Bins.'}}, 'required': ['bins'],
+    'additionalProperties': False}
     """
 
     def convert(n: Node) -> dict:
@@ -301,11 +330,16 @@ def _root(kind: str) -> Node:
         from netsim.spec.config import CONFIG
 
         return CONFIG
+    if kind == "sweep":
+        from netsim.sweep.spec import SWEEP
+
+        return SWEEP
     raise ValueError(f"unknown schema {kind!r}; expected one of {', '.join(KINDS)}")
 
 
 def document_schema(kind: str) -> dict:
-    """The schema of a whole ``network`` or ``config`` file, with ``$schema`` and a title.
+    """The schema of a whole ``network``, ``config`` or ``sweep`` file, with ``$schema`` and a
+    title.
 
     Examples
     --------

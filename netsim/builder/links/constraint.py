@@ -381,6 +381,9 @@ class ConstraintLinks(LinkFamily):
         if src.n:
             step = max(1, self.chunk // max(1, self.n_links // max(1, self.source.size)))
             scatter = _Scatter(self, size) if compiled else None
+            if src.whole is None and src.n > step:  # positions among all: once, not per chunk
+                src = Sources(src.values, src.coords, src.weight, src.index, src.readouts,
+                              src, np.arange(src.n))
             for start in range(0, src.n, step):
                 sub = _take(src, slice(start, start + step))
                 if compiled:
@@ -598,6 +601,105 @@ class ConstraintLinks(LinkFamily):
         return out
 
 
+#: Votes (sources x samples) per thread below which one thread is used.
+PARALLEL_MIN = 100_000
+_POOL: list = []
+
+
+def _pool():
+    """The threads of the compiled scatter (created on first use)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from netsim.kernels import threads
+
+    n = threads()
+    if not _POOL or _POOL[0][0] != n:
+        _POOL[:] = [(n, ThreadPoolExecutor(max_workers=n, thread_name_prefix="netsim"))]
+    return _POOL[0][1]
+
+
+def _parts(shape: tuple[int, int], weighted: bool, distinct: bool, size: int = 0
+           ) -> list[tuple[int, int]]:
+    """Row ranges of one kernel call for the threads: several only for unweighted,
+    distinct votes (whole-number sums), at least ``PARALLEL_MIN`` votes a thread and
+    more votes than accumulator bins (each extra thread zeroes and adds one of ``size``
+    bins); four ranges a thread, which the threads take as they come (:func:`_shared`)."""
+    from netsim.kernels import threads
+
+    n, k = shape
+    m = 1
+    if not weighted and distinct and n * k >= size:
+        m = min(threads(), n * k // PARALLEL_MIN, n)
+    if m <= 1:
+        return [(0, n)]
+    m = min(n, 4 * m)
+    edges = np.linspace(0, n, m + 1).astype(int)
+    return [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:])]
+
+
+def _shared(run, n_parts: int, target: np.ndarray, size: int):
+    """Run ``run(accumulator, j)`` for every part j on this thread and the pool's, each
+    thread taking the next part when it is free; returns (the summed counts, the
+    accumulators of the pool threads that took part, to be added to ``target``).
+
+    This thread works into ``target`` and never waits for a pool thread that has not
+    started (on a busy machine it may then do every part itself), only for one busy
+    with a part."""
+    import itertools
+    import threading
+
+    from netsim.kernels import threads
+
+    nxt = itertools.count()  # next() of a count is atomic under the GIL
+    lock = threading.Lock()
+    closed, started = [False], []
+
+    def work(acc):
+        done = 0
+        while (j := next(nxt)) < n_parts:
+            done += run(acc, j)
+        return done
+
+    def helper():
+        with lock:
+            if closed[0]:
+                return None
+            acc = np.zeros(size, np.float64)
+            started.append(acc)
+        return acc, work(acc)
+
+    futures = [_pool().submit(helper) for _ in range(threads() - 1)]
+    count = work(target)
+    with lock:
+        closed[0] = True
+        mine = list(started)
+    extra = []
+    for f in futures:
+        if not mine:
+            break
+        got = f.result() if f.running() or f.done() else None
+        if got is not None:
+            count += got[1]
+            extra.append(got[0])
+            mine = [a for a in mine if a is not got[0]]
+    return count, extra
+
+
+def _rows(args: list, a: int, b: int, none: np.ndarray) -> list:
+    """The kernel's per-axis arguments (points, Outer a-terms, b-terms, spread flags) for
+    sources ``a:b``: per-source arrays are cut, per-sample ones and placeholders kept."""
+    out = []
+    for j, x in enumerate(args):
+        role = j % 4
+        if x is none or role == 2:  # placeholder, or b-terms (terms, K)
+            out.append(x)
+        elif role == 1:  # Outer a-terms (terms, N)
+            out.append(x[:, a:b])
+        else:  # points or spread flags, broadcast to (N, K)
+            out.append(x[a:b])
+    return out
+
+
 def _flat_in(flat: int, order: tuple[int, ...], shape: tuple[int, ...]) -> int:
     """A C-order flat index of ``shape`` re-expressed in the axis order ``order``."""
     idx = np.unravel_index(flat, shape)
@@ -691,11 +793,28 @@ class _Scatter:
             acc = totals[order] = np.zeros(self.size, np.float64)
             self.integral[order] = True
         target = acc if direct else np.zeros(self.size, np.float64)
-        count = mod.kernel(layout)(
-            target, self.stamp if self.stamp is not None else self.no_stamp, self.base,
-            shape[0], shape[1], *args, np.ascontiguousarray(src_weight, np.float64),
-            vote_weight, self.c0, self.step, self.i0, self.bins, self.cstride,
-            fam.delta - 0.5, fam._width())
+        kernel = mod.kernel(layout)
+        src_weight = np.ascontiguousarray(src_weight, np.float64)
+        stamp = self.stamp if self.stamp is not None else self.no_stamp
+        tail = (self.c0, self.step, self.i0, self.bins, self.cstride, fam.delta - 0.5,
+                fam._width())
+        parts = _parts(shape, weighted, distinct, self.size)
+        if len(parts) == 1:
+            count = kernel(target, stamp, self.base, shape[0], shape[1], *args, src_weight,
+                           vote_weight, *tail)
+        else:
+            # Votes of weight 1 into accumulators of whole numbers: the sums are exact in
+            # any order, so rows split between threads (the kernel releases the GIL), each
+            # into its own accumulator, give the one-thread numbers bit for bit.
+            def run(tgt, j):
+                a, b = parts[j]
+                return kernel(tgt, stamp, self.base + a, b - a, shape[1],
+                              *_rows(args, a, b, self.none), src_weight[a:b],
+                              vote_weight[a:b], *tail)
+
+            count, extra = _shared(run, len(parts), target, self.size)
+            for t in extra:
+                target += t
         self.base += n_src
         if not direct:
             acc += target
