@@ -271,3 +271,13 @@ def test_a_real_tk_window_runs_on_its_timer(tmp_path):
         xvfb.wait()
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["TkAgg", "4"]
+
+
+def test_save_frames_from_a_run_folder_starts_at_the_given_step(cli, tmp_path):
+    run = tmp_path / "run"
+    sets = [a for s in SMALL for a in ("--set", s)]
+    assert cli("run", "foe_points", *sets, "--out", run, "--no-progress")[0] == 0
+    out = tmp_path / "frames"
+    rc, _, err = cli("show", run, "--step", 2, "--save-frames", out, "--steps", 2)
+    assert rc == 0, err
+    assert sorted(p.name for p in out.iterdir()) == ["step_0003.png", "step_0004.png"]
