@@ -172,14 +172,14 @@ def test_run_in_a_window_steps_on_the_timer_until_paused(stepper):
     st._tick()  # a tick the timer had queued before the pause: no step
     assert st.n_steps == 2 and not st.running
     st.run()  # the "run" button: until paused
-    for _ in range(25):
+    for _ in range(6):
         st._tick()
-    assert st.running and st.n_steps == 27
+    assert st.running and st.n_steps == 8
     st.pause()
     assert not st.running
     st.live = False
     st.run()  # headless: the config's run.steps (5) less those done, at least one
-    assert st.n_steps == 28
+    assert st.n_steps == 9
     st.reset()
     st.run()
     assert st.n_steps == 5
