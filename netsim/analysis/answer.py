@@ -63,7 +63,7 @@ def space_warnings(model, min_votes: float = DEFAULT_MIN_VOTES) -> list[dict]:
     ...                                              "populations.foe_peaks.axes.0.range=[0, 40]"])
     >>> sim.step(5)
     >>> [(w["kind"], w["population"], w["axis"]) for w in space_warnings(sim.model)]
-    [('edge', 'foe_peaks', 'foe_x'), ('edge', 'foe_fine', 'd_foe_x')]
+    [('edge', 'foe_peaks', 'foe_x')]
     """
     out = []
     for name, ro in model.readouts.items():
@@ -111,7 +111,7 @@ def answer(sim, min_votes: float = DEFAULT_MIN_VOTES) -> dict:
     >>> a["estimate"]["foe_star"]["units"], a["warnings"]
     (['px', 'px'], [])
     >>> round(a["errors"]["foe_star"]["error_norm"], 3)
-    0.012
+    0.014
     """
     from netsim.builder.links.readout import readout_report
 

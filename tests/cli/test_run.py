@@ -54,6 +54,13 @@ def test_real_process_exit_code_zero(tmp_path):
 # ---------------------------------------------------------------- SIGINT
 
 
+def _checkpointed_steps(d) -> int:
+    try:
+        return int(json.loads((d / "result.json").read_text())["steps"])
+    except (OSError, ValueError, KeyError):
+        return -1
+
+
 def test_sigint_leaves_a_consistent_checkpoint(tmp_path, cli):
     d = tmp_path / "run"
     proc = subprocess.Popen(
@@ -62,7 +69,9 @@ def test_sigint_leaves_a_consistent_checkpoint(tmp_path, cli):
         cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 60
-        while not (d / "checkpoint.npz").exists():  # written only once stepping began
+        # A checkpoint (and result.json saying how far it got) is written at step 0 and
+        # every 10 steps: wait until stepping passed the first of those.
+        while _checkpointed_steps(d) < 10:
             assert proc.poll() is None, proc.communicate()
             assert time.monotonic() < deadline, "no checkpoint after 60 s"
             time.sleep(0.05)
