@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import os
+import signal
 import subprocess
 import sys
 import textwrap
@@ -22,6 +23,13 @@ from netsim.registry import unit_function
 from netsim.spec.schema import Scalar
 
 ROOT = Path(__file__).resolve().parents[1]
+
+# A shell that starts the tests in the background (`pytest &`, some CI runners) hands them
+# SIGINT ignored, and an ignored signal stays ignored across exec: the Ctrl-C tests' own
+# interrupts (and their subprocesses') would then do nothing.  Give the tests Python's
+# ordinary Ctrl-C, as a terminal would.
+if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 NETSIM = [sys.executable, "-m", "netsim.cli.main"]
 
 
