@@ -26,12 +26,17 @@ def _start(*argv):
                             stderr=subprocess.PIPE, text=True)
 
 
-def _no_half_files(folder) -> None:
+def _no_half_files(folder, temps_allowed: bool = False) -> None:
+    """Every file a reader would open is whole.  A writer killed by SIGKILL cannot remove
+    its temp file (``.NAME.<random>.tmp``, never a target's name): ``temps_allowed`` then;
+    the next run in the folder removes them."""
     if not folder.exists():
         return
-    assert not [p.name for p in folder.rglob(".*.tmp*")]
+    if not temps_allowed:
+        assert not [p.name for p in folder.rglob(".*.tmp*")]
     for png in folder.rglob("*.png"):
-        assert mpimg.imread(png).size > 0  # a whole PNG
+        if ".tmp" not in png.name:
+            assert mpimg.imread(png).size > 0  # a whole PNG
 
 
 def _load(path) -> dict:
@@ -89,7 +94,7 @@ def test_sigkill_at_random_moments_resumes_bit_for_bit(tmp_path):
         time.sleep(rnd.uniform(0.05, 1.0) * whole)
         proc.kill()
         proc.wait()
-        _no_half_files(run)
+        _no_half_files(run, temps_allowed=True)
         if (run / "result.json").exists():
             r = json.loads((run / "result.json").read_text())
             ck = json.loads(str(_load(run / "checkpoint.npz")["meta"]))
@@ -108,5 +113,6 @@ def test_sigkill_at_random_moments_resumes_bit_for_bit(tmp_path):
             if k != "meta":
                 assert np.array_equal(got[k], want[k]), (trial, k)
         assert json.loads(str(got["meta"]))["n_steps"] == STEPS
+        _no_half_files(run)  # the resumed run removed the killed writer's temp files
         assert json.loads((run / "result.json").read_text())["steps"] == STEPS
     assert killed_mid_run >= 3  # the kills did fall inside runs
