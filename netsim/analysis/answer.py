@@ -47,10 +47,8 @@ def final_readouts(model) -> list[str]:
 
 
 def _axis_units(model, ro) -> list[tuple[str, str]]:
-    base = ro
-    while base.offset_by is not None:  # an offset readout reports on its base's axes
-        base = base.offset_by
-    return [(a["name"], a.get("units", "") or "") for a in base.source.axes]
+    # An offset readout reports on its base's axes.
+    return [(a["name"], a.get("units", "") or "") for a in ro.base.source.axes]
 
 
 def space_warnings(model, min_votes: float = DEFAULT_MIN_VOTES) -> list[dict]:

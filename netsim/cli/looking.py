@@ -134,10 +134,7 @@ def winners(sim, population: str) -> list[str]:
         if not r.found:
             lines.append(f"{name}: no winner")
             continue
-        base = ro
-        while base.offset_by is not None:
-            base = base.offset_by
-        units = [a.get("units", "") or "" for a in base.source.axes]
+        units = [a.get("units", "") or "" for a in ro.base.source.axes]
         vals = ", ".join(f"{a}={v:.6g}{' ' + u if u else ''}"
                          for a, v, u in zip(r.axes, r.values[0], units))
         lines.append(f"{name}: {vals} (confidence {r.confidence[0]:.3g})")

@@ -413,9 +413,7 @@ def draw_parameter(pop, field: str, *, ax, title: str = "", readouts=None,
     centres = pop.axis_centres()
     marks = ("o", "s", "D", "^")
     for k, (name, ro) in enumerate((readouts or {}).items()):
-        base = ro
-        while base.offset_by is not None:
-            base = base.offset_by
+        base = ro.base
         here = pop in (ro.source, ro.values_pop)
         if not here and pop not in (base.source, base.values_pop):
             continue

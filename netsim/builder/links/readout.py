@@ -180,6 +180,15 @@ class ReadoutLinks:
         return out
 
     @property
+    def base(self) -> ReadoutLinks:
+        """The readout at the end of this one's ``offset_by`` chain (itself when it has
+        none): the space whose axes and units its values are reported on."""
+        ro = self
+        while ro.offset_by is not None:
+            ro = ro.offset_by
+        return ro
+
+    @property
     def peak_sources(self) -> set[str]:
         """The populations whose peaks this readout reports (its source, and those of the
         readouts it is an offset from): the path its value takes through the network."""
