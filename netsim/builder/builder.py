@@ -126,6 +126,8 @@ def build(spec: NetworkSpec, retina: tuple[int, int] | None = None,
         kwargs = {"network_file": spec.file} if ls.kind == "weights" else {}
         if ls.kind == "constraint":
             kwargs = {"readouts": readouts, "kernels": kernels}
+        elif getattr(cls, "reads_readouts", False):  # e.g. rigid_estimate
+            kwargs = {"readouts": readouts}
         try:
             family = cls(ls, src, tgt, **kwargs)
         except NetsimError as exc:

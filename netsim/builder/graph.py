@@ -37,6 +37,8 @@ if TYPE_CHECKING:
 
 #: ``netsim graph --units`` refuses networks with more units than this (``--max-units``).
 DEFAULT_MAX_UNITS = 2000
+#: Link kinds whose ``readouts`` param names readout families they read.
+READS_READOUTS = ("constraint", "rigid_estimate")
 
 
 def _shape(spec: NetworkSpec, name: str, retina, model: Model | None
@@ -101,7 +103,7 @@ def network_graph(spec: NetworkSpec, retina: tuple[int, int] | None = None,
             attrs["links"] = int(model.links[name].n_links)
         g.add_edge(ls.source, ls.target, key=name, **attrs)
     for name, ls in spec.links.items():
-        for r in (ls.params.get("readouts") or ()) if ls.kind == "constraint" else ():
+        for r in (ls.params.get("readouts") or ()) if ls.kind in READS_READOUTS else ():
             for pop in sorted(_peak_sources(spec, r)):
                 key = f"{r}>{name}" if pop == spec.links[r].source else f"{r}({pop})>{name}"
                 g.add_edge(pop, ls.target, key=key, name=key, kind="readout", relation="",

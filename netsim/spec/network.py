@@ -430,13 +430,15 @@ def _check_site_fields(spec: NetworkSpec, ctx: Context) -> None:
     """Sites whose unit function reads a fixed list of fields (``site_fields`` of
     :func:`netsim.registry.unit_function`) get that many from every link into them; a link
     that names no ``fields`` carries the source's output field only.  (Constraint links
-    carry one value, the votes, whatever fields their relation reads.)"""
+    carry one value, the votes, whatever fields their relation reads; a kind with a
+    ``carries`` attribute, e.g. ``rigid_estimate``, that many.)"""
     for name, link in spec.links.items():
         if link.site is None or link.kind == "constraint":
             continue
         unit = spec.populations[link.target].unit
         want = UNIT_FUNCTIONS[unit.function].site_fields.get(link.site) if unit else None
-        got = len(link.params.get("fields") or (None,))
+        carries = getattr(LINK_KINDS[link.kind].cls, "carries", None)  # a fixed count
+        got = carries if carries is not None else len(link.params.get("fields") or (None,))
         if want is not None and got != len(want):
             raise ctx.error(("links", name, "fields"), (
                 f"site '{link.target}.{link.site}' of unit function '{unit.function}' takes "

@@ -17,6 +17,7 @@ from collections.abc import Callable
 from typing import Any
 
 from netsim.errors import NetsimError, closest
+from netsim.stimuli.bodies import rigid_bodies
 from netsim.stimuli.npz import (
     load_image_sequence,
     load_npz,
@@ -52,6 +53,7 @@ STIMULI: dict[str, Callable[..., ImageSequence | Tracks]] = {
     "motorcycle": motorcycle,
     "npz": load_npz,
     "rigid_tracks": rigid_tracks,
+    "rigid_bodies": rigid_bodies,
     "rigid_images": rigid_images,
     "scene3d": render_scene,
     "one_body": one_body,
@@ -158,6 +160,7 @@ __all__ = [
     "plane_approach",
     "random_points",
     "render_scene",
+    "rigid_bodies",
     "rigid_images",
     "rigid_tracks",
     "save_image_sequence",

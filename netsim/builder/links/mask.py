@@ -26,7 +26,7 @@ from netsim.registry import link_kind
 from netsim.spec.schema import Scalar
 
 RULES = ("same", "both", "target", "source")
-PER_SOURCE_KINDS = ("constraint", "one_to_one", "weights")
+PER_SOURCE_KINDS = ("constraint", "one_to_one", "weights", "rigid_estimate")
 PARAMS = {
     "field": Scalar("str", default=None, nullable=True,
                     doc="Field of the source read as the mark; default: its output."),

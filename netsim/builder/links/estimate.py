@@ -1,0 +1,262 @@
+"""``rigid_estimate``: the rigid motion a decomposition's readouts hold, sent to every unit.
+
+The (|Omega|, v_Tk) decomposition of Section 4 leaves its answer in readouts: the axis
+omega (coarse, and rescaled around the maximum), the three (|Omega|, v_Tk) maxima and their
+finer offsets.  This family combines them into one motion, exactly as the relations of
+:mod:`netsim.relations.rigid` do (:func:`~netsim.relations.rigid.estimate_from_readouts`:
+the sign of the folded axis from the magnitude stage, |Omega| agreed by the three spaces
+with the spread of their slopes as weights), advances the origin by (4.2) to the frame's
+time (:func:`~netsim.relations.rigid.advanced_translation`), and delivers the result as
+:data:`ESTIMATE_FIELDS` to *every* unit of its target site: one link from the readouts to
+each unit.  That is how a per-record unit (``consistency``, ``axis_consistency``) is fed
+the winning parameters, and how a one-unit value population holds the estimate as network
+state (``networks/rigid_bodies.yaml``).
+
+Its ``from`` is the records population (fields x, y, z, t): the slope weights are taken
+over its (enabled) records and the frame's time is their largest ``t``.  A mask on it
+(one bit per record) leaves records out of both.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from netsim.builder.links.base import IncomingLink, LinkFamily
+from netsim.errors import closest
+from netsim.registry import link_kind
+from netsim.spec.schema import List, Scalar
+
+#: What a ``rigid_estimate`` family delivers, in this order.  ``found``: 0 nothing, 1 the
+#: axis only, 2 the whole motion.  ``omega_*``: the unit axis (sign resolved once the
+#: magnitude is found); ``Omega_*``: |Omega| omega (0 until found); ``vT_*``: the velocity
+#: of the body point at ``origin0`` in the frame (the per-frame spaces' v_T); ``xb_*``:
+#: the origin advanced by (4.2), x_b(t) = x_b(t0) + (t - t0) v_b; ``vb_*``: v_b there;
+#: ``t``: the frame's time.
+ESTIMATE_FIELDS = ("found", "omega_x", "omega_y", "omega_z", "Omega_x", "Omega_y", "Omega_z",
+                   "vT_x", "vT_y", "vT_z", "xb_x", "xb_y", "xb_z", "vb_x", "vb_y", "vb_z", "t")
+
+_NAMES = List(Scalar("str"), default=[], doc="Readout families (see the roles below).")
+PARAMS = {
+    "readouts": _NAMES,
+    "omega": List(Scalar("str"), min_items=1, max_items=2,
+                  doc="Readouts of the omega spaces: [coarse] or [coarse, fine] (tangent "
+                      "offsets around the coarse maximum)."),
+    "translation": List(Scalar("str"), default=[], max_items=3,
+                        doc="Readouts of the (|Omega|, v_Tx), (|Omega|, v_Ty), "
+                            "(|Omega|, v_Tz) spaces, in that order (empty: the axis only)."),
+    "translation_fine": List(Scalar("str"), default=[], max_items=3,
+                             doc="Readouts of the finer offset spaces around them."),
+    "origin0": List(Scalar("float"), default=[0.0, 0.0, 0.0], min_items=3, max_items=3,
+                    doc="The fixed point the per-frame spaces' v_T is the velocity of, and "
+                        "x_b at the reference time (the paper: the viewer's origin)."),
+    "reference_time": Scalar("float", default=0.0, doc="Time of origin0 (records' t)."),
+}
+_RECORD = ("x", "y", "z", "t")
+
+
+@link_kind("rigid_estimate", params=PARAMS)
+class RigidEstimateLinks(LinkFamily):
+    """The rigid motion of a decomposition's readouts, at every unit of the target site.
+
+    The target site receives :data:`ESTIMATE_FIELDS` (17 fields, the same at every unit);
+    ``from`` is the records population (its fields x, y, z and t).
+
+    Example (YAML), from ``networks/rigid_bodies.yaml``::
+
+        motion_est_1:
+          kind: rigid_estimate
+          from: records
+          to: consistent_1.motion
+          readouts: [omega_star_1, omega_fine_star_1, Tx_star_1, ...]
+          omega: [omega_star_1, omega_fine_star_1]
+          translation: [Tx_star_1, Ty_star_1, Tz_star_1]
+          translation_fine: [Tx_fine_star_1, Ty_fine_star_1, Tz_fine_star_1]
+
+    Examples
+    --------
+    A coarse axis readout and three (|Omega|, v_Tk) peaks agreeing on |Omega| = 0.05: every
+    unit of the target receives the motion (found = 2, Omega = 0.05 omega).
+
+    >>> from netsim.builder.builder import build
+    >>> from netsim.spec.network import network_from_data
+    >>> ax = lambda n: {"name": n, "range": [-1, 1], "bins": 21}
+    >>> pops = {"records": {"kind": "retinotopic", "fields": ["x", "y", "z", "t"]},
+    ...         "w": {"kind": "parameter", "axes": [ax("omega_y"), ax("omega_z")]},
+    ...         "motion": {"kind": "retinotopic", "fields": list(ESTIMATE_FIELDS),
+    ...                    "unit": {"function": "delay"}, "sites": {"input": {}}}}
+    >>> links = {"w_star": {"kind": "readout", "from": "w", "refine": "none"}}
+    >>> for k in "xyz":
+    ...     pops[f"T{k}"] = {"kind": "parameter", "axes": [ax("m"), ax("v")]}
+    ...     links[f"T{k}_star"] = {"kind": "readout", "from": f"T{k}", "refine": "none"}
+    >>> links["est"] = {"kind": "rigid_estimate", "from": "records", "to": "motion.input",
+    ...     "readouts": ["w_star", "Tx_star", "Ty_star", "Tz_star"], "omega": ["w_star"],
+    ...     "translation": ["Tx_star", "Ty_star", "Tz_star"]}
+    >>> model = build(network_from_data({"name": "e", "retina": [1, 3],
+    ...                                  "populations": pops, "links": links}))
+    >>> P = model.populations
+    >>> P["w"].state[P["w"].index["output"], 10, 10] = 1.0         # omega = (1, 0, 0)
+    >>> for k in "xyz":                                            # |Omega| = 0.1, v_T = 0.2
+    ...     P[f"T{k}"].state[P[f"T{k}"].index["output"], 11, 12] = 1.0
+    >>> est = model.links["est"].evaluate("sum", True)
+    >>> est.shape, est[:, 0, 2].round(3).tolist()[:7]
+    ((17, 1, 3), [2.0, 1.0, 0.0, 0.0, 0.1, 0.0, 0.0])
+    >>> est[7:10, 0, 0].round(3).tolist()
+    [0.2, 0.2, 0.2]
+    """
+
+    #: The builder hands this family the model's readouts (as it does a constraint's).
+    reads_readouts = True
+    #: Fields every link of the family carries (checked against the target site's).
+    carries = len(ESTIMATE_FIELDS)
+
+    @staticmethod
+    def check_spec(spec, link, error):
+        src = spec.populations[link.source]
+        missing = [f for f in _RECORD if f not in src.fields]
+        if missing:
+            raise error(("from",), f"population '{src.name}' has no field "
+                        f"{', '.join(repr(f) for f in missing)}; a rigid_estimate reads the "
+                        f"records' x, y, z and t")
+        p = link.params
+        names = list(p.get("readouts") or ())
+        for i, name in enumerate(names):
+            if name not in spec.links:
+                raise error(("readouts", i), f"no link family named '{name}'; expected a "
+                            f"readout family" + closest(name, spec.links))
+            if spec.links[name].kind != "readout":
+                raise error(("readouts", i), f"link family '{name}' is a "
+                            f"{spec.links[name].kind} family; expected a readout family")
+        for role in ("omega", "translation", "translation_fine"):
+            for i, name in enumerate(p.get(role) or ()):
+                if name not in names:
+                    raise error((role, i), f"'{name}' is not among this link's readouts; "
+                                f"expected one of {', '.join(names) or '(none)'}"
+                                + closest(name, names))
+        if len(p.get("translation") or ()) not in (0, 3):
+            raise error(("translation",), "expected three readouts (x, y, z) or none")
+        if len(p.get("translation_fine") or ()) not in (0, 3):
+            raise error(("translation_fine",), "expected three readouts (x, y, z) or none")
+
+    def __init__(self, spec, source, target, readouts=None):
+        super().__init__(spec, source, target)
+        p = spec.params
+        self.fields = _RECORD
+        self.field_index = [source.index[f] for f in _RECORD]
+        self._rows = self.field_index
+        self.n_out = len(ESTIMATE_FIELDS)
+        self.readout_names = tuple(p.get("readouts") or ())
+        self.readouts = {n: readouts[n] for n in self.readout_names} if readouts else {}
+        self.omega = tuple(p["omega"])
+        self.translation = tuple(p.get("translation") or ())
+        self.translation_fine = tuple(p.get("translation_fine") or ())
+        self.origin0 = np.asarray(p.get("origin0", (0.0, 0.0, 0.0)), float)
+        self.t0 = float(p.get("reference_time", 0.0))
+
+    @property
+    def upstream(self) -> set[str]:
+        """Populations this family's value depends on: the records and the readouts'."""
+        return {self.source.name}.union(*(r.upstream for r in self.readouts.values()))
+
+    @property
+    def n_links(self) -> int:
+        return self.target.size
+
+    def value(self) -> np.ndarray:
+        """The estimate from the current (previous-step) state, shape ``(17,)``."""
+        from netsim.relations.rigid import (
+            advanced_translation,
+            omega_from_readouts,
+            translation_from_readouts,
+        )
+        from netsim.rigid.translation import resolve_sign
+
+        out = np.zeros(len(ESTIMATE_FIELDS))
+        values = {n: ro.read() for n, ro in self.readouts.items()}
+        rec = self.x().reshape(len(_RECORD), -1)[:, self.enabled.reshape(-1)]
+        w = omega_from_readouts(values, self.omega)
+        if w is None:
+            return out
+        out[0] = 1.0
+        out[1:4] = w
+        t = float(np.max(rec[3])) if rec.shape[1] else self.t0
+        out[16] = t
+        tr = translation_from_readouts(values, self.translation, self.translation_fine)
+        if tr is None or not rec.shape[1]:
+            return out
+        magnitude, v_T = reconcile(w, rec[:3].T - self.origin0, *tr, self._aspect())
+        omega, m = resolve_sign(w, magnitude)
+        Omega = m * omega
+        v_b = advanced_translation(v_T, Omega, t, self.t0)
+        out[0] = 2.0
+        out[1:4] = omega
+        out[4:7] = Omega
+        out[7:10] = v_T
+        out[10:13] = self.origin0 + (t - self.t0) * v_b
+        out[13:16] = v_b
+        return out
+
+    def _aspect(self) -> np.ndarray:
+        """Per (|Omega|, v_Tk) space, its v_T bin over its |Omega| bin (the coarse ones)."""
+        out = np.ones(3)
+        for k, name in enumerate(self.translation):
+            axes = self.readouts[name].base.source.axes
+            steps = [(a["range"][1] - a["range"][0]) / max(a["bins"] - 1, 1) for a in axes]
+            out[k] = steps[1] / steps[0]
+        return out
+
+    def evaluate(self, function, normalise):
+        v = self.value().astype(self.target.dtype)
+        x = np.broadcast_to(v.reshape((-1,) + (1,) * len(self.target.shape)),
+                            (len(v),) + tuple(self.target.shape)).copy()
+        if function == "mean" and not normalise:
+            return x, 1.0
+        return x
+
+    def incoming(self, index):
+        v = self.value()
+        return [IncomingLink(self.name, self.site, ",".join(self.readout_names) or "-",
+                             tuple(index), 1.0, True, tuple(v.tolist()))]
+
+
+def reconcile(omega: np.ndarray, rho: np.ndarray, magnitudes: np.ndarray, v_T: np.ndarray,
+              aspect: np.ndarray | float = 1.0) -> tuple[float, np.ndarray]:
+    """One |Omega| from the three (|Omega|, v_Tk) maxima, and each v_Tk moved to it.
+
+    In the space of component k every record votes the line ``V = v_k + s M`` with slope
+    ``s = -(omega x rho)_k``.  When the slopes of a body's records hardly differ (the
+    viewer's origin far from the body: ``rho`` nearly the same for all) the lines cross in
+    a long ridge of equal votes along the mean slope ``s_k``, and the maximum ``(M_k,
+    V_k)`` may sit anywhere on it; a space whose slopes spread widely, relative to their
+    mean and to its bins' aspect ``a_k`` (v_T bin over |Omega| bin), fixes M sharply.
+    So |Omega| is the mean of the ``M_k`` weighted by ``var(s_k) / (mean(s_k)^2 +
+    a_k^2)``, and each ``V_k`` slides along its ridge to it: ``V_k + s_k (M - M_k)``.
+    Signed, about the folded axis ``omega`` (the caller resolves the sign).
+
+    Examples
+    --------
+    A body far along x from the origin, turning about z by 0.1: in the x space the
+    slopes are ``rho_y`` (mean 0, spread 0.5), which fixes M; in the y space ``-rho_x``
+    (about -5, the same spread: a ridge), whose maximum sits off the crossing at
+    M = 0.12; the z space's lines are flat (weight 0).  |Omega| comes out 0.1013 (the
+    ridge's error shrunk 15 times) and v_Ty is moved along the ridge to it:
+
+    >>> rng = np.random.default_rng(0)
+    >>> rho = np.array([5.0, 0.0, 0.0]) + rng.normal(scale=0.5, size=(50, 3))
+    >>> w = np.array([0.0, 0.0, 1.0])
+    >>> s_y = float(-np.cross(w, rho)[:, 1].mean())
+    >>> m, v = reconcile(w, rho, np.array([0.1, 0.12, 0.1]),
+    ...                  np.array([0.01, 0.02 + s_y * 0.02, 0.0]))
+    >>> round(m, 4), np.round(v, 4).tolist()
+    (0.1013, [0.0101, 0.0135, 0.0])
+    """
+    s = -np.cross(np.asarray(omega, float), np.asarray(rho, float))
+    mean, var = s.mean(axis=0), s.var(axis=0)
+    weights = var / (mean ** 2 + np.asarray(aspect, float) ** 2)
+    mags = np.asarray(magnitudes, float)
+    if not np.any(weights > 0):
+        weights = np.ones(3)
+    m = float(np.sum(weights * mags) / np.sum(weights))
+    return m, np.asarray(v_T, float) + mean * (m - mags)
+
+
+__all__ = ["ESTIMATE_FIELDS", "RigidEstimateLinks", "reconcile"]

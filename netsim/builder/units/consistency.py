@@ -1,0 +1,223 @@
+"""Consistency units: per record, does it fit the motion a decomposition found?
+
+Recursive filtering's test (Section 4, Figure 12) and backward masking's (Section 6) as
+unit functions, one unit per record, fed the winning parameters by a ``rigid_estimate``
+link (:data:`netsim.builder.links.estimate.ESTIMATE_FIELDS`) and the records by a
+``one_to_one`` link, so that membership is network state that masks read:
+
+``consistency``
+    (4.6): ``|v - v_b - Omega x (x - x_b)| <= tolerance * scale`` for the found
+    ``(x_b, v_b, Omega)`` (:func:`netsim.rigid.filtering.consistent`).  Its ``claimed``
+    field adds the records an ``exclude`` site marks (claimed by earlier bodies), the
+    marks the next body's votes are masked by; ``found`` says whether the body is there
+    (``min_members`` records or more, the documented threshold that ends the search for
+    bodies).
+``axis_consistency``
+    backward masking within a body: a record "cannot have the parameter omega" when one of
+    its accelerations is not perpendicular to omega (4.3), ``|a . omega| > tolerance |a|``;
+    the others may vote in the (|Omega|, v_Tk) spaces of that omega.
+
+Example network: ``networks/rigid_bodies.yaml``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from netsim.builder.links.estimate import ESTIMATE_FIELDS
+from netsim.registry import unit_function
+from netsim.rigid.filtering import velocity_spread
+from netsim.spec.schema import Scalar
+
+_F = {f: i for i, f in enumerate(ESTIMATE_FIELDS)}
+
+
+def _motion(ctx) -> np.ndarray:
+    """The estimate at the ``motion`` site, ``(17,)`` (the same at every unit)."""
+    m = ctx.site("motion")
+    return m.reshape(m.shape[0], -1)[:, 0] if m[0].size else np.zeros(m.shape[0])
+
+
+def _excluded(ctx) -> np.ndarray:
+    if "exclude" not in ctx.pop.sites:
+        return np.zeros(ctx.pop.shape, bool)
+    return ctx.site("exclude")[0] >= 0.5
+
+
+@unit_function(
+    "consistency",
+    fields=("potential", "output", "claimed", "found"),
+    sites=("records", "motion"),
+    site_fields={"records": ("x", "y", "z", "vx", "vy", "vz"), "motion": ESTIMATE_FIELDS},
+    params={
+        "tolerance": Scalar("float", default=0.02, exclusive_minimum=0.0,
+                            doc="Relative tolerance of (4.6): a record is a member when "
+                                "|v - v_pred| <= tolerance * scale."),
+        "scale": Scalar("str", default="spread", choices=("spread", "rms_speed"),
+                        doc="spread: the RMS spread of the predicted velocities over the "
+                            "records not excluded (needs no labels); rms_speed: their RMS "
+                            "predicted speed."),
+        "min_members": Scalar("int", default=1, minimum=1,
+                              doc="A body is found when at least this many records (not "
+                                  "excluded) are members; with fewer none is marked "
+                                  "(found = 0): the threshold that ends the search."),
+    },
+    stateless=True,
+    pure=True,
+)
+def consistency(ctx):
+    """Recursive filtering's test (4.6) per record for the motion at the ``motion`` site.
+
+    Sites: ``records`` (x, y, z, vx, vy, vz of each record, a ``one_to_one`` link),
+    ``motion`` (a ``rigid_estimate`` link: the winning parameters), optionally
+    ``exclude`` (one field; >= 0.5 marks a record claimed already: never a member, and not
+    in the scale).  Fields: ``potential`` the residual in units of the tolerance
+    (``|v - v_pred| / (tolerance * scale)``, <= 1 for a member; 0 while there is no
+    motion), ``output`` 1 for a member, ``claimed`` 1 for a member or an excluded record,
+    ``found`` (every unit) 1 when ``min_members`` or more records are members, else 0 and
+    no record is.
+
+    Example (YAML), from ``networks/rigid_bodies.yaml``::
+
+        consistent_<b>:
+          kind: retinotopic
+          fields: [potential, output, claimed, found]
+          unit: {function: consistency, tolerance: 0.02, min_members: 20}
+          sites: {records: {}, motion: {}, exclude: {}}
+
+    Examples
+    --------
+    Three records, two of them turning with Omega = (0, 0, 0.1) about the origin; the
+    third does not fit (4.6) and is not a member:
+
+    >>> from netsim.builder.builder import build
+    >>> from netsim.builder.context import UnitContext
+    >>> from netsim.spec.network import network_from_data
+    >>> F = ["x", "y", "z", "vx", "vy", "vz"]
+    >>> model = build(network_from_data({"name": "c", "retina": [1, 3], "populations": {
+    ...     "records": {"kind": "retinotopic", "fields": F},
+    ...     "motion": {"kind": "retinotopic", "fields": list(ESTIMATE_FIELDS)},
+    ...     "c": {"kind": "retinotopic", "fields": ["potential", "output", "claimed", "found"],
+    ...           "unit": {"function": "consistency"}, "sites": {"records": {}, "motion": {}}}},
+    ...     "links": {"r": {"kind": "one_to_one", "from": "records", "to": "c.records",
+    ...                     "fields": F},
+    ...               "m": {"kind": "one_to_one", "from": "motion", "to": "c.motion",
+    ...                     "fields": list(ESTIMATE_FIELDS)}}}))
+    >>> rec, mot = model.populations["records"], model.populations["motion"]
+    >>> rec.state[:3, 0] = [[1.0, 0.0, 2.0], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]]   # x, y, z
+    >>> rec.state[3:, 0] = [[0.0, -0.1, 0.3], [0.1, 0.0, 0.0], [0.0, 0.0, 0.0]]  # v
+    >>> mot.state[[0, 3, 6], 0] = [[2.0] * 3, [1.0] * 3, [0.1] * 3]  # found, omega, Omega
+    >>> c = model.populations["c"]
+    >>> consistency(UnitContext(c, np.random.default_rng(0), 0, set()))
+    >>> c.next[c.index["output"]].tolist(), c.next[c.index["found"]].tolist()
+    ([[1.0, 1.0, 0.0]], [[1.0, 1.0, 1.0]])
+    """
+    p = ctx.params
+    out = ctx.out
+    i_p, i_o, i_c, i_f = (ctx.index(f) for f in ("potential", "output", "claimed", "found"))
+    excluded = _excluded(ctx)
+    m = _motion(ctx)
+    out[i_p] = 0.0
+    out[i_o] = 0.0
+    out[i_f] = 0.0
+    if m[_F["found"]] >= 2:
+        r = ctx.site("records")
+        x = np.moveaxis(r[0:3], 0, -1)
+        v = np.moveaxis(r[3:6], 0, -1)
+        W = m[[_F["Omega_x"], _F["Omega_y"], _F["Omega_z"]]]
+        xb = m[[_F["xb_x"], _F["xb_y"], _F["xb_z"]]]
+        vb = m[[_F["vb_x"], _F["vb_y"], _F["vb_z"]]]
+        predicted = vb + np.cross(W, x - xb)
+        free = ~excluded & np.all(np.isfinite(predicted), axis=-1) \
+            & np.all(np.isfinite(v), axis=-1)
+        if p["scale"] == "rms_speed":
+            pf = predicted[free]
+            scale = float(np.sqrt(np.mean(np.sum(pf * pf, axis=-1)))) if pf.size else 0.0
+        else:
+            scale = velocity_spread(predicted[free])
+        bound = p["tolerance"] * scale
+        residual = np.linalg.norm(np.where(free[..., None], v - predicted, 0.0), axis=-1)
+        member = free & (residual <= bound)
+        if bound > 0:
+            out[i_p] = np.where(free, residual / bound, 0.0)
+        if np.count_nonzero(member) >= p["min_members"]:
+            out[i_o] = member
+            out[i_f] = 1.0
+    out[i_c] = np.maximum(out[i_o], excluded)
+
+
+@unit_function(
+    "axis_consistency",
+    fields=("potential", "output"),
+    sites=("accel", "motion"),
+    site_fields={"accel": ("a1x", "a1y", "a1z", "a2x", "a2y", "a2z", "valid"),
+                 "motion": ESTIMATE_FIELDS},
+    params={
+        "tolerance": Scalar("float", default=0.02, exclusive_minimum=0.0, maximum=1.0,
+                            doc="A record can have the axis omega when |a . omega| <= "
+                                "tolerance |a| for both its accelerations (the sine of the "
+                                "angle they may stray from the plane perpendicular to "
+                                "omega)."),
+    },
+    stateless=True,
+    pure=True,
+)
+def axis_consistency(ctx):
+    """Backward masking (Section 6): the records that can have the found axis omega.
+
+    "All v(x) which cannot have the parameter omega have their confidences set to zero":
+    the accelerations of a rigid body are perpendicular to its axis (4.3), so a record can
+    have omega when ``|a1 . omega| <= tolerance |a1|`` and ``|a2 . omega| <= tolerance
+    |a2|``.  Sites: ``accel`` (a1, a2 and ``valid`` of the ``accelerations`` unit),
+    ``motion`` (a ``rigid_estimate`` link; the axis is enough), optionally ``exclude``
+    (records claimed already: 0).  ``output`` 1 for a record that can have omega (a record
+    without valid accelerations cannot be told apart: 1), 0 for every record while no axis
+    is found; ``potential`` the larger ``|a . omega| / |a|``.  A mask from it onto the
+    (|Omega|, v_Tk) votes leaves the conditioned set voting.
+
+    Examples
+    --------
+    The axis z: a record whose accelerations lie in the x-y plane can have it, one with an
+    acceleration along z cannot:
+
+    >>> from netsim.builder.builder import build
+    >>> from netsim.builder.context import UnitContext
+    >>> from netsim.spec.network import network_from_data
+    >>> A = ["a1x", "a1y", "a1z", "a2x", "a2y", "a2z", "valid"]
+    >>> model = build(network_from_data({"name": "a", "retina": [1, 2], "populations": {
+    ...     "accel": {"kind": "retinotopic", "fields": A},
+    ...     "motion": {"kind": "retinotopic", "fields": list(ESTIMATE_FIELDS)},
+    ...     "ok": {"kind": "retinotopic", "fields": ["potential", "output"],
+    ...            "unit": {"function": "axis_consistency"},
+    ...            "sites": {"accel": {}, "motion": {}}}},
+    ...     "links": {"a": {"kind": "one_to_one", "from": "accel", "to": "ok.accel", "fields": A},
+    ...               "m": {"kind": "one_to_one", "from": "motion", "to": "ok.motion",
+    ...                     "fields": list(ESTIMATE_FIELDS)}}}))
+    >>> acc, mot = model.populations["accel"], model.populations["motion"]
+    >>> acc.state[:, 0] = [[1, 0], [0, 0], [0, 1], [0, 1], [1, 0], [0, 0], [1, 1]]
+    >>> mot.state[[0, 3], 0] = [[1.0, 1.0], [1.0, 1.0]]   # found the axis (0, 0, 1)
+    >>> ok = model.populations["ok"]
+    >>> axis_consistency(UnitContext(ok, np.random.default_rng(0), 0, set()))
+    >>> ok.next[ok.index["output"]].tolist()
+    [[1.0, 0.0]]
+    """
+    out = ctx.out
+    i_p, i_o = ctx.index("potential"), ctx.index("output")
+    m = _motion(ctx)
+    out[i_p] = 0.0
+    out[i_o] = 0.0
+    if m[_F["found"]] < 1:
+        return
+    w = m[[_F["omega_x"], _F["omega_y"], _F["omega_z"]]]
+    a = ctx.site("accel")
+    worst = np.zeros(ctx.pop.shape)
+    for j in (0, 3):
+        vec = np.moveaxis(a[j:j + 3], 0, -1)
+        norm = np.linalg.norm(vec, axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            c = np.where(norm > 0, np.abs(vec @ w) / norm, 0.0)
+        worst = np.maximum(worst, np.nan_to_num(c, nan=1.0))
+    valid = a[6] > 0
+    worst = np.where(valid, worst, 0.0)
+    out[i_p] = worst
+    out[i_o] = (worst <= ctx.params["tolerance"]) & ~_excluded(ctx)
