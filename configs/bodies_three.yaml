@@ -9,5 +9,5 @@ network: ../networks/rigid_bodies.yaml
 description: Three rigid bodies with different motions, found by backward masking.
 seed: 0
 stimulus: {kind: rigid_bodies, n_bodies: 3, n_frames: 3, rng: 3}
-input: {population: records, fields: [x, y, z, vx, vy, vz, t], every: 40}
-run: {steps: 120, progress: false}
+input: {population: records, fields: [x, y, z, vx, vy, vz, t], every: 28}
+run: {steps: 84, progress: false}

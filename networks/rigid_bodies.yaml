@@ -23,9 +23,11 @@
 # records (consistent_<b>.unit.min_members, 20) satisfy (4.6) for it; when the residue
 # holds fewer, none is marked and every later body finds nothing either (found = 0).
 # Every space replaces its votes (mode replace): the network recomputes each frame from
-# the accelerations of its last three frames and settles within a frame (input.every = 40
-# steps: body b settles about 8 steps after body b - 1).  Bins, ranges and tolerances are
-# those of rigid_motion.yaml (docs/rigid-body.md, "Several bodies").
+# the accelerations of its last three frames and settles within it (body b about 7 steps
+# after body b - 1: 24 steps for four bodies; configs/bodies_three.yaml gives a frame 28).
+# Bins and ranges are rigid_motion.yaml's but for the (|Omega|, v_Tk) spaces: 513 x 257
+# bins and finer offset spaces, since about the viewer's origin a body's vote lines are
+# nearly parallel (docs/rigid-body.md, "Several bodies").
 name: rigid_bodies
 description: Several rigid bodies by backward masking, up to four (Section 6).
 retina: input
@@ -81,7 +83,7 @@ populations:
     kind: parameter
     doc: H(|Omega|, v_T<k>) of body <b> about the viewer's origin (4.7), from axis_ok_<b>.
     axes:
-      - {name: magnitude, range: [-0.16, 0.16], bins: 129, units: rad/frame}
+      - {name: magnitude, range: [-0.16, 0.16], bins: 513, units: rad/frame}
       - {name: v_T<k>, range: [-0.12, 0.12], bins: 257, units: per frame}
     unit: {function: accumulator, mode: replace}
     sites: *votes
@@ -91,7 +93,7 @@ populations:
     doc: The finer space around the T<k>_<b> maximum (offsets).
     axes:
       - {name: d_magnitude, range: [-0.01, 0.01], bins: 257, units: rad/frame}
-      - {name: d_v_T<k>, range: [-0.005, 0.005], bins: 257, units: per frame}
+      - {name: d_v_T<k>, range: [-0.01, 0.01], bins: 257, units: per frame}
     unit: {function: accumulator, mode: replace}
     sites: *votes
   consistent_<b>:

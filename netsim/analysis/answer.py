@@ -7,10 +7,14 @@ readouts:
     One entry per *final* readout (one that no link of the network reads: ``foe_star``,
     ``tta_star``, ...) with its best value on each axis in the axis's units; for a
     rigid-motion network also ``rigid``: omega, |Omega|, x_b, v_b, the screw axis and the
-    members (:func:`netsim.analysis.rigid.estimate_dict`).
+    members (:func:`netsim.analysis.rigid.estimate_dict`); for a several-bodies network
+    ``bodies``: the number found and each body's parameters, screw axis and members
+    (:func:`netsim.analysis.bodies.read_bodies`).
 ``errors``
     Against the stimulus's truth where it has one: per readout axis, and the rigid
-    motion's (:func:`netsim.analysis.rigid.motion_errors`).
+    motion's (:func:`netsim.analysis.rigid.motion_errors`); per body, matched by its
+    members' labels (:func:`netsim.analysis.bodies.body_errors`: duplicates, phantoms,
+    missed bodies, precision, recall and IoU of the segments).
 ``warnings``
     A space whose winner sits on the edge of an axis, within the readout's refinement
     radius of it (the truth may lie outside the range: widen it, or size it from the
@@ -144,7 +148,22 @@ def answer(sim, min_votes: float = DEFAULT_MIN_VOTES) -> dict:
             # Labels alone (a user's tracks): the members against body 0.
             p, r = precision_recall(frame.members > 0.5, sim.stimulus.labels)
             errors["rigid"] = {"precision": p, "recall": r}
+    from netsim.analysis import bodies
+
+    if bodies.is_bodies(sim.model):
+        found = bodies.read_bodies(sim.model)
+        estimate["bodies"] = found
+        stim = getattr(sim, "stimulus", None)
+        if stim is not None and "bodies" in (getattr(stim, "meta", None) or {}) \
+                and getattr(stim, "labels", None) is not None:
+            errors["bodies"] = bodies.body_errors(found, stim)
     warnings = space_warnings(sim.model, min_votes)
+    if "bodies" in estimate:  # the spaces of the bodies after the last are empty: no news
+        found = {b["body"] for b in estimate["bodies"]["bodies"]}
+        last = max(found, default=0)
+        warnings = [w for w in warnings if not (
+            w["kind"] == "empty" and w["population"].rsplit("_", 1)[-1].isdigit()
+            and int(w["population"].rsplit("_", 1)[-1]) > last)]
     if "rigid" in estimate:
         warnings += coverage_warnings(sim.model, estimate["rigid"], sim.stimulus.n_points)
     return {"estimate": estimate, "errors": errors, "warnings": warnings}
@@ -206,6 +225,11 @@ def format_answer(ans: dict) -> list[str]:
     for name, est in ans["estimate"].items():
         if name == "rigid":
             lines += _rigid_lines(est, ans["errors"].get("rigid"))
+            continue
+        if name == "bodies":
+            from netsim.analysis.bodies import format_bodies
+
+            lines += format_bodies(est, ans["errors"].get("bodies"))
             continue
         if est is None:
             lines.append(f"{name}: no winner")

@@ -1,0 +1,172 @@
+"""Consistency units (``consistency``, ``axis_consistency``) and the ``rigid_estimate`` link.
+
+Ground truth: :func:`netsim.rigid.filtering.consistent` (the recursive-filtering test
+written independently of the unit), the rigid velocity field of known motions, and the
+perpendicularity of a rigid body's accelerations to its axis (4.3).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from netsim.builder.builder import build
+from netsim.builder.context import UnitContext
+from netsim.builder.links.estimate import ESTIMATE_FIELDS, reconcile
+from netsim.rigid.filtering import consistent
+from netsim.spec.network import network_from_data
+
+REC = ["x", "y", "z", "vx", "vy", "vz"]
+ACC = ["a1x", "a1y", "a1z", "a2x", "a2y", "a2z", "valid"]
+
+
+def _model(n: int, unit: dict, exclude: bool = False):
+    sites = {"records": {}, "motion": {}} if unit["function"] == "consistency" else \
+        {"accel": {}, "motion": {}}
+    fields = ["potential", "output", "claimed", "found"] \
+        if unit["function"] == "consistency" else ["potential", "output"]
+    links = {"m": {"kind": "one_to_one", "from": "motion", "to": "c.motion",
+                   "fields": list(ESTIMATE_FIELDS)}}
+    if unit["function"] == "consistency":
+        links["r"] = {"kind": "one_to_one", "from": "records", "to": "c.records", "fields": REC}
+    else:
+        links["a"] = {"kind": "one_to_one", "from": "accel", "to": "c.accel", "fields": ACC}
+    if exclude:
+        sites["exclude"] = {}
+        links["e"] = {"kind": "one_to_one", "from": "claimed", "to": "c.exclude"}
+    return build(network_from_data({"name": "t", "retina": [1, n], "populations": {
+        "records": {"kind": "retinotopic", "fields": REC},
+        "accel": {"kind": "retinotopic", "fields": ACC},
+        "claimed": {"kind": "retinotopic", "fields": ["output"]},
+        "motion": {"kind": "retinotopic", "fields": list(ESTIMATE_FIELDS)},
+        "c": {"kind": "retinotopic", "fields": fields, "unit": unit, "sites": sites}},
+        "links": links}))
+
+
+def _set_motion(model, W, x_b, v_b, found=2.0):
+    mot = model.populations["motion"]
+    i = mot.index
+    mot.state[i["found"]] = found
+    w = np.asarray(W, float) / max(np.linalg.norm(W), 1e-300)
+    for k, c in enumerate("xyz"):
+        mot.state[i[f"omega_{c}"]] = w[k]
+        mot.state[i[f"Omega_{c}"]] = W[k]
+        mot.state[i[f"xb_{c}"]] = x_b[k]
+        mot.state[i[f"vb_{c}"]] = v_b[k]
+
+
+def _run(model):
+    c = model.populations["c"]
+    from netsim.registry import UNIT_FUNCTIONS
+
+    UNIT_FUNCTIONS[model.spec.populations["c"].unit.function].fn(
+        UnitContext(c, np.random.default_rng(0), 0, set()))
+    return {f: c.next[c.index[f]].reshape(-1).copy() for f in c.fields}
+
+
+def _body(rng, n, W, x_b, v_b):
+    x = rng.uniform(-1, 1, (n, 3)) + np.array([0.0, 0.0, -4.0])
+    v = v_b + np.cross(W, x - x_b)
+    return x, v
+
+
+def test_consistency_marks_what_the_filtering_test_marks():
+    rng = np.random.default_rng(3)
+    W, x_b, v_b = np.array([0.02, -0.05, 0.03]), np.array([0.1, 0.0, -0.2]), \
+        np.array([0.01, 0.02, -0.01])
+    x, v = _body(rng, 120, W, x_b, v_b)
+    v[::3] += rng.normal(scale=0.004, size=v[::3].shape)  # a third strays by various amounts
+    model = _model(120, {"function": "consistency", "tolerance": 0.05})
+    rec = model.populations["records"]
+    rec.state[:3, 0], rec.state[3:, 0] = x.T, v.T
+    _set_motion(model, W, x_b, v_b)
+    out = _run(model)
+    want = consistent(x, v, x_b, v_b, W, tolerance=0.05)
+    assert 40 < want.sum() < 120  # the test below separates members from strays
+    np.testing.assert_array_equal(out["output"] > 0.5, want)
+    np.testing.assert_array_equal(out["claimed"], out["output"])
+    assert set(out["found"].tolist()) == {1.0}
+    # The potential is the residual in units of the tolerance: <= 1 exactly for members.
+    np.testing.assert_array_equal(out["potential"] <= 1.0, want)
+
+
+def test_consistency_excluded_records_are_claimed_but_never_members():
+    rng = np.random.default_rng(4)
+    W, x_b, v_b = np.array([0.0, 0.04, 0.03]), np.zeros(3), np.array([0.02, 0.0, 0.0])
+    x, v = _body(rng, 60, W, x_b, v_b)
+    model = _model(60, {"function": "consistency"}, exclude=True)
+    rec = model.populations["records"]
+    rec.state[:3, 0], rec.state[3:, 0] = x.T, v.T
+    excl = np.zeros(60, bool)
+    excl[:25] = True
+    model.populations["claimed"].state[0, 0] = excl
+    _set_motion(model, W, x_b, v_b)
+    out = _run(model)
+    np.testing.assert_array_equal(out["output"] > 0.5, ~excl)
+    assert out["claimed"].tolist() == [1.0] * 60
+
+
+def test_consistency_min_members_ends_the_search():
+    rng = np.random.default_rng(5)
+    W, x_b, v_b = np.array([0.05, 0.0, 0.0]), np.zeros(3), np.zeros(3)
+    x, v = _body(rng, 40, W, x_b, v_b)
+    v[12:] = rng.normal(scale=0.2, size=v[12:].shape)  # 12 records fit, 28 do not
+    for need, found in ((12, True), (13, False)):
+        model = _model(40, {"function": "consistency", "min_members": need})
+        rec = model.populations["records"]
+        rec.state[:3, 0], rec.state[3:, 0] = x.T, v.T
+        _set_motion(model, W, x_b, v_b)
+        out = _run(model)
+        assert int(out["output"].sum()) == (12 if found else 0)
+        assert out["found"][0] == float(found)
+    # No motion found yet: nothing is a member.
+    model = _model(40, {"function": "consistency"})
+    _set_motion(model, W, x_b, v_b, found=1.0)
+    assert _run(model)["output"].sum() == 0
+
+
+def test_axis_consistency_keeps_records_whose_accelerations_are_perpendicular():
+    rng = np.random.default_rng(6)
+    w = np.array([1.0, 2.0, -2.0]) / 3.0
+    n = 200
+    a = rng.normal(size=(n, 2, 3))
+    rigid = np.arange(n) < 120
+    a[rigid] -= (a[rigid] @ w)[..., None] * w  # in the plane perpendicular to omega
+    model = _model(n, {"function": "axis_consistency", "tolerance": 0.02})
+    acc = model.populations["accel"]
+    acc.state[:6, 0] = a.reshape(n, 6).T
+    acc.state[6, 0] = 1.0
+    acc.state[6, 0, :5] = 0.0  # no accelerations yet: cannot be told apart, kept
+    _set_motion(model, 0.1 * w, np.zeros(3), np.zeros(3), found=1.0)
+    out = _run(model)
+    sines = np.abs(a @ w) / np.linalg.norm(a, axis=-1)
+    want = (sines.max(axis=1) <= 0.02)
+    want[:5] = True
+    np.testing.assert_array_equal(out["output"] > 0.5, want)
+    assert want[rigid].all() and want[~rigid].sum() < 5
+    _set_motion(model, 0.1 * w, np.zeros(3), np.zeros(3), found=0.0)
+    assert _run(model)["output"].sum() == 0  # no axis: no record may vote
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_reconcile_slides_ridge_maxima_to_the_crossing(seed):
+    """Maxima anywhere on the ridges of nearly parallel lines: the weighted |Omega| and
+    the v_Tk moved along the ridges recover the motion (the paper's viewer origin)."""
+    rng = np.random.default_rng(seed)
+    w = rng.normal(size=3)
+    w /= np.linalg.norm(w)
+    m_true = 0.06
+    v_T = rng.uniform(-0.04, 0.04, 3)
+    rho = np.array([0.5, -0.3, -4.0]) + rng.normal(scale=0.7, size=(150, 3))
+    slopes = -np.cross(w, rho)
+    # The maximum of space k: a point on the ridge's central line, off by dM_k.
+    dm = rng.uniform(-0.004, 0.004, 3)
+    mags = m_true + dm
+    vts = v_T + slopes.mean(axis=0) * dm
+    m, v = reconcile(w, rho, mags, vts)
+    weights = slopes.var(axis=0) / (slopes.mean(axis=0) ** 2 + 1.0)
+    assert m == pytest.approx(m_true + np.sum(weights * dm) / weights.sum(), abs=1e-12)
+    np.testing.assert_allclose(v, v_T + slopes.mean(axis=0) * (m - m_true), atol=1e-12)
+    # And when the maxima are at the crossing they stay there.
+    m, v = reconcile(w, rho, np.full(3, m_true), v_T)
+    assert m == pytest.approx(m_true) and np.allclose(v, v_T)
