@@ -81,8 +81,8 @@ def read_bodies(model) -> dict:
         m = {f: float(_field(motion, f)[0]) for f in motion.fields}
         if m["found"] < 2:
             continue
-        vec = lambda p: np.array([m[f"{p}_x"], m[f"{p}_y"], m[f"{p}_z"]])  # noqa: E731
-        w, W, x_b, v_b = vec("omega"), vec("Omega"), vec("xb"), vec("vb")
+        w, W, x_b, v_b, v_T = (np.array([m[f"{p}_{c}"] for c in "xyz"])
+                               for p in ("omega", "Omega", "xb", "vb", "vT"))
         screw = screw_axis(x_b, v_b, W)
         members = np.flatnonzero(_field(cons, "output") > 0.5)
         mag = float(np.linalg.norm(W))
@@ -91,7 +91,7 @@ def read_bodies(model) -> dict:
             "omega_angles_deg": [float(np.degrees(np.arctan2(w[1], w[0]))),
                                  float(np.degrees(np.arcsin(np.clip(w[2], -1.0, 1.0))))],
             "magnitude": mag, "rotation_deg_per_frame": float(np.degrees(mag)),
-            "Omega": W.tolist(), "v_T": vec("vT").tolist(), "x_b": x_b.tolist(),
+            "Omega": W.tolist(), "v_T": v_T.tolist(), "x_b": x_b.tolist(),
             "v_b": v_b.tolist(), "screw_point": screw.point.tolist(),
             "screw_translation": float(screw.translation), "time": m["t"],
             "n_members": int(members.size), "members": members.tolist()})
