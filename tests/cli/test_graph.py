@@ -11,6 +11,7 @@ import networkx as nx
 import pytest
 from conftest import ROOT, write
 
+from netsim.builder.graph import READS_READOUTS
 from netsim.spec.config import load_network
 
 NETWORKS = sorted(p.name for p in (ROOT / "networks").glob("*.yaml"))
@@ -59,7 +60,7 @@ def test_graph_of_every_shipped_network(cli, tmp_path, network):
         seen.add(key)
     assert seen == {n for n, ls in spec.links.items() if ls.kind != "readout"}
     assert readout_uses == sum(len({spec.links[c].source for c in chain(r)})
-                               for ls in spec.links.values() if ls.kind == "constraint"
+                               for ls in spec.links.values() if ls.kind in READS_READOUTS
                                for r in ls.params.get("readouts") or ())
     rc, out, err = cli("graph", path, "--out", tmp_path / "g.png")
     assert rc == 0, err

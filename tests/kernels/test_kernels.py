@@ -436,6 +436,9 @@ CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint 
     # Horn-Schunck flow then the two Hough levels: 12 of the 205 steps (the slow case
     # below runs them all).
     "foe_motorcycle_hs_short": ("configs/foe_motorcycle_hs.yaml", ["run.steps=12"]),
+    # Several bodies: frames of 12 steps, the third frame's first two bodies voting.
+    "bodies": ("configs/bodies_three.yaml",
+               ["stimulus.n_bodies=2", "input.every=12", "run.steps=36"]),
 }
 
 
