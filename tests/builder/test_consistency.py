@@ -170,3 +170,53 @@ def test_reconcile_slides_ridge_maxima_to_the_crossing(seed):
     # And when the maxima are at the crossing they stay there.
     m, v = reconcile(w, rho, np.full(3, m_true), v_T)
     assert m == pytest.approx(m_true) and np.allclose(v, v_T)
+
+
+def _estimate_network(record_fields, origin0=(0.0, 0.0, 0.0)):
+    ax = lambda n: {"name": n, "range": [-1, 1], "bins": 21}  # noqa: E731
+    pops = {"records": {"kind": "retinotopic", "fields": record_fields},
+            "w": {"kind": "parameter", "axes": [ax("omega_y"), ax("omega_z")]},
+            "motion": {"kind": "value", "axis": {"name": "e", "range": [0, 1], "bins": 1},
+                       "fields": list(ESTIMATE_FIELDS), "unit": {"function": "delay"},
+                       "sites": {"input": {}}}}
+    links = {"w_star": {"kind": "readout", "from": "w", "refine": "none"}}
+    for k in "xyz":
+        pops[f"T{k}"] = {"kind": "parameter", "axes": [ax("m"), ax("v")]}
+        links[f"T{k}_star"] = {"kind": "readout", "from": f"T{k}", "refine": "none"}
+    links["est"] = {"kind": "rigid_estimate", "from": "records", "to": "motion.input",
+                    "readouts": ["w_star", "Tx_star", "Ty_star", "Tz_star"],
+                    "omega": ["w_star"], "translation": ["Tx_star", "Ty_star", "Tz_star"],
+                    "origin0": list(origin0)}
+    return network_from_data({"name": "e", "retina": [1, 4], "populations": pops,
+                              "links": links})
+
+
+def test_rigid_estimate_sends_the_readouts_motion_to_every_unit():
+    from netsim.simulate.simulator import Simulator
+
+    model = build(_estimate_network(["x", "y", "z"], origin0=(0.5, 0.0, -1.0)))
+    P = model.populations
+    P["w"].state[P["w"].index["output"], 10, 10] = 1.0  # omega_y = omega_z = 0: (1, 0, 0)
+    for k in "xyz":  # every space's maximum at (|Omega|, v_Tk) = (-0.3, 0.2): sign flips
+        P[f"T{k}"].state[P[f"T{k}"].index["output"], 7, 12] = 1.0
+    sim = Simulator(model)
+    sim.step(2)
+    m = {f: float(sim["motion"].field(f)[0]) for f in ESTIMATE_FIELDS}
+    assert m["found"] == 2.0
+    assert [m["omega_x"], m["omega_y"], m["omega_z"]] == [-1.0, 0.0, 0.0]
+    assert [m["Omega_x"], m["Omega_y"], m["Omega_z"]] == pytest.approx([-0.3, 0.0, 0.0])
+    assert [m[f"vT_{c}"] for c in "xyz"] == pytest.approx([0.2] * 3)
+    # No t field: the frame is at the reference time, so x_b = origin0 and v_b = v_T.
+    assert [m[f"xb_{c}"] for c in "xyz"] == pytest.approx([0.5, 0.0, -1.0])
+    assert [m[f"vb_{c}"] for c in "xyz"] == pytest.approx([0.2] * 3)
+    # No axis peak: nothing found, and every field 0.
+    P["w"].state[...] = 0.0
+    sim.step(2)
+    assert not np.any(P["motion"].state)
+
+
+def test_rigid_estimate_refuses_records_without_positions():
+    from netsim.errors import NetsimError
+
+    with pytest.raises(NetsimError, match="no field 'z'; a rigid_estimate reads"):
+        _estimate_network(["x", "y"])

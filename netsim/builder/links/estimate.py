@@ -12,8 +12,10 @@ each unit.  That is how a per-record unit (``consistency``, ``axis_consistency``
 the winning parameters, and how a one-unit value population holds the estimate as network
 state (``networks/rigid_bodies.yaml``).
 
-Its ``from`` is the records population (fields x, y, z, t): the slope weights are taken
-over its (enabled) records and the frame's time is their largest ``t``.  A mask on it
+Its ``from`` is the records population (fields x, y, z, and t if it has one): the slope
+weights are taken over its (enabled) records and the frame's time is their largest ``t``
+(without a ``t`` field, ``reference_time``: then x_b = origin0 and v_b = v_T, e.g. one
+frame of 3-d flow per pixel).  A mask on it
 (one bit per record) leaves records out of both.
 """
 
@@ -59,7 +61,7 @@ class RigidEstimateLinks(LinkFamily):
     """The rigid motion of a decomposition's readouts, at every unit of the target site.
 
     The target site receives :data:`ESTIMATE_FIELDS` (17 fields, the same at every unit);
-    ``from`` is the records population (its fields x, y, z and t).
+    ``from`` is the records population (its fields x, y, z and, if it has one, t).
 
     Example (YAML), from ``networks/rigid_bodies.yaml``::
 
@@ -112,11 +114,11 @@ class RigidEstimateLinks(LinkFamily):
     @staticmethod
     def check_spec(spec, link, error):
         src = spec.populations[link.source]
-        missing = [f for f in _RECORD if f not in src.fields]
+        missing = [f for f in _RECORD[:3] if f not in src.fields]
         if missing:
             raise error(("from",), f"population '{src.name}' has no field "
                         f"{', '.join(repr(f) for f in missing)}; a rigid_estimate reads the "
-                        f"records' x, y, z and t")
+                        f"records' x, y, z (and t when they have it)")
         p = link.params
         names = list(p.get("readouts") or ())
         for i, name in enumerate(names):
@@ -140,8 +142,8 @@ class RigidEstimateLinks(LinkFamily):
     def __init__(self, spec, source, target, readouts=None):
         super().__init__(spec, source, target)
         p = spec.params
-        self.fields = _RECORD
-        self.field_index = [source.index[f] for f in _RECORD]
+        self.fields = tuple(f for f in _RECORD if f in source.index)  # t is optional
+        self.field_index = [source.index[f] for f in self.fields]
         self._rows = self.field_index
         self.n_out = len(ESTIMATE_FIELDS)
         self.readout_names = tuple(p.get("readouts") or ())
@@ -172,13 +174,13 @@ class RigidEstimateLinks(LinkFamily):
 
         out = np.zeros(len(ESTIMATE_FIELDS))
         values = {n: ro.read() for n, ro in self.readouts.items()}
-        rec = self.x().reshape(len(_RECORD), -1)[:, self.enabled.reshape(-1)]
+        rec = self.x().reshape(len(self.fields), -1)[:, self.enabled.reshape(-1)]
         w = omega_from_readouts(values, self.omega)
         if w is None:
             return out
         out[0] = 1.0
         out[1:4] = w
-        t = float(np.max(rec[3])) if rec.shape[1] else self.t0
+        t = float(np.max(rec[3])) if rec.shape[1] and len(rec) > 3 else self.t0
         out[16] = t
         tr = translation_from_readouts(values, self.translation, self.translation_fine)
         if tr is None or not rec.shape[1]:
