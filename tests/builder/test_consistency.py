@@ -210,9 +210,9 @@ def test_rigid_estimate_sends_the_readouts_motion_to_every_unit():
     assert [m[f"xb_{c}"] for c in "xyz"] == pytest.approx([0.5, 0.0, -1.0])
     assert [m[f"vb_{c}"] for c in "xyz"] == pytest.approx([0.2] * 3)
     # No axis peak: nothing found, and every field 0.
-    P["w"].state[...] = 0.0
-    sim.step(2)
-    assert not np.any(P["motion"].state)
+    empty = build(_estimate_network(["x", "y", "z"]))
+    Simulator(empty).step(2)
+    assert not np.any(empty.populations["motion"].state)
 
 
 def test_rigid_estimate_refuses_records_without_positions():
