@@ -467,7 +467,8 @@ def _first_difference(a, b, path=()):
 
 def write_figures(sim: Simulator, out: Path) -> list[Path]:
     """Write the config's ``figures`` as PNGs in ``out`` (the metrics' population with its
-    true flow beside the estimate); return their paths.
+    true flow beside the estimate), and for a several-bodies network ``bodies.png``
+    (:func:`netsim.viz.bodies.plot_bodies`); return their paths.
 
     Examples
     --------
@@ -494,6 +495,10 @@ def write_figures(sim: Simulator, out: Path) -> list[Path]:
         t = truth if fig["population"] == (m or {}).get("population") else None
         paths.append(plot_population(pop, fig["field"], out / name, step=sim.n_steps,
                                      truth=t))
+    from netsim.viz.bodies import is_bodies, plot_bodies
+
+    if is_bodies(sim.model):  # several bodies: the records each body claimed, and the truth
+        paths.append(plot_bodies(sim, out / "bodies.png"))
     return paths
 
 

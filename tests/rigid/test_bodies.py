@@ -95,6 +95,7 @@ def test_netsim_run_writes_every_body_and_its_errors(cli, tmp_path):
     assert "bodies: 3 found (at most 4)" in stdout
     result = json.loads((out / "result.json").read_text())
     est, errors = result["estimate"]["bodies"], result["errors"]["bodies"]
+    assert result["figures"] == ["bodies.png"] and (out / "bodies.png").stat().st_size > 10_000
     assert est["n_bodies"] == 3 and errors["count_ok"]
     assert sorted(r["truth"] for r in errors["bodies"]) == [0, 1, 2]
     for body, r in zip(est["bodies"], errors["bodies"]):

@@ -1,0 +1,98 @@
+"""Per-body segmentation of a several-bodies network: the records each body claimed.
+
+The records (3-d flow vectors) are drawn projected on the image plane (x, y) and seen from
+above (x, z), coloured by the body whose ``consistent_<b>`` units claimed them (grey: no
+body); with labels, a second row colours them by the truth, so the two can be compared.
+Each found body's screw axis is drawn dashed through its point along its direction, and a
+found body takes the colour of the true body most of its members belong to.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from netsim import atomic  # noqa: E402
+from netsim.analysis.bodies import is_bodies, read_bodies  # noqa: E402
+
+__all__ = ["is_bodies", "plot_bodies"]
+
+_COLOURS = ("tab:red", "tab:blue", "tab:green", "tab:orange", "tab:purple", "tab:brown")
+
+
+def plot_bodies(sim, out: str | Path, labels: np.ndarray | None = None) -> Path:
+    """Write the segmentation figure of a several-bodies run to ``out`` (PNG); return it.
+
+    ``labels`` (one per record; default the stimulus's) adds the truth row.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import netsim
+    >>> sim = netsim.load("configs/bodies_three.yaml", ["stimulus.n_bodies=1"])
+    >>> sim.step(84)
+    >>> path = plot_bodies(sim, Path(tempfile.mkdtemp()) / "bodies.png")
+    >>> path.name, path.stat().st_size > 10_000
+    ('bodies.png', True)
+    """
+    found = read_bodies(sim.model)
+    rec = sim.model.populations["records"]
+    x, y, z = (rec.state[rec.index[f]].reshape(-1) for f in ("x", "y", "z"))
+    claimed = np.full(x.size, -1)
+    for j, body in enumerate(found["bodies"]):
+        claimed[np.asarray(body["members"], int)] = j
+    if labels is None:
+        labels = getattr(getattr(sim, "stimulus", None), "labels", None)
+    names = [f"body {b['body']}" for b in found["bodies"]]
+    colour = list(range(len(names)))  # a found body takes the colour of its true body
+    if labels is not None:
+        labels = np.asarray(labels).reshape(-1)
+        for j, body in enumerate(found["bodies"]):
+            got = labels[np.asarray(body["members"], int)]
+            got = got[got >= 0]
+            if got.size:
+                colour[j] = int(np.bincount(got).argmax())
+    rows = [("found by the network", claimed, names, colour)]
+    if labels is not None:
+        n_true = int(labels.max()) + 1 if labels.size and labels.max() >= 0 else 0
+        rows.append(("truth (labels)", labels, [f"label {j}" for j in range(n_true)],
+                     list(range(n_true))))
+    fig, axes = plt.subplots(len(rows), 2, figsize=(10, 4.2 * len(rows)), squeeze=False)
+    for (title, which, names, colour), row in zip(rows, axes):
+        for ax, (a, b, an, bn) in zip(row, ((x, y, "x", "y"), (x, z, "x", "z"))):
+            other = which < 0
+            ax.scatter(a[other], b[other], s=4, c="0.75", label="none")
+            for j, name in enumerate(names):
+                sel = which == j
+                ax.scatter(a[sel], b[sel], s=6, c=_COLOURS[colour[j] % len(_COLOURS)],
+                           label=f"{name} ({int(sel.sum())})")
+            lims = ax.get_xlim(), ax.get_ylim()
+            if which is claimed:
+                _screw_axes(ax, found["bodies"], colour, an, bn)
+            ax.set_xlim(*lims[0])
+            ax.set_ylim(*lims[1])
+            ax.set_xlabel(an)
+            ax.set_ylabel(bn)
+            ax.set_title(f"{title}: {bn} against {an}")
+        row[0].legend(fontsize=7, loc="best")
+    fig.suptitle(f"{found['n_bodies']} bodies found (at most {found['max_bodies']}), "
+                 f"step {sim.n_steps}")
+    fig.tight_layout()
+    path = atomic.save_figure(fig, Path(out), dpi=90)
+    plt.close(fig)
+    return path
+
+
+def _screw_axes(ax, bodies, colour, an: str, bn: str) -> None:
+    """Each body's screw axis (dashed; about the viewer's origin of the paper's
+    description it passes near the viewer, often outside the records' extent)."""
+    i, j = "xyz".index(an), "xyz".index(bn)
+    for k, body in enumerate(bodies):
+        p, d = np.asarray(body["screw_point"]), np.asarray(body["omega"])
+        seg = p[None, :] + np.array([-10.0, 10.0])[:, None] * d[None, :]
+        ax.plot(seg[:, i], seg[:, j], "--", lw=1, c=_COLOURS[colour[k] % len(_COLOURS)])
