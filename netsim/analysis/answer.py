@@ -158,11 +158,12 @@ def answer(sim, min_votes: float = DEFAULT_MIN_VOTES) -> dict:
                 and getattr(stim, "labels", None) is not None:
             errors["bodies"] = bodies.body_errors(found, stim)
     warnings = space_warnings(sim.model, min_votes)
-    if "bodies" in estimate:  # the spaces of the bodies after the last are empty: no news
-        found = {b["body"] for b in estimate["bodies"]["bodies"]}
-        last = max(found, default=0)
+    if "bodies" in estimate:
+        # The spaces of the bodies after the last one found hold the residue (nothing, or
+        # records of no body): their winners are no body, which the residue count says.
+        last = max((b["body"] for b in estimate["bodies"]["bodies"]), default=0)
         warnings = [w for w in warnings if not (
-            w["kind"] == "empty" and w["population"].rsplit("_", 1)[-1].isdigit()
+            w["population"].rsplit("_", 1)[-1].isdigit()
             and int(w["population"].rsplit("_", 1)[-1]) > last)]
     if "rigid" in estimate:
         warnings += coverage_warnings(sim.model, estimate["rigid"], sim.stimulus.n_points)

@@ -55,7 +55,8 @@ def _field(pop, name: str) -> np.ndarray:
 def read_bodies(model) -> dict:
     """The bodies the network found, in physical units (plain numbers and lists).
 
-    Returns ``{"n_bodies": n, "max_bodies": B, "bodies": [...]}``; each found body (its
+    Returns ``{"n_bodies": n, "max_bodies": B, "bodies": [...], "residue": r}`` (``r``
+    records claimed by no body); each found body (its
     ``consistent_<b>.found`` is 1) has ``body`` (b), ``omega`` (unit axis),
     ``omega_angles_deg`` (azimuth, elevation), ``magnitude`` (|Omega|, rad per frame),
     ``rotation_deg_per_frame``, ``Omega``, ``v_T`` (the velocity of the body point at the
@@ -69,8 +70,8 @@ def read_bodies(model) -> dict:
     >>> sim = netsim.load("configs/bodies_three.yaml", ["stimulus.n_bodies=1"])
     >>> sim.step(84)
     >>> r = read_bodies(sim.model)
-    >>> r["n_bodies"], r["max_bodies"], r["bodies"][0]["n_members"]
-    (1, 4, 150)
+    >>> r["n_bodies"], r["max_bodies"], r["bodies"][0]["n_members"], r["residue"]
+    (1, 4, 150, 0)
     """
     pops = model.populations
     out = []
@@ -95,7 +96,10 @@ def read_bodies(model) -> dict:
             "v_b": v_b.tolist(), "screw_point": screw.point.tolist(),
             "screw_translation": float(screw.translation), "time": m["t"],
             "n_members": int(members.size), "members": members.tolist()})
-    return {"n_bodies": len(out), "max_bodies": max_bodies(model), "bodies": out}
+    n = int(np.prod(pops["consistent_1"].shape)) if out or max_bodies(model) else 0
+    claimed = sum(b["n_members"] for b in out)  # disjoint: a claimed record is excluded
+    return {"n_bodies": len(out), "max_bodies": max_bodies(model), "bodies": out,
+            "residue": n - claimed}
 
 
 def body_errors(found: dict, stimulus) -> dict:
@@ -175,7 +179,8 @@ def format_bodies(found: dict, errors: dict | None) -> list[str]:
     >>> print("\\n".join(format_bodies({"n_bodies": 0, "max_bodies": 4, "bodies": []}, None)))
     bodies: 0 found (at most 4)
     """
-    lines = [f"bodies: {found['n_bodies']} found (at most {found['max_bodies']})"]
+    lines = [f"bodies: {found['n_bodies']} found (at most {found['max_bodies']})"
+             + (f", {found['residue']} records of no body" if found.get("residue") else "")]
     rows = {r["body"]: r for r in (errors or {}).get("bodies", [])}
     for body in found["bodies"]:
         w, xb, vb, p = body["omega"], body["x_b"], body["v_b"], body["screw_point"]

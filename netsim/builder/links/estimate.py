@@ -216,8 +216,10 @@ class RigidEstimateLinks(LinkFamily):
 
     def incoming(self, index):
         v = self.value()
+        # One link from the readouts; the family's bits are per source record (a mask
+        # leaves records out of the estimate), so this link is always enabled.
         return [IncomingLink(self.name, self.site, ",".join(self.readout_names) or "-",
-                             tuple(index), 1.0, True, tuple(v.tolist()))]
+                             tuple(index), 1.0, True, tuple(v.tolist()), per_source=True)]
 
 
 def reconcile(omega: np.ndarray, rho: np.ndarray, magnitudes: np.ndarray, v_T: np.ndarray,
