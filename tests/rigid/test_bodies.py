@@ -24,8 +24,8 @@ CONFIG = ROOT / "configs" / "bodies_three.yaml"
 STEPS = 84  # three frames of 28 steps: the network settles within each (in 24)
 
 
-def _run(bodies: list[dict], network=None):
-    sets = [f"stimulus.bodies={json.dumps(bodies)}"]
+def _run(bodies: list[dict], network=None, noise_ratio: float = 0.0):
+    sets = [f"stimulus.bodies={json.dumps(bodies)}", f"stimulus.noise_ratio={noise_ratio}"]
     if network is not None:
         sets.append(f"network={network}")
     sim = netsim.load(CONFIG, sets)
@@ -85,6 +85,19 @@ def test_number_of_bodies_found_in_19_of_20_random_scenes(n_bodies):
         else:
             wrong.append((scene, err["n_found"], err["duplicates"], err["phantoms"]))
     assert right >= 19, wrong
+
+
+@pytest.mark.slow
+def test_three_bodies_among_as_many_noise_records():
+    """Experiment 2's noise (uniform in the bodies' position and velocity boxes, one noise
+    record per body record, drawn afresh each frame): no phantom, segments kept clean."""
+    rng = np.random.default_rng(77)
+    for _ in range(5):
+        found, err = _run(random_motions(3, rng), noise_ratio=1.0)
+        assert err["count_ok"], err
+        assert found["residue"] == 450  # the noise records: claimed by no body
+        for r in err["bodies"]:
+            assert r["omega_deg"] < 0.2 and r["precision"] >= 0.98 and r["recall"] == 1.0
 
 
 @pytest.mark.slow
