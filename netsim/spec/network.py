@@ -484,7 +484,7 @@ def link_kinds_doc() -> str:  # pragma: no cover - used by docs
     Examples
     --------
     >>> link_kinds_doc()
-    'constraint, mask, one_to_one, readout, stencil, weights'
+    'constraint, mask, one_to_one, readout, rigid_estimate, stencil, weights'
     """
     return ", ".join(link_kind_names())
 

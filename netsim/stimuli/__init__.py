@@ -96,8 +96,9 @@ def make_stimulus(kind: str, **params: Any) -> ImageSequence | Tracks:
     ...
     netsim.errors.NetsimError: stimulus.kind: unknown stimulus 'sqare' (did you mean \
 'square'?); known: sinusoid1, sinusoid2, square, camera_translate, camera_rotate, \
-camera_zoom, plane_approach, random_points, motorcycle, npz, rigid_tracks, rigid_images, \
-scene3d, one_body, two_bodies, three_bodies, motorcycle_object, motorcycle_object_camera
+camera_zoom, plane_approach, random_points, motorcycle, npz, rigid_tracks, rigid_bodies, \
+rigid_images, scene3d, one_body, two_bodies, three_bodies, motorcycle_object, \
+motorcycle_object_camera
     """
     if kind not in STIMULI:
         raise NetsimError(
