@@ -26,7 +26,6 @@ flow[10, 12] after step 10
 __version__ = "0.1.0"
 
 from netsim.errors import NetsimError  # noqa: E402
-from netsim.registry import link_kind, unit_function  # noqa: E402
 
 
 def load(config, overrides=()):
@@ -50,6 +49,13 @@ def load(config, overrides=()):
 
 
 def __getattr__(name):
+    # The registry's decorators are imported on first use, so that ``import netsim`` (the
+    # first thing the ``netsim`` command does) is only the errors module, and the command's
+    # early Ctrl-C handler (netsim.cli) is in place before anything heavy is imported.
+    if name in ("link_kind", "unit_function"):
+        from netsim import registry
+
+        return getattr(registry, name)
     # netsim.sweep is a package that is also callable (netsim.sweep(path, ...) runs a
     # sweep file: netsim.sweep.runner.sweep); imported on first use.
     if name == "sweep":

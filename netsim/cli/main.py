@@ -14,16 +14,19 @@ from __future__ import annotations
 
 import argparse
 import re
+import signal
 import sys
 from pathlib import Path
 
 from netsim import shipped
+from netsim.cli import INTERRUPTED, _interrupted_while_importing
 from netsim.errors import NetsimError
 
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str):  # one line, exit 2, as for every user mistake
-        sys.stderr.write(f"netsim: error: {self.prog}: {message}\n")
+        where = "" if self.prog == "netsim" else f"{self.prog}: "  # a subcommand names itself
+        sys.stderr.write(f"netsim: error: {where}{message}\n")
         raise SystemExit(2)
 
 
@@ -202,6 +205,8 @@ def _nonneg(text: str) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    if signal.getsignal(signal.SIGINT) is _interrupted_while_importing:
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # the imports are done
     try:
         args = _parser().parse_args(argv)
         try:
@@ -216,7 +221,12 @@ def main(argv: list[str] | None = None) -> int:
             return 2
     except KeyboardInterrupt:
         # Every file is written atomically: an interrupted write left its target as it was.
-        sys.stderr.write("netsim: interrupted (Ctrl-C); no file was left half-written\n")
+        sys.stderr.write(INTERRUPTED)
+        # CPython quirk: a KeyboardInterrupt that lands inside a string exec (dataclasses,
+        # namedtuple make classes that way) sets an "unhandled Ctrl-C" flag even though it
+        # is caught here, and under ``python -m`` the process then dies of SIGINT (-2)
+        # instead of exiting 1.  Every string exec clears the flag at its start.
+        exec("")  # noqa: S102 - an empty string: resets the flag, runs nothing
         return 1
 
 
