@@ -52,7 +52,7 @@ sys.argv[0] = "netsim"
 import netsim.cli.main as m
 assert signal.getsignal(signal.SIGINT) is not signal.default_int_handler
 m.main(["list"])
-assert signal.getsignal(signal.SIGINT) is signal.default_int_handler, signal.getsignal(signal.SIGINT)
+assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
 print("ok")
 """
     done = _python(code)
