@@ -133,7 +133,7 @@ def _parser() -> argparse.ArgumentParser:
                         "networks/NAME.yaml or configs/NAME.yaml)")
 
     fg = sub.add_parser("figures", help="reproduce the paper: Experiments 1 and 2, Figures "
-                        "6-12 as PNG and report.md")
+                        "6-12 as PNG, report.md and report.html")
     fg.add_argument("--out", default="out/paper", metavar="DIR",
                     help="output folder (default: out/paper)")
     fg.add_argument("--no-progress", action="store_true", help="no progress bars")
@@ -616,7 +616,8 @@ def cmd_figures(args) -> int:
         print(f"{name}: omega {e['omega_deg']:.4f} deg, |Omega| "
               f"{100 * e['magnitude_rel']:+.3f} %, v_T {100 * e['v_T_rel']:.3f} % of RMS "
               f"speed, precision/recall {e['precision']:.3f}/{e['recall']:.3f}")
-    print(f"wrote {result['report']} and {len(result['figures'])} figures in "
+    print(f"wrote {result['report']}, {result['html'].name} and {len(result['figures'])} "
+          "figures in "
           f"{result['seconds']:.1f} s")
     return 0
 

@@ -6,6 +6,7 @@
   by frame, and score its readouts against the ground truth;
 - :mod:`~netsim.paper.figures`: Figures 6-12 as PNG;
 - :mod:`~netsim.paper.report`: ``report.md`` and ``results.json``;
+- :mod:`~netsim.paper.html`: ``report.html``, the report as one self-contained page;
 - :mod:`~netsim.paper.noise_study`: the scenes and errors of the noise study of
   ``docs/rigid-body.md`` (run by the sweep files ``configs/sweeps/*noise*.yaml``).
 """
@@ -57,7 +58,8 @@ def find_configs(configs: str | Path | None = None) -> dict[str, Path]:
 
 def make_paper(out: str | Path = "out/paper", *, progress: bool = True,
                configs: str | Path | None = None) -> dict:
-    """Run both experiments, write Figures 6-12 and ``report.md`` into ``out``.
+    """Run both experiments, write Figures 6-12, ``report.md`` and ``report.html`` into
+    ``out``.
 
     ``configs``: the folder holding ``experiment1.yaml`` and ``experiment2.yaml`` (see
     :func:`find_configs`).
@@ -65,8 +67,8 @@ def make_paper(out: str | Path = "out/paper", *, progress: bool = True,
     Returns
     -------
     dict
-        ``report`` (path), ``figures`` ({number: path}), ``errors`` ({experiment: dict}),
-        ``seconds``.
+        ``report`` (path of ``report.md``), ``html`` (``report.html``), ``figures``
+        ({number: path}), ``errors`` ({experiment: dict}), ``seconds``.
 
     Examples
     --------
@@ -80,6 +82,7 @@ def make_paper(out: str | Path = "out/paper", *, progress: bool = True,
     0.044
     """
     from netsim.paper.figures import write_figures
+    from netsim.paper.html import write_html
     from netsim.paper.report import require_truth, write_report
 
     start = time.perf_counter()
@@ -90,5 +93,6 @@ def make_paper(out: str | Path = "out/paper", *, progress: bool = True,
     figures = write_figures(runs, out, progress=progress)
     seconds = time.perf_counter() - start
     report = write_report(runs, figures, out, seconds)
-    return {"report": report, "figures": figures, "seconds": seconds,
+    page = write_html(runs, figures, out)
+    return {"report": report, "html": page, "figures": figures, "seconds": seconds,
             "errors": {n: r.errors() for n, r in runs.items()}}

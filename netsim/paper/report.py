@@ -8,17 +8,37 @@ from pathlib import Path
 
 import numpy as np
 
-from netsim import __version__
+from netsim import __version__, atomic
 from netsim.analysis.rigid import has_truth
 from netsim.errors import NetsimError
 from netsim.paper.experiments import RigidRun
 
-__all__ = ["ACCEPTANCE", "summary_rows", "write_report"]
+__all__ = ["ACCEPTANCE", "CAPTIONS", "summary_rows", "write_report"]
 
 # The targets (docs/rigid-body.md): omega within 0.1 deg, |Omega| within 0.5 %,
 # v_T within 0.5 % of the RMS point speed, recursive filtering P, R >= 0.99.
 ACCEPTANCE = {"omega_deg": 0.1, "magnitude_rel": 0.005, "v_T_rel": 0.005,
               "precision": 0.99, "recall": 0.99}
+
+
+#: The caption of each figure (its alt text in report.md, its caption in report.html).
+CAPTIONS = {
+    6: "Figure 6: Experiment 1, the body's 3-d flow vectors at TIME = 1, 5 and 9",
+    7: "Figure 7: Experiment 1, H(omega_y, omega_z) after three frames (a) and after nine frames "
+        "in the space rescaled around the maximum (b); winner and truth marked",
+    8: "Figure 8: Experiment 1, the (|Omega|, v_Tk) spaces at the third frame (a) and over nine "
+        "frames (b); winner and truth marked",
+    9: "Figure 9: Experiment 2, the 3-d flow with as many noise vectors as body points",
+    10: "Figure 10: Experiment 2, H(omega_y, omega_z), deliberately overexposed to show the "
+        "noise's singleton rotation directions",
+    11: "Figure 11: Experiment 2, the (|Omega|, v_Tk) spaces with the noise's spurious values",
+    12: "Figure 12: Experiment 2, recursive filtering: the vectors satisfying (4.6) with the "
+        "found parameters highlighted",
+}
+
+
+def _image(figures: dict, number: int) -> str:
+    return f"![{CAPTIONS[number]}]({Path(figures[number]).name})"
 
 
 def _vec(v) -> str:
@@ -185,7 +205,7 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
         "Paper: 3-d flow vectors generated from a rigid body whose parameters were fixed a "
         "priori, used as the input.  Here: the body's tracks at three of the nine frames.",
         "",
-        f"![Figure 6]({Path(figures[6]).name})",
+        _image(figures, 6),
         "",
         "### Figure 7: H(omega_1, omega_2)",
         "",
@@ -195,7 +215,7 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
         "peak; noise-free pairs agree exactly, the corrected (4.4) gives one bin); the "
         f"rescaled space puts the axis {e1['omega_deg']:.4f} deg from the truth.",
         "",
-        f"![Figure 7]({Path(figures[7]).name})",
+        _image(figures, 7),
         "",
         "### Figure 8: the (|Omega|, v_Tk) spaces",
         "",
@@ -208,7 +228,7 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
         f"put v_b {100 * e1.get('v_T_frames_rel', np.nan):.2f} % of the RMS speed from "
         "the truth: that is their bin size; the numbers above come from the finer spaces.",
         "",
-        f"![Figure 8]({Path(figures[8]).name})",
+        _image(figures, 8),
         "",
         "### Figures 9-11: Experiment 2",
         "",
@@ -221,11 +241,11 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
         f"{e2['omega_deg']:.4f} deg, |Omega| {100 * e2['magnitude_rel']:+.3f} %, v_T "
         f"{100 * e2['v_T_rel']:.3f} % of the RMS speed.",
         "",
-        f"![Figure 9]({Path(figures[9]).name})",
+        _image(figures, 9),
         "",
-        f"![Figure 10]({Path(figures[10]).name})",
+        _image(figures, 10),
         "",
-        f"![Figure 11]({Path(figures[11]).name})",
+        _image(figures, 11),
         "",
         "### Figure 12: recursive filtering",
         "",
@@ -236,13 +256,12 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
         f" vectors: precision {e2['precision']:.4f}, recall {e2['recall']:.4f} against "
         "the generator's labels.",
         "",
-        f"![Figure 12]({Path(figures[12]).name})",
+        _image(figures, 12),
         "",
     ]
     path = out / "report.md"
-    path.write_text("\n".join(text), encoding="utf-8")
-    (out / "results.json").write_text(json.dumps(_plain(errs), indent=2) + "\n",
-                                      encoding="utf-8")
+    atomic.write_text(path, "\n".join(text))
+    atomic.write_text(out / "results.json", json.dumps(_plain(errs), indent=2) + "\n")
     return path
 
 
