@@ -1,4 +1,5 @@
-"""Activation maps with colourbars, flow fields as arrows, parameter spaces with axes."""
+"""Activation maps with colourbars, flow fields as arrows, parameter spaces with axes,
+records (one row of 3-d flow tracks) as a 3-d scatter."""
 
 from __future__ import annotations
 
@@ -98,6 +99,73 @@ def plot_flow(u: np.ndarray, v: np.ndarray, *, title: str = "", ax=None, step: i
     return ax
 
 
+def is_records(pop) -> bool:
+    """Whether ``pop`` holds records: one row of units (one per track or point, not a
+    picture), e.g. the rigid network's ``records`` with fields x, y, z, vx, vy, vz, t.
+
+    Examples
+    --------
+    >>> import netsim
+    >>> sim = netsim.load("configs/experiment1.yaml", ["stimulus.n_frames=3"])
+    >>> [n for n, p in sim.model.populations.items() if is_records(p)]
+    ['records', 'accel', 'accel_late']
+    """
+    return pop.kind == "retinotopic" and len(pop.shape) == 2 and pop.shape[0] == 1 \
+        and pop.shape[1] > 1
+
+
+def plot_records(pop, field: str | None = None, *, ax=None, title: str = ""):
+    """Records as what they are: with fields x, y, z, a 3-d scatter of the points (the
+    paper's 3-d flow plots: x across, z into the scene, y up) coloured by ``field`` with
+    a colourbar and, with vx, vy, vz, their velocities as arrows (scaled to a tenth of the
+    points' extent); without positions, or given a 2-d ``ax`` (the stepper's, whose clicks
+    pick a record), ``field`` against the record index.  ``ax`` None: one is made.
+
+    Examples
+    --------
+    >>> import netsim
+    >>> sim = netsim.load("configs/experiment1.yaml", ["stimulus.n_frames=3"])
+    >>> sim.step(1)
+    >>> ax = plot_records(sim.model.populations["records"], "t", title="records")
+    >>> ax.name, ax.get_xlabel(), ax.get_ylabel(), ax.get_zlabel()
+    ('3d', 'x (length units)', 'z (length units)', 'y (length units)')
+    >>> [c.get_label() for c in ax.collections], len(ax.collections[0].get_offsets())
+    (['records (colour: t)', 'velocities'], 200)
+    >>> ax = plot_records(sim.model.populations["accel"], "a1x")
+    >>> ax.name, ax.get_xlabel(), ax.get_ylabel(), len(ax.lines[0].get_xdata())
+    ('rectilinear', 'record (index)', 'accel.a1x', 200)
+    >>> plt.close("all")
+    """
+    field = field or pop.output
+    values = pop.state[pop.index[field]].ravel()
+    if {"x", "y", "z"} <= set(pop.fields) and (ax is None or ax.name == "3d"):
+        x, y, z = (pop.state[pop.index[k]].ravel() for k in ("x", "y", "z"))
+        if ax is None:
+            ax = plt.figure(figsize=(6, 5)).add_subplot(projection="3d")
+        sc = ax.scatter(x, z, y, c=values, cmap="viridis", s=12, depthshade=False,
+                        label=f"{pop.name} (colour: {field})")
+        ax.figure.colorbar(sc, ax=ax, label=f"{pop.name}.{field}", shrink=0.7, pad=0.12)
+        if {"vx", "vy", "vz"} <= set(pop.fields):
+            vx, vy, vz = (pop.state[pop.index[k]].ravel() for k in ("vx", "vy", "vz"))
+            span = max(float(np.ptp(np.concatenate([x, y, z]))), 1e-12)
+            speed = float(np.max(np.sqrt(vx * vx + vy * vy + vz * vz), initial=0.0))
+            scale = 0.1 * span / speed if speed > 0 else 1.0
+            ax.quiver(x, z, y, scale * vx, scale * vz, scale * vy, color="0.4",
+                      linewidth=0.5, arrow_length_ratio=0.2, label="velocities")
+        ax.set_xlabel("x (length units)")
+        ax.set_ylabel("z (length units)")
+        ax.set_zlabel("y (length units)")
+        ax.legend(loc="upper left", fontsize=7)
+    else:
+        if ax is None:
+            _, ax = plt.subplots(figsize=(6, 4))
+        ax.plot(np.arange(values.size), values, ".", markersize=4)
+        ax.set_xlabel("record (index)")
+        ax.set_ylabel(f"{pop.name}.{field}")
+    ax.set_title(title)
+    return ax
+
+
 def plot_population(pop, field: str | None, path: str | Path, *, step: int | None = None,
                     truth=None) -> Path:
     """Write a PNG of a built population's field (or its (u, v) flow as arrows).
@@ -115,8 +183,19 @@ def plot_population(pop, field: str | None, path: str | Path, *, step: int | Non
     ['flow.png']
     """
     path = Path(path)
-    fig, ax = plt.subplots(figsize=(6, 5))
     label = f"{pop.name}" + (f" after step {step}" if step is not None else "")
+    if is_records(pop):
+        fig = plt.figure(figsize=(6.5, 5))
+        three_d = {"x", "y", "z"} <= set(pop.fields)
+        ax = fig.add_subplot(projection="3d" if three_d else None)
+        plot_records(pop, field, ax=ax, title=f"{label}: {field or pop.output}")
+        fig.tight_layout()
+        try:
+            atomic.save_figure(fig, path, dpi=110)
+        finally:
+            plt.close(fig)
+        return path
+    fig, ax = plt.subplots(figsize=(6, 5))
     if field is None and {"u", "v"} <= set(pop.fields):
         plot_flow(pop.state[pop.index["u"]], pop.state[pop.index["v"]], ax=ax,
                   title=f"{label}: flow (u, v)", truth=truth)

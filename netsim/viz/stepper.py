@@ -26,7 +26,7 @@ import numpy as np
 
 from netsim import atomic
 from netsim.errors import NetsimError, closest
-from netsim.viz.maps import plot_field, plot_flow
+from netsim.viz.maps import is_records, plot_field, plot_flow, plot_records
 from netsim.viz.masks import plot_mask
 
 #: Lines of a unit's inspection shown in the text panel (the rest is elided).
@@ -189,8 +189,9 @@ class Stepper:
 
     def unit_at(self, x: float, y: float) -> tuple[int, ...]:
         """The unit of the selected population under data point (x, y) of the view:
-        (row, column) of a retinotopic image; the nearest bin centres of a parameter
-        space (first axis horizontal); the nearest bin of a 1-d population."""
+        (row, column) of a retinotopic image, (0, record) of a row of records (drawn
+        against the record index); the nearest bin centres of a parameter space (first
+        axis horizontal); the nearest bin of a 1-d population."""
         pop = self._pop
         if not pop.axes:
             if len(pop.shape) == 1:
@@ -257,6 +258,9 @@ class Stepper:
             return
         field = self.field or pop.output
         values = pop.state[pop.index[field]]
+        if is_records(pop):  # one row of records: the field per record, not a strip
+            plot_records(pop, field, ax=ax, title=f"{title}: {field}")
+            return
         if pop.axes and values.ndim == 2:
             draw_parameter(pop, field, ax=ax, title=f"{title}: {field}",
                            readouts=self.sim.model.readouts,
@@ -265,6 +269,8 @@ class Stepper:
         plot_field(values, title=f"{title}: {field}", axes=pop.axes, ax=ax)
         if pop.axes and values.ndim == 1:
             ax.set_ylabel(field)
+            mark_line(pop, ax, self.sim.model.readouts,
+                      _truth(getattr(self.sim, "stimulus", None)))
         if values.ndim == 2:
             ax.images[0].colorbar.set_label(f"{pop.name}.{field}")
 
@@ -430,6 +436,45 @@ def draw_parameter(pop, field: str, *, ax, title: str = "", readouts=None,
     if a0["name"] in truth and a1["name"] in truth:
         ax.plot([truth[a0["name"]]], [truth[a1["name"]]], "+", color="white", ms=12, mew=2,
                 ls="none", label="truth")
+    if ax.get_legend_handles_labels()[0]:
+        ax.legend(loc="upper right", fontsize=7)
+    return ax
+
+
+def mark_line(pop, ax, readouts=None, truth: dict | None = None):
+    """On a 1-d population's plot, the winners of the readouts of it (dashed red lines at
+    their values) and the truth (``truth[axis name]``, a dotted line), with a legend.
+
+    Examples
+    --------
+    >>> import netsim
+    >>> sim = netsim.load("configs/tta_plane.yaml", ["stimulus.size=48"])
+    >>> sim.step(7)
+    >>> fig, ax = plt.subplots()
+    >>> pop = sim.model.populations["tta"]
+    >>> ax.plot(pop.axis_centres()[0], pop.state[pop.index["output"]]) and None
+    >>> ax = mark_line(pop, ax, sim.model.readouts, truth={"t": 49.0})
+    >>> [h.get_label() for h in ax.get_legend().legend_handles]
+    ['tta_coarse_star winner', 'truth']
+    >>> plt.close(fig)
+    """
+    (axis,) = pop.axes
+    colours = ("tab:red", "tab:orange", "tab:purple", "tab:brown")
+    k = 0
+    for name, ro in (readouts or {}).items():
+        if pop not in (ro.source, ro.values_pop) or ro.offset_by is not None:
+            continue  # an offset readout's values are not on this population's axis
+        r = ro.read()
+        if not r.found:
+            continue
+        for i, value in enumerate(np.asarray(r.values)[:, 0]):
+            ax.axvline(float(value), color=colours[k % len(colours)], ls="--", lw=1.2,
+                       label=f"{name} winner" if i == 0 else None)
+        k += 1
+    truth = truth or {}
+    if axis["name"] in truth:
+        ax.axvline(float(truth[axis["name"]]), color="tab:cyan", ls=":", lw=1.5,
+                   label="truth")
     if ax.get_legend_handles_labels()[0]:
         ax.legend(loc="upper right", fontsize=7)
     return ax
