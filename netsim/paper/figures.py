@@ -159,8 +159,9 @@ def _omega_panel(ax, h: np.ndarray, axes, title: str, vmax=None, winner=None, tr
 def _fine_panel(ax, h: np.ndarray, axes, centre_plane: np.ndarray, title: str,
                 winner=None, truth=None):
     """The rescaled space drawn at its own (omega_y, omega_z) (a curvilinear grid): only
-    the bins around the maximum are drawn, on a white background, since the rest of the
-    tangent space holds no votes."""
+    the bins around the maximum are drawn, since the rest of the tangent space holds no
+    votes.  The tangent axes are not OY and OZ, so the patch is a slanted quadrilateral;
+    the corners of the panel outside it are hatched and named in the legend."""
     w0 = fold_hemisphere(plane_to_omega(centre_plane)[0])[0]  # as the relations centre it
     e1, e2 = tangent_basis(w0)
     # Show the 41 x 41 bins around the maximum (the whole space is mostly empty).
@@ -184,6 +185,12 @@ def _fine_panel(ax, h: np.ndarray, axes, centre_plane: np.ndarray, title: str,
                        shrink=0.8)
     ax.set_xlabel(OY_LABEL)
     ax.set_ylabel(OZ_LABEL)
+    from matplotlib.patches import Rectangle
+
+    outside = f"outside the {h.shape[0]} x {h.shape[1]} rescaled bins shown"
+    ax.add_patch(Rectangle((0, 0), 1, 1, transform=ax.transAxes, facecolor="white",
+                           edgecolor="0.7", hatch="///", linewidth=0, zorder=-1,
+                           label=outside))
     if truth is not None:
         _mark(ax, truth[1], truth[2], "truth")
     if winner is not None:
