@@ -246,7 +246,9 @@ def write_html(runs: Mapping, figures: Mapping[int, Path], out: Path) -> Path:
     """Write ``out/report.html`` from ``out/report.md`` and the figures beside it,
     atomically.
 
-    ``runs`` and ``figures`` are :func:`~netsim.paper.report.write_report`'s.
+    ``runs`` and ``figures`` are :func:`~netsim.paper.report.write_report`'s; every image
+    ``report.md`` shows is embedded, and those in ``figures`` get the resolved config of
+    the run that made them (:func:`figure_configs`).
 
     Examples
     --------
@@ -268,8 +270,10 @@ def write_html(runs: Mapping, figures: Mapping[int, Path], out: Path) -> Path:
     """
     out = Path(out)
     markdown = (out / "report.md").read_text(encoding="utf-8")
-    names = {Path(p).name for p in figures.values()}
-    images = {name: (out / name).read_bytes() for name in names}
+    # Every image report.md shows, read from beside it (a figure a later section adds is
+    # embedded too); one that is missing is an error of markdown_to_html.
+    names = {m["src"] for line in markdown.splitlines() if (m := _IMAGE.match(line.strip()))}
+    images = {name: (out / name).read_bytes() for name in names if (out / name).is_file()}
     body = markdown_to_html(markdown, images, figure_configs(runs, figures))
     title = next((line[2:] for line in markdown.splitlines() if line.startswith("# ")),
                  "netsim report")
