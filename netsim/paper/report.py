@@ -99,6 +99,14 @@ def summary_rows(err: dict) -> list[tuple[str, str, str, str]]:
     return rows
 
 
+def _scored(rows) -> str:
+    """How many of the rows scored against the targets met them."""
+    scored = [row[3] for row in rows if "[" in row[3]]
+    met = sum("FAILS" not in e and "not found" not in e for e in scored)
+    return (f"the table below; {met} of {len(scored)} errors scored against the targets "
+            "meet them.")
+
+
 def _table(rows) -> str:
     lines = ["| parameter | truth | estimate | error |", "|---|---|---|---|"]
     lines += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in rows]
@@ -178,9 +186,19 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
         "",
         "## Summary: Experiment 1 (noise-free, nine frames)",
         "",
+        "Paper: the parameters of a rigid body fixed a priori are detected from its 3-d "
+        "flow: a single maximum in H(omega) (Figure 7), then |Omega| and v_T by the "
+        "decomposition (Figure 8); no numbers are given.  Measured: "
+        + _scored(summary_rows(e1)),
+        "",
         _table(summary_rows(e1)),
         "",
         "## Summary: Experiment 2 (1:1 random noise vectors, nine frames)",
+        "",
+        "Paper: with about as many noise vectors as the body's, 'the techniques are "
+        "extremely noise insensitive', and recursive filtering selects a noise vector "
+        "with 'very low' probability; no numbers are given.  Measured: "
+        + _scored(summary_rows(e2)),
         "",
         _table(summary_rows(e2)),
         "",

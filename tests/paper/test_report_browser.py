@@ -182,11 +182,15 @@ def test_the_page_is_self_contained_and_ordered(report):
         assert config, n
         resolved = html.unescape(config.group(1))
         assert resolved.startswith(f"name: {name}\n") and "n_frames: 3" in resolved, n
-    # The paper's claim beside each measurement: one pair per figure section.
-    sections = text.count("<h3>Figure")
-    assert sections == 5
+    # The paper's claim beside each measurement: one pair per summary and figure section,
+    # before the section's table or figures.
+    sections = text.count("<h3>Figure") + text.count("<h2>Summary")
+    assert sections == 5 + 2
     assert text.count('<div class="claim">') == sections
     assert text.count('<div class="measured">') == sections
+    for part in text.split("<h2>Summary")[1:3]:
+        assert part.index('<div class="claim">') < part.index("<table>")
+        assert "4 of 4 errors scored against the targets meet them" in part
 
 
 def test_the_config_of_a_figure_runs(report, tmp_path):
