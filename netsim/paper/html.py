@@ -252,19 +252,25 @@ def write_html(runs: Mapping, figures: Mapping[int, Path], out: Path) -> Path:
 
     Examples
     --------
+    A report of one figure (``netsim figures`` writes the real one: ``report.md`` by
+    :func:`~netsim.paper.report.write_report`, then this page):
+
     >>> import tempfile
-    >>> from netsim.paper import run_rigid
-    >>> from netsim.paper.report import write_report
-    >>> runs = {n: run_rigid(f"configs/{n}.yaml", ["stimulus.n_frames=3"])
-    ...         for n in ("experiment1", "experiment2")}
+    >>> from types import SimpleNamespace
+    >>> from netsim.spec.config import load_config
     >>> out = Path(tempfile.mkdtemp())
-    >>> figures = {n: out / f"figure{n}.png" for n in range(6, 13)}
-    >>> for path in figures.values():  # stand-ins for write_figures' PNGs
-    ...     _ = path.write_bytes(bytes.fromhex("89504e470d0a1a0a"))
-    >>> _ = write_report(runs, figures, out)
-    >>> page = write_html(runs, figures, out).read_text(encoding="utf-8")
-    >>> page.count("<img src=\\"data:image/png;base64,"), page.count("<details>")
-    (7, 7)
+    >>> _ = (out / "figure6.png").write_bytes(bytes.fromhex("89504e470d0a1a0a"))  # a stand-in
+    >>> _ = (out / "report.md").write_text("# A report\\n\\n## Summary\\n\\n"
+    ...     "| a | b |\\n|---|---|\\n| 1 | 2 |\\n\\n### Figure 6\\n\\n"
+    ...     "Paper: the input.  Here: its tracks.\\n\\n"
+    ...     "![Figure 6: the tracks](figure6.png)\\n")
+    >>> runs = {"experiment1": SimpleNamespace(sim=SimpleNamespace(  # stand-in for RigidRun
+    ...     experiment=load_config("configs/experiment1.yaml")))}
+    >>> page = write_html(runs, {6: out / "figure6.png"}, out).read_text(encoding="utf-8")
+    >>> page.count('<img src="data:image/png;base64,'), page.count("<details>")
+    (1, 1)
+    >>> page.index("<table>") < page.index('<div class="claim">') < page.index("<figure>")
+    True
     >>> "http" in page.replace("http-equiv", "")  # nothing fetched
     False
     """
