@@ -53,11 +53,13 @@ def chromium() -> str:
     """The chromium binary; a failure (not a skip) when there is none."""
     if os.environ.get("NETSIM_SKIP_BROWSER") == "1":
         pytest.skip("NETSIM_SKIP_BROWSER=1: the browser test of report.html is skipped")
-    found = os.environ.get("NETSIM_CHROMIUM") or shutil.which("chromium") \
-        or shutil.which("chromium-browser")
+    named = os.environ.get("NETSIM_CHROMIUM")
+    found = shutil.which(named) if named else (shutil.which("chromium")
+                                                or shutil.which("chromium-browser"))
     if not found:
-        pytest.fail("no chromium: install Debian's (apt-get install chromium; .ci/run does), "
-                    "or set NETSIM_SKIP_BROWSER=1 on a machine without apt")
+        pytest.fail(f"no chromium{f' at NETSIM_CHROMIUM={named}' if named else ''}: install "
+                    "Debian's (apt-get install chromium; .ci/run does), or set "
+                    "NETSIM_SKIP_BROWSER=1 on a machine without apt")
     return found
 
 
