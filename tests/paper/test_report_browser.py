@@ -66,6 +66,10 @@ def chromium() -> str:
 def _chromium(args: list[str], profile: Path) -> subprocess.CompletedProcess:
     command = [chromium(), "--headless=new", "--disable-gpu", "--no-sandbox",
                "--no-first-run", "--hide-scrollbars", f"--user-data-dir={profile}",
+               # No connections of chromium's own: a closed network (CI) refuses them, and
+               # the refusals must not be mistaken for the page's errors.
+               "--disable-background-networking", "--disable-component-update",
+               "--disable-sync", "--disable-quic",
                "--enable-logging=stderr", "--v=0", "--virtual-time-budget=5000", *args]
     proc = subprocess.run(command, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stderr[-2000:]
