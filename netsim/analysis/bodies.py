@@ -67,8 +67,9 @@ def read_bodies(model) -> dict:
     Examples
     --------
     >>> import netsim
-    >>> sim = netsim.load("configs/bodies_three.yaml", ["stimulus.n_bodies=1"])
-    >>> sim.step(84)
+    >>> sim = netsim.load("configs/bodies_three.yaml",  # one body: settled in 12 steps
+    ...                   ["stimulus.n_bodies=1", "input.every=12"])
+    >>> sim.step(36)
     >>> r = read_bodies(sim.model)
     >>> r["n_bodies"], r["max_bodies"], r["bodies"][0]["n_members"], r["residue"]
     (1, 4, 150, 0)
@@ -116,8 +117,9 @@ def body_errors(found: dict, stimulus) -> dict:
     Examples
     --------
     >>> import netsim
-    >>> sim = netsim.load("configs/bodies_three.yaml", ["stimulus.n_bodies=1"])
-    >>> sim.step(84)
+    >>> sim = netsim.load("configs/bodies_three.yaml",  # one body: settled in 12 steps
+    ...                   ["stimulus.n_bodies=1", "input.every=12"])
+    >>> sim.step(36)
     >>> e = body_errors(read_bodies(sim.model), sim.stimulus)
     >>> e["count_ok"], e["bodies"][0]["iou"], e["bodies"][0]["omega_deg"] < 0.1
     (True, 1.0, True)

@@ -34,8 +34,9 @@ def plot_bodies(sim, out: str | Path, labels: np.ndarray | None = None) -> Path:
     --------
     >>> import tempfile
     >>> import netsim
-    >>> sim = netsim.load("configs/bodies_three.yaml", ["stimulus.n_bodies=1"])
-    >>> sim.step(84)
+    >>> sim = netsim.load("configs/bodies_three.yaml",  # one body: settled in 12 steps
+    ...                   ["stimulus.n_bodies=1", "input.every=12"])
+    >>> sim.step(36)
     >>> path = plot_bodies(sim, Path(tempfile.mkdtemp()) / "bodies.png")
     >>> path.name, path.stat().st_size > 10_000
     ('bodies.png', True)
