@@ -344,8 +344,8 @@ def document_schema(kind: str) -> dict:
     Examples
     --------
     >>> s = document_schema("network")
-    >>> s["$schema"], sorted(s["required"]), s["else"]
-    ('https://json-schema.org/draft/2020-12/schema', ['name'], {'required': ['populations']})
+    >>> s["$schema"], sorted(s["required"]), s["else"]["required"]
+    ('https://json-schema.org/draft/2020-12/schema', ['name'], ['populations'])
     >>> "p_unit" in s["properties"]["populations"]["additionalProperties"][
     ...     "properties"]["unit"]["properties"]["function"]["enum"]
     True
@@ -359,7 +359,16 @@ def document_schema(kind: str) -> dict:
         # (netsim.spec.expand); the loader checks the merged network.
         body["required"] = [k for k in body["required"] if k != "populations"]
         body["if"] = {"required": ["extends"]}
-        body["else"] = {"required": ["populations"]}
+        # ... and remove a base entry with null; a network of its own may not.
+        entries = {}
+        for section in ("populations", "links"):
+            sub = body["properties"].get(section, {})
+            entry = sub.get("additionalProperties")
+            if isinstance(entry, dict) and entry.get("type") == "object":
+                # An object's keywords (properties, required) pass a null by themselves.
+                entry["type"] = ["object", "null"]
+                entries[section] = {"additionalProperties": {"type": "object"}}
+        body["else"] = {"required": ["populations"], "properties": entries}
     return {
         "$schema": DIALECT,
         "title": f"netsim {kind} file",

@@ -557,8 +557,19 @@ def _set(data, path, value=None, delete=False):
     return out
 
 
-def _pattern(path) -> str:
-    return ".".join("*" if isinstance(k, int) else str(k) for k in path)
+def _pattern(path, data=None) -> str:
+    """The kind of place ``path`` is: list indices as ``*``, and a population's or link's
+    name as what decides its schema (its kind and unit function or relation), so that the
+    same key of two entries of one kind (``omega_1``, ``omega_2`` of a foreach over bodies)
+    is one kind of edit."""
+    keys = ["*" if isinstance(k, int) else str(k) for k in path]
+    if data is not None and len(path) >= 2 and path[0] in ("populations", "links"):
+        entry = (data.get(path[0]) or {}).get(path[1])
+        if isinstance(entry, dict):
+            unit = entry.get("unit")
+            how = unit.get("function") if isinstance(unit, dict) else entry.get("relation")
+            keys[1] = f"<{entry.get('kind')}:{how}>"
+    return ".".join(keys)
 
 
 def mutants(data):
@@ -572,7 +583,7 @@ def mutants(data):
     files).
     """
     for path, value in _paths(data):
-        pat = _pattern(path)
+        pat = _pattern(path, data)
         if isinstance(value, dict):
             yield (pat, "add"), f"{path} += zz_unknown", (
                 _set(data, path, {**value, "zz_unknown": 1}) if path
@@ -610,8 +621,12 @@ def _local_validator(schema: dict, validators: dict, doc, changed):
     The document was valid before the edit, and these schemas constrain each value only
     through its own keys, so the edited document is valid iff the subtree two levels up
     from the edit still is (a population, a link, a config section): far cheaper to
-    check than the whole document.
+    check than the whole document.  The exception is a whole entry of a network's
+    ``populations`` or ``links``: whether it may be null (removing a base entry) depends on
+    the document's ``extends``, so such an edit is checked on the whole document.
     """
+    if len(changed) <= 2 and changed[:1] in (("populations",), ("links",)):
+        return None, doc
     root = tuple(changed[:max(0, min(2, len(changed) - 1))])
     while root:
         sub = _subschema(schema, root)
