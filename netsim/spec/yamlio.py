@@ -142,6 +142,7 @@ def check_bounds(text: str, file: str = "<string>") -> None:
 
     Runs over the parser's event stream, which is flat, so neither deep nesting nor
     aliases cost more than the text's length; the errors give the line.
+    :func:`parse_yaml` makes the same checks on the events it composes, in one pass.
 
     Examples
     --------
@@ -156,61 +157,135 @@ def check_bounds(text: str, file: str = "<string>") -> None:
     netsim.errors.NetsimError: <string>:1: a: tag '!!python/tuple' is not allowed ...
     """
     _check_flow_depth(text, file)  # before the parser, which is slow on deep [[[...
-    sizes: dict[str, int] = {}   # anchor -> values under it, aliases expanded
-    stack: list[list] = []       # open collections: [anchor, size, key path, is_mapping, n]
-    total = 0
-    path: list = []
-
-    def add(n: int, node: int | None = None) -> None:
-        # n new values in the file; the enclosing collection grows by node (default n).
-        nonlocal total
-        total += n
-        if stack:
-            stack[-1][1] += n if node is None else node
-        if total > MAX_NODES:
-            raise NetsimError(f"malformed YAML: its aliases expand to more than "
-                              f"{MAX_NODES:,} values (an alias bomb?)", file=file, line=line)
-
-    def here() -> str:
-        return format_path(tuple(p for p in path if p is not None))
-
+    checker = _Bounds(file)
     for event in yaml.parse(text, Loader=Loader):
-        line = event.start_mark.line + 1 if event.start_mark else None
-        tag = getattr(event, "tag", None)
-        if isinstance(event, (yaml.ScalarEvent, yaml.CollectionStartEvent)):
+        checker.feed(event)
+
+
+class _Bounds:
+    """The checks of :func:`check_bounds`, fed one parser event at a time."""
+
+    __slots__ = ("file", "sizes", "stack", "total", "path", "line")
+
+    def __init__(self, file: str) -> None:
+        self.file = file
+        self.sizes: dict[str, int] = {}  # anchor -> values under it, aliases expanded
+        self.stack: list[list] = []      # open collections: [anchor, size, is_mapping, n]
+        self.total = 0
+        self.path: list = []
+        self.line: int | None = None
+
+    def _add(self, n: int, node: int | None = None) -> None:
+        # n new values in the file; the enclosing collection grows by node (default n).
+        self.total += n
+        if self.stack:
+            self.stack[-1][1] += n if node is None else node
+        if self.total > MAX_NODES:
+            raise NetsimError(f"malformed YAML: its aliases expand to more than "
+                              f"{MAX_NODES:,} values (an alias bomb?)", file=self.file,
+                              line=self.line)
+
+    def _here(self) -> str | None:
+        return format_path(tuple(p for p in self.path if p is not None)) or None
+
+    def _next_item(self) -> None:
+        if self.stack:
+            top = self.stack[-1]
+            top[3] += 1
+            if not top[2]:
+                self.path[-1] = top[3]
+
+    def feed(self, event: yaml.Event) -> None:
+        stack, path = self.stack, self.path
+        line = self.line = event.start_mark.line + 1 if event.start_mark else None
+        cls = type(event)
+        if cls is yaml.ScalarEvent or cls is yaml.MappingStartEvent or \
+                cls is yaml.SequenceStartEvent:
             # A key of a mapping: its value's path follows.
-            if stack and stack[-1][3] and stack[-1][4] % 2 == 0:
-                path[-1] = event.value if isinstance(event, yaml.ScalarEvent) else "?"
+            if stack and stack[-1][2] and stack[-1][3] % 2 == 0:
+                path[-1] = event.value if cls is yaml.ScalarEvent else "?"
+            tag = event.tag
             if tag is not None and tag != "!" and tag not in CORE_TAGS:
                 raise NetsimError(f"tag '{_tag_text(tag)}' is not allowed (netsim files "
-                                  "are plain data; remove the tag)", file=file, line=line,
-                                  key=here() or None)
-        if isinstance(event, yaml.AliasEvent):
-            add(sizes.get(event.anchor, 1))
-            _next_item(stack, path)
-        elif isinstance(event, yaml.ScalarEvent):
-            if event.style is None and len(event.value) > MAX_DIGITS and \
-                    _INT_TEXT.match(event.value):
-                raise NetsimError(f"a number of {len(event.value.lstrip('+-'))} digits; "
-                                  f"expected at most {MAX_DIGITS}", file=file, line=line,
-                                  key=here() or None)
-            add(1)
-            if event.anchor:
-                sizes[event.anchor] = 1
-            _next_item(stack, path)
-        elif isinstance(event, yaml.CollectionStartEvent):
-            if len(stack) >= MAX_DEPTH:
-                raise NetsimError(f"malformed YAML: nesting deeper than {MAX_DEPTH} levels",
-                                  file=file, line=line)
-            stack.append([event.anchor, 0, None, isinstance(event, yaml.MappingStartEvent), 0])
-            path.append(None if isinstance(event, yaml.MappingStartEvent) else 0)
-        elif isinstance(event, yaml.CollectionEndEvent):
-            anchor, size, _, _, _ = stack.pop()
+                                  "are plain data; remove the tag)", file=self.file,
+                                  line=line, key=self._here())
+            if cls is yaml.ScalarEvent:
+                if not event.style and len(event.value) > MAX_DIGITS and \
+                        _INT_TEXT.match(event.value):
+                    raise NetsimError(f"a number of {len(event.value.lstrip('+-'))} "
+                                      f"digits; expected at most {MAX_DIGITS}",
+                                      file=self.file, line=line, key=self._here())
+                self._add(1)
+                if event.anchor:
+                    self.sizes[event.anchor] = 1
+                self._next_item()
+            else:
+                if len(stack) >= MAX_DEPTH:
+                    raise NetsimError(f"malformed YAML: nesting deeper than {MAX_DEPTH} "
+                                      "levels", file=self.file, line=line)
+                mapping = cls is yaml.MappingStartEvent
+                stack.append([event.anchor, 0, mapping, 0])
+                path.append(None if mapping else 0)
+        elif cls is yaml.AliasEvent:
+            self._add(self.sizes.get(event.anchor, 1))
+            self._next_item()
+        elif cls is yaml.MappingEndEvent or cls is yaml.SequenceEndEvent:
+            anchor, size, _, _ = stack.pop()
             path.pop()
-            add(1, size + 1)
+            self._add(1, size + 1)
             if anchor:
-                sizes[anchor] = size + 1
-            _next_item(stack, path)
+                self.sizes[anchor] = size + 1
+            self._next_item()
+
+
+class _CheckedLoader(Loader):
+    """:class:`Loader` whose composer checks every event it takes (:class:`_Bounds`) as it
+    takes it: the bounds of :func:`check_bounds` at the cost of one parse."""
+
+    def __init__(self, stream, file: str = "<string>") -> None:
+        super().__init__(stream)
+        self._bounds = _Bounds(file)
+
+    def get_event(self):
+        event = super().get_event()
+        self._bounds.feed(event)
+        return event
+
+
+_CParser = getattr(getattr(yaml, "_yaml", None), "CParser", None) \
+    if getattr(yaml, "__with_libyaml__", False) else None
+
+if _CParser is not None:
+    class _CCheckedLoader(_CParser, Loader):
+        """:class:`_CheckedLoader` with libyaml's scanner and parser (PyYAML's C
+        extension, about 10x faster): the events are the same, and PyYAML's own composer,
+        resolver (with :class:`Loader`'s float rule) and the bounds check take them."""
+
+        def __init__(self, stream, file: str = "<string>") -> None:
+            _CParser.__init__(self, stream)
+            yaml.composer.Composer.__init__(self)
+            yaml.constructor.SafeConstructor.__init__(self)
+            yaml.resolver.Resolver.__init__(self)
+            self._bounds = _Bounds(file)
+
+        # PyYAML's composer over libyaml's events (the C class has its own composer,
+        # which would take the events without the check).
+        check_node = yaml.composer.Composer.check_node
+        get_node = yaml.composer.Composer.get_node
+        get_single_node = yaml.composer.Composer.get_single_node
+
+        def get_event(self):
+            event = _CParser.get_event(self)
+            self._bounds.feed(event)
+            return event
+
+
+def _checked_loader(text: str, file: str):
+    """The fastest checked loader this PyYAML has (``NETSIM_YAML=python`` forces PyYAML's
+    pure-Python parser)."""
+    if _CParser is not None and os.environ.get("NETSIM_YAML", "") != "python":
+        return _CCheckedLoader(text, file)
+    return _CheckedLoader(text, file)
 
 
 _FLOW = re.compile(r"""'(?:[^']|'')*'|"(?:[^"\\]|\\.)*"|(?:^|(?<=\s))#[^\n]*|[\[\]{}\n]""",
@@ -237,15 +312,6 @@ def _check_flow_depth(text: str, file: str) -> None:
             line += c.count("\n")
 
 
-def _next_item(stack: list, path: list) -> None:
-    if not stack:
-        return
-    top = stack[-1]
-    top[4] += 1
-    if not top[3]:
-        path[-1] = top[4]
-
-
 def parse_yaml(text: str, file: str = "<string>") -> tuple[Any, LineMap]:
     """Parse one YAML document, returning the data and its :class:`LineMap`.
 
@@ -256,8 +322,12 @@ def parse_yaml(text: str, file: str = "<string>") -> tuple[Any, LineMap]:
     ({'a': {'b': 1}}, 2)
     """
     try:
-        check_bounds(text, file)
-        node = yaml.compose(text, Loader=Loader)
+        _check_flow_depth(text, file)  # before the parser, which is slow on deep [[[...
+        loader = _checked_loader(text, file)
+        try:
+            node = loader.get_single_node()
+        finally:
+            loader.dispose()
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         line = mark.line + 1 if mark else None
