@@ -439,4 +439,8 @@ def dump_yaml(data: Any) -> str:
             return x.item()
         return x  # safe_dump spells inf and nan as .inf, .nan
 
-    return yaml.safe_dump(clean(data), sort_keys=False, default_flow_style=None, width=100)
+    # libyaml's emitter when PyYAML has it (the same text, a third of the time)
+    dumper = yaml.CSafeDumper if _CParser is not None and \
+        os.environ.get("NETSIM_YAML", "") != "python" else yaml.SafeDumper
+    return yaml.dump(clean(data), Dumper=dumper, sort_keys=False, default_flow_style=None,
+                     width=100)

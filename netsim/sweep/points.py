@@ -225,7 +225,7 @@ def _read_files(folder: Path) -> dict[str, bytes]:
             for p in sorted(folder.rglob("*")) if p.is_file() and p.name != LOCK_NAME}
 
 
-def execute(task: Mapping[str, Any]) -> dict:
+def execute(task: Mapping[str, Any], into: str | os.PathLike | None = None) -> dict:
     """Run one point (in a worker): returns ``{"name", "record", "files"}``.
 
     ``task`` holds the point's resolved config as YAML text, so a worker needs no access to
@@ -233,6 +233,12 @@ def execute(task: Mapping[str, Any]) -> dict:
     as bytes, and the caller puts them in place atomically
     (:func:`netsim.sweep.runner.materialise`).  A point that raises is returned with
     ``record["status"] == "error"`` and its error; nothing escapes but worker death.
+
+    ``into``, a folder on the sweep's own file system (the local pool and a serial sweep
+    pass ``OUT/points``): the run is written straight into a new hidden temp folder there,
+    returned as ``"folder"`` (``files`` empty; emptied when the point did not finish), so
+    the caller renames it into place instead of the files travelling back as bytes and
+    being written a second time.
 
     Examples
     --------
@@ -250,6 +256,9 @@ def execute(task: Mapping[str, Any]) -> dict:
     >>> res = execute({**task, "function": "no_such_function"})
     >>> res["record"]["status"], res["record"]["error"]
     ('error', "KeyError: 'no_such_function'")
+    >>> res = execute(task, into=tempfile.mkdtemp())
+    >>> res["files"], sorted(p.name for p in Path(res["folder"]).iterdir())
+    ({}, ['checkpoint.npz', 'config.resolved.yaml', 'probes.npz', 'result.json'])
     """
     from netsim.errors import NetsimError
     from netsim.spec.config import load_config
@@ -258,6 +267,8 @@ def execute(task: Mapping[str, Any]) -> dict:
     record: dict[str, Any] = {"host": socket.gethostname(), "pid": os.getpid()}
     files: dict[str, bytes] = {}
     work = Path(tempfile.mkdtemp(prefix="netsim-point-"))
+    folder = None if into is None else \
+        Path(tempfile.mkdtemp(dir=into, prefix=f".tmp-{task['name']}-"))
     try:
         for name in task.get("imports", ()):
             import_module(name, Path(task.get("base_dir", ".")))
@@ -267,10 +278,15 @@ def execute(task: Mapping[str, Any]) -> dict:
         cfg.parent.mkdir()
         cfg.write_text(task["config"], encoding="utf-8")
         exp = load_config(cfg)
-        out = work / "run"
-        out.mkdir()
+        out = work / "run" if folder is None else folder
+        out.mkdir(exist_ok=folder is not None)
         metrics = info.fn(exp, out, dict(task["params"]), task["seed"])
-        files = _read_files(out)
+        if folder is None:
+            files = _read_files(out)
+        else:  # the run's lock guarded the folder while it ran; the point needs none
+            from netsim.rundir import LOCK_NAME
+
+            (folder / LOCK_NAME).unlink(missing_ok=True)
         record.update(status="ok", metrics=_plain(dict(metrics)))
     except PointInterrupted as exc:
         record.update(status="interrupted", error=str(exc))
@@ -282,9 +298,15 @@ def execute(task: Mapping[str, Any]) -> dict:
         record.update(status="error", error=one, traceback=traceback.format_exc())
     finally:
         shutil.rmtree(work, ignore_errors=True)
+        if folder is not None and record.get("status") != "ok":  # an unfinished run's files
+            shutil.rmtree(folder, ignore_errors=True)
+            folder.mkdir(exist_ok=True)
     record["seconds"] = round(time.perf_counter() - start, 4)
     record["cpu_seconds"] = round(time.process_time() - cpu, 4)
-    return {"name": task["name"], "record": record, "files": files}
+    res = {"name": task["name"], "record": record, "files": files}
+    if folder is not None:
+        res["folder"] = str(folder)
+    return res
 
 
 def _plain(x: Any) -> Any:

@@ -8,12 +8,15 @@ The layout of the output folder ``OUT``::
     OUT/results.json           the same with full metrics, and the sweep's description
     OUT/plot.png, summary.md   the sweep file's plot and tables (if it has a plot)
 
-A point is finished exactly when its folder exists: workers run in a private temp folder
-and hand the files back (:func:`netsim.sweep.points.execute`); the driver writes them
-into ``OUT/points/.tmp-NAME-*`` and renames that into place (:func:`materialise`), so a
-killed worker leaves nothing and a point run twice (Dask re-running the task of a worker
-that died) is kept once.  Points that raised are kept with status ``error`` and run again
-by the next sweep; finished points are skipped.
+A point is finished exactly when its folder exists.  On the local pool and in a serial
+sweep a worker runs its point straight into a hidden temp folder ``OUT/points/.tmp-NAME-*``
+(:func:`netsim.sweep.points.execute` with ``into``); a Dask worker, which may be on another
+machine, runs in a private temp folder and hands the files back as bytes, which the driver
+writes into such a temp folder.  Either way the driver adds ``point.json`` and renames the
+temp folder into place (:func:`materialise`), so a killed worker leaves nothing but a temp
+folder (removed by the next sweep) and a point run twice (Dask re-running the task of a
+worker that died) is kept once.  Points that raised are kept with status ``error`` and run
+again by the next sweep; finished points are skipped.
 """
 
 from __future__ import annotations
@@ -175,18 +178,25 @@ def materialise(out: Path, task: dict, result: dict, run_id: str) -> bool:
     ['a.txt', 'point.json']
     >>> json.loads((out / "points" / "0000-abc" / "point.json").read_text())["run_id"]
     'run1'
+    >>> tmp = out / "points" / ".tmp-0001-def-x"   # a worker's run, already in place
+    >>> tmp.mkdir(); _ = (tmp / "b.txt").write_text("run")
+    >>> res = {"record": {"status": "ok", "metrics": {}}, "files": {}, "folder": str(tmp)}
+    >>> materialise(out, {**task, "name": "0001-def"}, res, "run1"), tmp.exists()
+    (True, False)
+    >>> sorted(p.name for p in (out / "points" / "0001-def").iterdir())
+    ['b.txt', 'point.json']
     """
     folder = Path(out) / POINTS
     folder.mkdir(parents=True, exist_ok=True)
     final = folder / task["name"]
     rec = result["record"]
-    if rec["status"] == "interrupted":
+    given = result.get("folder")  # the worker ran straight into a temp folder here
+    if rec["status"] == "interrupted" or _is_finished(final):
+        if given:
+            shutil.rmtree(given, ignore_errors=True)
         return False
-    if (final / "point.json").is_file():
-        old = json.loads((final / "point.json").read_text(encoding="utf-8"))
-        if old.get("status") == "ok":
-            return False
-    tmp = Path(tempfile.mkdtemp(dir=folder, prefix=f".tmp-{task['name']}-"))
+    tmp = Path(given) if given else \
+        Path(tempfile.mkdtemp(dir=folder, prefix=f".tmp-{task['name']}-"))
     try:
         for rel, data in result["files"].items():
             p = tmp / rel
@@ -204,6 +214,13 @@ def materialise(out: Path, task: dict, result: dict, run_id: str) -> bool:
         shutil.rmtree(tmp, ignore_errors=True)
         raise
     return True
+
+
+def _is_finished(final: Path) -> bool:
+    if not (final / "point.json").is_file():
+        return False
+    old = json.loads((final / "point.json").read_text(encoding="utf-8"))
+    return old.get("status") == "ok"
 
 
 def _clean_temps(out: Path) -> None:
@@ -229,11 +246,11 @@ def _bar(total: int, initial: int, name: str, progress: bool):
                 file=sys.stderr)
 
 
-def _run_serial(todo, on_result):
+def _run_serial(todo, on_result, into: Path):
     from netsim.sweep.points import execute
 
     for task in todo:
-        res = execute(task)  # Ctrl-C here: run_experiment stops, the point is interrupted
+        res = execute(task, into)  # Ctrl-C here: run_experiment stops, the point is interrupted
         on_result(task, res)
         if res["record"]["status"] == "interrupted":
             raise KeyboardInterrupt
@@ -244,7 +261,7 @@ def _run_serial(todo, on_result):
 ALLOWED_FAILURES = 3
 
 
-def _run_local(todo, on_result, workers: int):
+def _run_local(todo, on_result, workers: int, into: Path):
     import multiprocessing as mp
 
     fork = "fork" in mp.get_all_start_methods()
@@ -255,7 +272,7 @@ def _run_local(todo, on_result, workers: int):
     ctx = mp.get_context("fork" if fork else "spawn")
     left, failures = list(todo), 0
     while left:
-        left = _pool_pass(left, on_result, workers, ctx)
+        left = _pool_pass(left, on_result, workers, ctx, into)
         if left:  # a worker died: its points and the queued ones run again in a new pool
             failures += 1
             sys.stderr.write(f"netsim: a worker process died; running the {len(left)} "
@@ -268,9 +285,10 @@ def _run_local(todo, on_result, workers: int):
                 return
 
 
-def _pool_pass(todo, on_result, workers: int, ctx) -> list[dict]:
-    """Run ``todo`` in one process pool; returns the tasks left unfinished by a worker that
-    died (the pool is then broken), or raises KeyboardInterrupt after a Ctrl-C."""
+def _pool_pass(todo, on_result, workers: int, ctx, into: Path) -> list[dict]:
+    """Run ``todo`` in one process pool, each point straight into a temp folder in
+    ``into``; returns the tasks left unfinished by a worker that died (the pool is then
+    broken), or raises KeyboardInterrupt after a Ctrl-C."""
     from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
     from concurrent.futures.process import BrokenProcessPool
 
@@ -278,7 +296,7 @@ def _pool_pass(todo, on_result, workers: int, ctx) -> list[dict]:
 
     pool = ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=ctx,
                                initializer=_ignore_sigint)
-    futures = {pool.submit(execute, t): t for t in todo}
+    futures = {pool.submit(execute, t, str(into)): t for t in todo}
     broken: list[dict] = []
     interrupted = abandon = False
     try:
@@ -428,7 +446,7 @@ def run_sweep(sweep: str | Path | SweepSpec, out: str | Path | None = None, *,
             import distributed  # noqa: F401
         except ImportError:
             dask_client(None, workers)  # raises the install hint
-    out.mkdir(parents=True, exist_ok=True)
+    (out / POINTS).mkdir(parents=True, exist_ok=True)
     _clean_temps(out)
     done = finished(out)
     todo = [t for t in tasks if t["name"] not in done]
@@ -456,9 +474,9 @@ def run_sweep(sweep: str | Path | SweepSpec, out: str | Path | None = None, *,
         elif scheduler == "dask":
             _run_dask(todo, on_result, workers, address, run_id)
         elif workers == 1 or len(todo) == 1:
-            _run_serial(todo, on_result)
+            _run_serial(todo, on_result, out / POINTS)
         else:
-            _run_local(todo, on_result, workers)
+            _run_local(todo, on_result, workers, out / POINTS)
     except KeyboardInterrupt:
         interrupted = True
     finally:

@@ -146,3 +146,26 @@ def test_one_parse_each_event_checked_once(loader, monkeypatch):
     monkeypatch.setattr(yamlio.yaml, "parse", lambda *a, **k: pytest.fail("a second parse"))
     parse_yaml(text, "foe.yaml")
     assert len(fed) == n_events > 100
+
+
+def test_dump_yaml_writes_what_the_python_emitter_writes(monkeypatch):
+    """dump_yaml (libyaml's emitter when present) against PyYAML's pure-Python emitter, on
+    every shipped config resolved as a run writes it, as given and sized for its stimulus."""
+    from netsim.experiment import sized_experiment
+    from netsim.rundir import resolved_config
+    from netsim.spec.config import load_config
+    from netsim.spec.yamlio import dump_yaml
+
+    n = 0
+    for f in sorted(glob.glob(str(ROOT / "configs" / "*.yaml"))):
+        exp = load_config(f)
+        for e in (exp, sized_experiment(exp)):
+            data = resolved_config(e)
+            monkeypatch.setenv("NETSIM_YAML", "")
+            fast = dump_yaml(data)
+            monkeypatch.setenv("NETSIM_YAML", "python")
+            assert fast == dump_yaml(data), f
+            assert yaml.load(fast, Loader=Loader) == yaml.load(
+                yaml.safe_dump(data, sort_keys=False), Loader=Loader), f
+            n += 1
+    assert n >= 20
