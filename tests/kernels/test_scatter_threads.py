@@ -2,7 +2,7 @@
 
 Only votes of weight 1 into whole-number accumulators are split (their float64 sums are
 exact in any order); weighted votes and votes that need the repeated-bin stamp never are.
-``PARALLEL_MIN`` is lowered here so that small inputs split too.
+``PARALLEL_MIN`` and ``PARALLEL_PER_BIN`` are lowered here so that small inputs split too.
 """
 
 from __future__ import annotations
@@ -21,9 +21,11 @@ pytestmark = needs_numba
 
 @pytest.fixture
 def split(monkeypatch):
-    """Two threads, a split from 1,000 votes a thread; records how calls were split."""
+    """Two threads, a split from 1,000 votes a thread and as many votes as bins; records
+    how calls were split."""
     monkeypatch.setenv("NETSIM_THREADS", "2")
     monkeypatch.setattr(constraint, "PARALLEL_MIN", 1000)
+    monkeypatch.setattr(constraint, "PARALLEL_PER_BIN", 1)
     seen = []
     parts = constraint._parts
 
@@ -39,6 +41,7 @@ def split(monkeypatch):
 def test_parts_cover_the_rows_once_and_only_for_unweighted_votes(monkeypatch):
     monkeypatch.setenv("NETSIM_THREADS", "3")
     monkeypatch.setattr(constraint, "PARALLEL_MIN", 10)
+    monkeypatch.setattr(constraint, "PARALLEL_PER_BIN", 1)
     p = constraint._parts((101, 7), False, True)
     assert len(p) == 12 and p[0][0] == 0 and p[-1][1] == 101  # four a thread
     assert all(a[1] == b[0] for a, b in zip(p, p[1:]))

@@ -603,6 +603,12 @@ class ConstraintLinks(LinkFamily):
 
 #: Votes (sources x samples) per thread below which one thread is used.
 PARALLEL_MIN = 100_000
+#: Votes per accumulator bin below which one thread is used: each extra thread zeroes
+#: and adds an accumulator of every bin (about 3 ns a bin, a vote about 1.2 ns on the
+#: development machine), so a split pays only when the votes outnumber the bins several
+#: times (the 2,000-pixel line transform of bench/hough.py, 1.4 votes a bin, was 1.25x
+#: slower on two threads than on one on a quiet machine).
+PARALLEL_PER_BIN = 8
 _POOL: list = []
 
 
@@ -622,13 +628,14 @@ def _parts(shape: tuple[int, int], weighted: bool, distinct: bool, size: int = 0
            ) -> list[tuple[int, int]]:
     """Row ranges of one kernel call for the threads: several only for unweighted,
     distinct votes (whole-number sums), at least ``PARALLEL_MIN`` votes a thread and
-    more votes than accumulator bins (each extra thread zeroes and adds one of ``size``
-    bins); four ranges a thread, which the threads take as they come (:func:`_shared`)."""
+    ``PARALLEL_PER_BIN`` times more votes than accumulator bins (each extra thread zeroes
+    and adds one of ``size`` bins); four ranges a thread, which the threads take as they
+    come (:func:`_shared`)."""
     from netsim.kernels import threads
 
     n, k = shape
     m = 1
-    if not weighted and distinct and n * k >= size:
+    if not weighted and distinct and n * k >= PARALLEL_PER_BIN * size:
         m = min(threads(), n * k // PARALLEL_MIN, n)
     if m <= 1:
         return [(0, n)]
