@@ -124,6 +124,37 @@ class PopulationView:
         return self._pop.field(self._pop.output)
 
 
+#: Populations of at least this many bytes get a ``next`` buffer staggered against
+#: ``state`` (:func:`staggered_zeros_like`).
+STAGGER_MIN = 64 * 1024
+
+
+def staggered_zeros_like(a: np.ndarray, offset: int = 2048) -> np.ndarray:
+    """Zeros of ``a``'s shape and dtype, C-contiguous, starting ``offset`` bytes (mod
+    4096; a multiple of 64) after ``a``'s first byte, so as aligned as ``a``.
+
+    A large array comes from its own pages, so two of the same size start at the same
+    address modulo the 4 KiB page; a loop that reads one at [r, c] while writing the other
+    at [r, c] then has every store and the loads after it agree in their low 12 address
+    bits, which x86 cores treat as a possible dependency ("4K aliasing") and stall on.
+    The fused Horn-Schunck relaxation, reading the flow from ``state`` and writing it to
+    ``next``, took 3.5x longer at 256 x 256 float32 that way.  Half a page apart, the
+    two never agree.  The values are the same zeros: nothing computed changes.
+
+    Examples
+    --------
+    >>> a = np.zeros((2, 256, 256), np.float32)
+    >>> b = staggered_zeros_like(a)
+    >>> b.shape, b.dtype, bool(b.flags.c_contiguous), bool((b == 0).all())
+    ((2, 256, 256), dtype('float32'), True, True)
+    >>> (b.ctypes.data - a.ctypes.data) % 4096, (b.ctypes.data - a.ctypes.data) % 64
+    (2048, 0)
+    """
+    raw = np.zeros(a.nbytes + 4096, np.uint8)
+    start = (a.ctypes.data + offset - raw.ctypes.data) % 4096
+    return raw[start:start + a.nbytes].view(a.dtype).reshape(a.shape)
+
+
 class Simulator:
     """Steps a built :class:`~netsim.builder.builder.Model`.
 
@@ -149,6 +180,9 @@ class Simulator:
     def __init__(self, model: Model, *, seed: int = 0, inputs: InputSchedule | None = None,
                  probes=()) -> None:
         self.model = model
+        for pop in model.populations.values():
+            if pop.next.nbytes >= STAGGER_MIN:
+                pop.next = staggered_zeros_like(pop.state)
         self.seed = int(seed)
         self.rng = np.random.default_rng(self.seed)
         self.n_steps = 0
