@@ -27,9 +27,9 @@ stimulus:
   noise_ratio: 0.0
   velocity_noise: 0.0
   rng: 1
-input: {population: records, fields: [x, y, z, vx, vy, vz, t], every: 6}
-run: {steps: 54, progress: false}
+input: {population: records, fields: [x, y, z, vx, vy, vz, t], every: 7}
+run: {steps: 63, progress: false}
 overrides:
   populations.members.axis: {name: record, range: [0, 199], bins: 200}
 probes:
-  - {population: members, fields: [potential], every: 6}
+  - {population: members, fields: [potential], every: 7}

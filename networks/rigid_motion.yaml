@@ -56,22 +56,29 @@ populations:
       - {name: d2, range: [-0.2, 0.2], bins: 257, units: rad}
     unit: {function: accumulator, mode: integrate}   # once per frame: accel_late and omega change together
     sites: *votes
+  spin:
+    kind: parameter
+    doc: H(M), M the signed |Omega| of record pairs with omega* known, on a signed-log axis sign(M) (ln|M| + 16).
+    axes:
+      - {name: spin, range: [-17.2, 17.2], bins: 34401, units: signed ln(rad/frame) + 16}
+    unit: {function: accumulator, mode: replace}   # re-voted as omega* settles
+    sites: *votes
   T<k>:
     foreach: &xyz {k: [x, y, z]}
     kind: parameter
-    doc: H(|Omega|, v_T<k>) of the current frame, rho = x - p about the viewer's origin p (4.7).
+    doc: H(|Omega|, v_T<k>) of the current frame, |Omega| = M* (1 + u) around the spin maximum M*, rho = x - c about the records' centroid c (4.7).
     axes: &T_axes
-      - {name: magnitude, range: [-0.16, 0.16], bins: 129, units: rad/frame}
-      - {name: v_T<k>, range: [-0.12, 0.12], bins: 129, units: per frame}
+      - {name: magnitude, range: [-0.1, 0.1], bins: 129, units: relative to M*}
+      - {name: v_T<k>, range: [-speed_max, speed_max], bins: 129, units: per frame}
     unit: {function: accumulator, mode: replace}   # re-voted as omega* settles
     sites: *votes
   T<k>_fine:
     foreach: *xyz
     kind: parameter
-    doc: The finer space around the T<k> maximum (offsets).
+    doc: The finer space around the T<k> maximum (offsets, +-3 coarse bins).
     axes:
-      - {name: d_magnitude, range: [-0.025, 0.025], bins: 257, units: rad/frame}
-      - {name: d_v_T<k>, range: [-0.01875, 0.01875], bins: 257, units: per frame}
+      - {name: d_magnitude, range: [-0.02, 0.02], bins: 257, units: relative to M*}
+      - {name: d_v_T<k>, range: [-0.046875 * speed_max, 0.046875 * speed_max], bins: 257, units: per frame}
     unit: {function: accumulator, mode: replace}
     sites: *votes
   T<k>_frames:
@@ -79,7 +86,7 @@ populations:
     kind: parameter
     doc: H(|Omega|, v_T<k>) summed over the frames (Figure 8b), the origin advanced by (4.2).
     axes: *T_axes
-    unit: &frame_clock {function: frame_accumulator, every: 6, phase: 5, mode: integrate}
+    unit: &frame_clock {function: frame_accumulator, every: 7, phase: 6, mode: integrate}
     sites: *votes
   members:
     kind: value
@@ -107,6 +114,16 @@ links:
     readouts: [omega_star]
     params: {min_conditioning: 0.0, max_conditioning: 0.5, centre: [omega_star]}
   omega_fine_star: {kind: readout, from: omega_fine, refine: centroid, radius: 1}
+  spin_votes:
+    kind: constraint
+    from: records
+    fields: [x, y, z, vx, vy, vz]
+    to: spin.votes
+    relation: rigid_magnitude_from_velocity_differences
+    readouts: [omega_star, omega_fine_star]
+    delta: 0.5
+    params: {omega: [omega_star, omega_fine_star], pairs: 4, seed: 0, min_lever: 0.1}
+  spin_star: {kind: readout, from: spin, refine: centroid, radius: 1}
   T<k>_votes:
     foreach: *xyz
     kind: constraint
@@ -114,9 +131,9 @@ links:
     fields: &record [x, y, z, vx, vy, vz, t]
     to: T<k>.votes
     relation: rigid_translation_component
-    readouts: [omega_star, omega_fine_star]
+    readouts: [omega_star, omega_fine_star, spin_star]
     delta: 0.5
-    params: {component: <k>, omega: &omega [omega_star, omega_fine_star], origin: fixed, origin0: &origin0 [0.0, 0.0, 0.0]}
+    params: {component: <k>, omega: &omega [omega_star, omega_fine_star], magnitude: &magnitude [spin_star], origin: centroid, origin0: &origin0 [0.0, 0.0, 0.0]}
   T<k>_star: {foreach: *xyz, kind: readout, from: T<k>, refine: centroid, radius: 1}
   T<k>_fine_votes:
     foreach: *xyz
@@ -125,9 +142,9 @@ links:
     fields: *record
     to: T<k>_fine.votes
     relation: rigid_translation_component
-    readouts: [omega_star, omega_fine_star, T<k>_star]
+    readouts: [omega_star, omega_fine_star, spin_star, T<k>_star]
     delta: 0.5
-    params: {component: <k>, omega: *omega, origin: fixed, origin0: *origin0, centre: [T<k>_star]}
+    params: {component: <k>, omega: *omega, magnitude: *magnitude, origin: centroid, origin0: *origin0, centre: [T<k>_star]}
   T<k>_fine_star: {foreach: *xyz, kind: readout, from: T<k>_fine, refine: centroid, radius: 2}
   T<k>_frames_votes:
     foreach: *xyz
@@ -136,7 +153,7 @@ links:
     fields: *record
     to: T<k>_frames.votes
     relation: rigid_translation_component
-    readouts: &solution [omega_star, omega_fine_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star, Tz_fine_star]
+    readouts: &solution [omega_star, omega_fine_star, spin_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star, Tz_fine_star]
     delta: 0.5
     params:
       component: <k>
@@ -144,6 +161,8 @@ links:
       origin: advanced
       translation: &translation [Tx_star, Ty_star, Tz_star]
       translation_fine: &translation_fine [Tx_fine_star, Ty_fine_star, Tz_fine_star]
+      translation_origin: centroid
+      magnitude: *magnitude
       origin0: *origin0
       reference_time: 0.0
   T<k>_frames_star: {foreach: *xyz, kind: readout, from: T<k>_frames, refine: centroid, radius: 1}
@@ -155,4 +174,4 @@ links:
     relation: rigid_membership
     readouts: *solution
     delta: 0.5
-    params: {omega: *omega, translation: *translation, translation_fine: *translation_fine, origin0: *origin0, tolerance: 0.02}
+    params: {omega: *omega, translation: *translation, translation_fine: *translation_fine, translation_origin: centroid, magnitude: *magnitude, origin0: *origin0, tolerance: 0.02}

@@ -55,9 +55,30 @@ def is_rigid(model) -> bool:
     return all(n in model.readouts for n in (OMEGA[0], *TRANS))
 
 
-def _estimate(readouts: dict, x: np.ndarray, t: float, origin0: np.ndarray, t0: float
+def voting(model) -> tuple[str, list[str]]:
+    """``(origin, magnitude readouts)`` of the network's per-frame (|Omega|, v_Tk) spaces:
+    the origin they vote about (``fixed``: origin0; ``centroid``: the frame's records'
+    centroid) and the spin readout their |Omega| axis is relative to (none: absolute).
+
+    Examples
+    --------
+    >>> import netsim
+    >>> voting(netsim.load("configs/experiment1.yaml").model)
+    ('centroid', ['spin_star'])
+    """
+    params = model.links["Tx_votes"].params if "Tx_votes" in model.links else {}
+    return str(params.get("origin", "fixed")), list(params.get("magnitude") or [])
+
+
+def _estimate(readouts: dict, x: np.ndarray, t: float, origin0: np.ndarray, t0: float,
+              origin: str = "fixed", magnitude: tuple[str, ...] | list[str] = ()
               ) -> tuple[RigidEstimate, np.ndarray | None, np.ndarray | None]:
-    est = estimate_from_readouts(readouts, OMEGA, TRANS, TRANS_FINE, rho=x - origin0)
+    centre = None
+    if origin == "centroid":
+        good = x[np.all(np.isfinite(x), axis=1)]
+        centre = good.mean(axis=0) if len(good) else np.zeros(3)
+    est = estimate_from_readouts(readouts, OMEGA, TRANS, TRANS_FINE, rho=x - origin0,
+                                 magnitude=magnitude, origin=centre, origin0=origin0)
     if est.Omega is None:
         return est, None, None
     v_b = advanced_translation(est.v_T, est.Omega, t, t0)
@@ -94,7 +115,7 @@ def snapshot(sim, k: int) -> Frame:
     readouts = {n: r.read() for n, r in sim.model.readouts.items()}
     t = float(sim.stimulus.meta.get("dt", 1.0)) * k
     x = sim.stimulus.positions[k]
-    est, v_b, x_b = _estimate(readouts, x, t, origin0, t0)
+    est, v_b, x_b = _estimate(readouts, x, t, origin0, t0, *voting(sim.model))
     vf = mf = None
     if all(readouts.get(f"T{c}_frames_star") is not None
            and readouts[f"T{c}_frames_star"].found for c in "xyz"):

@@ -63,6 +63,20 @@ __all__ = [
 A_FIELDS = ("a1x", "a1y", "a1z", "a2x", "a2y", "a2z")
 RECORD_FIELDS = ("x", "y", "z", "vx", "vy", "vz", "t")
 
+TRANSLATION_ORIGIN = Scalar("str", default="fixed", choices=("fixed", "centroid"),
+                            doc="The origin the translation readouts were voted about "
+                                "(their links' origin): fixed (origin0) or centroid.")
+MAGNITUDE = List(Scalar("str"), default=[], max_items=1,
+                 doc="The spin space's readout (rigid_magnitude_from_velocity_differences): "
+                     "when given, the first axis of the (|Omega|, v_Tk) space is relative, "
+                     "|Omega| = M* (1 + u), M* the signed magnitude it read.")
+VELOCITY_NOISE = Scalar("float", default=0.0, minimum=0.0,
+                        doc="Votes that carry their uncertainty: the per-component standard "
+                            "deviation of the velocities as a fraction of the records' RMS "
+                            "speed; 0 (default): the paper's exact votes.")
+BAND = Scalar("float", default=2.0, exclusive_minimum=0.0,
+              doc="Half-width of a vote band in standard deviations of the noise it "
+                  "carries (with velocity_noise > 0).")
 READOUT_LIST = List(Scalar("str"), default=[], doc="Names of readout families (see text).")
 OMEGA = List(Scalar("str"), default=[], max_items=2,
              doc="Readouts of the omega spaces: [coarse] or [coarse, fine]; the coarse one "
@@ -238,6 +252,11 @@ class RigidEstimate:
     magnitudes: np.ndarray | None
     magnitude: float | None
     v_T: np.ndarray | None
+    #: The point the (|Omega|, v_Tk) spaces voted about (``origin: centroid``: the
+    #: records' centroid of the frame) and the velocity found there; ``v_T`` is always
+    #: the velocity at ``origin0`` (the viewer's origin, (4.2)).
+    origin: np.ndarray | None = None
+    v_origin: np.ndarray | None = None
 
     @property
     def Omega(self) -> np.ndarray | None:
@@ -280,12 +299,18 @@ def slope_weights(omega: np.ndarray, rho: np.ndarray) -> np.ndarray:
 
 def estimate_from_readouts(readouts: Mapping[str, ReadoutValue], omega: Sequence[str],
                            translation: Sequence[str] = (), translation_fine: Sequence[str] = (),
-                           weights: np.ndarray | None = None, rho: np.ndarray | None = None
-                           ) -> RigidEstimate:
+                           weights: np.ndarray | None = None, rho: np.ndarray | None = None,
+                           magnitude: Sequence[str] = (), origin: np.ndarray | None = None,
+                           origin0: Sequence[float] = (0.0, 0.0, 0.0)) -> RigidEstimate:
     """Combine the readouts of the decomposition into one estimate (see :class:`RigidEstimate`).
 
     The three signed |Omega| are averaged with ``weights``, by default
-    :func:`slope_weights` of ``rho`` when given, else equally.
+    :func:`slope_weights` of ``rho`` when given, else equally.  With ``magnitude`` (the
+    readout of the spin space, :func:`rigid_magnitude_from_velocity_differences`) the
+    (|Omega|, v_Tk) spaces' first axis is relative, ``|Omega| = M* (1 + u)``, and |Omega|
+    is the spin stage's M* (the three spaces' values stay in ``magnitudes``).  With
+    ``origin`` (the point the spaces voted about) their v_T is the velocity there and is
+    carried to ``origin0`` by (2.5): ``v_T(origin0) = v_T + Omega x (origin0 - origin)``.
 
     Examples
     --------
@@ -308,13 +333,79 @@ def estimate_from_readouts(readouts: Mapping[str, ReadoutValue], omega: Sequence
     w = omega_from_readouts(readouts, omega)
     tr = translation_from_readouts(readouts, translation, translation_fine) if w is not None \
         else None
-    if tr is None:
+    spin = magnitude_from_readouts(readouts, magnitude) if magnitude else None
+    if tr is None or (magnitude and spin is None):
         return RigidEstimate(w, w, None, None, None)
     mags, v_T = tr
-    if weights is None and rho is not None and len(rho):
-        weights = slope_weights(w, rho)
-    omega, magnitude = resolve_sign(w, combine_magnitudes(mags, weights))
-    return RigidEstimate(w, omega, mags, magnitude, v_T)
+    if spin is not None:
+        # The fine spaces are centred on u = 0 (M* itself), so their offset is all of u;
+        # |Omega| is the spin stage's M*, the three spaces' u only a consistency check.
+        fine = translation_from_readouts(readouts, translation_fine, ()) \
+            if len(translation_fine) == 3 else None
+        mags = spin * (1.0 + (fine[0] if fine is not None else mags))
+        signed = spin
+    else:
+        if weights is None and rho is not None and len(rho):
+            weights = slope_weights(w, rho)
+        signed = combine_magnitudes(mags, weights)
+    omega, mag = resolve_sign(w, signed)
+    if origin is None:
+        return RigidEstimate(w, omega, mags, mag, v_T)
+    origin = np.asarray(origin, float)
+    v0 = v_T + np.cross(mag * omega, np.asarray(origin0, float) - origin)
+    return RigidEstimate(w, omega, mags, mag, v0, origin, v_T)
+
+
+def magnitude_from_readouts(readouts: Mapping[str, ReadoutValue], names: Sequence[str]
+                            ) -> float | None:
+    """The signed |Omega| M* of the spin space's readout (signed-log axis), or None.
+
+    Examples
+    --------
+    >>> from netsim.relations import ReadoutValue
+    >>> r = ReadoutValue(("spin",), np.array([[-(np.log(0.25) + 16.0)]]), np.ones(1),
+    ...                  np.zeros((1, 1), int))
+    >>> magnitude_from_readouts({"s": r}, ["s"])
+    -0.25
+    """
+    if not names:
+        return None
+    r = _get(readouts, names[0])
+    if r is None:
+        return None
+    return float(from_signed_log(float(r[0])))
+
+
+#: ln of the smallest |Omega| the signed-log spin axis distinguishes from 0: the axis
+#: value is sign(M) (ln |M| + SPIN_OFFSET), 0 for |M| <= exp(-SPIN_OFFSET) (~1e-7).
+SPIN_OFFSET = 16.0
+
+
+def signed_log(m: np.ndarray) -> np.ndarray:
+    """The spin axis coordinate of signed magnitudes ``m``: ``sign(m) (ln|m| + 16)``.
+
+    Examples
+    --------
+    >>> np.round(signed_log(np.array([0.5, -0.5, 0.0])), 4).tolist()
+    [15.3069, -15.3069, 0.0]
+    """
+    m = np.asarray(m, float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = np.log(np.abs(m)) + SPIN_OFFSET
+    return np.where(np.isfinite(s), np.sign(m) * np.maximum(s, 0.0),
+                    np.where(np.isnan(m), np.nan, 0.0))
+
+
+def from_signed_log(s: np.ndarray) -> np.ndarray:
+    """The inverse of :func:`signed_log`.
+
+    Examples
+    --------
+    >>> float(from_signed_log(signed_log(np.array(-0.125))))
+    -0.125
+    """
+    s = np.asarray(s, float)
+    return np.sign(s) * np.exp(np.abs(s) - SPIN_OFFSET) * (s != 0)
 
 
 # ---------------------------------------------------------------------- rotation axis
@@ -468,6 +559,98 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
     return _circle_votes(diffs, _centre_axis(src, params), space, params["oversample"])
 
 
+@relation("rigid_magnitude_from_velocity_differences",
+          inputs=("x", "y", "z", "vx", "vy", "vz"), readouts=None, params={
+              "omega": OMEGA,
+              "pairs": Scalar("int", default=4, exclusive_minimum=0,
+                              doc="Partners per record (each pair gives one vote)."),
+              "seed": Scalar("int", default=0, minimum=0,
+                             doc="Seed of the fixed random pairing of the records."),
+              "min_lever": Scalar("float", default=0.1, minimum=0.0,
+                                  doc="Pairs whose lever |omega x (x_i - x_j)| is below "
+                                      "this fraction of the pairs' RMS lever do not vote "
+                                      "(nearly along the axis: no rotation to see)."),
+              "velocity_noise": VELOCITY_NOISE,
+              "band": BAND,
+          })
+def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params: dict
+                                              ) -> Votes:
+    """The signed |Omega| with omega known, from velocity differences (decomposition).
+
+    For two points of one rigid body (2.5) gives ``v_i - v_j = |Omega| omega x d``,
+    ``d = x_i - x_j``, whatever v_T and whatever origin: with omega* known every pair of
+    records votes for ``M = (v_i - v_j) . (omega x d) / |omega x d|^2`` (exact for a body
+    pair, signed by the folded axis).  This splits (4.6)'s four unknowns once more, as the
+    paper's decomposition <(a, b1*), b2, f2> does (Section 4, "Hough Decompositions"):
+    |Omega| first, free of v_T, then the (|Omega|, v_Tk) spaces around it.  The space's
+    one axis is signed-log, ``sign(M) (ln|M| + 16)`` (:func:`signed_log`), so one space
+    holds every scale of rotation at the same relative resolution.  Pairs are drawn as
+    in ``rotation_axis_from_velocity_differences`` (seeded permutations of all records).
+    With ``velocity_noise`` > 0 each pair votes a band ``M +- band * sqrt(2) sigma /
+    |omega x d|`` (``sigma`` that fraction of the records' RMS speed): the interval its
+    measurement allows.
+
+    Example network: ``networks/rigid_motion.yaml``.
+    """
+    n = src.n
+    nan = Votes((np.full((n, 1), np.nan),), distinct=True)
+    omega = _omega_once(src.readouts, params["omega"])
+    if omega is None or n == 0:
+        return nan
+    whole, position = src.everyone()
+    x_all, v_all, _ = _records_xv(whole)
+    x, v = x_all[position], v_all[position]
+    sigma = float(params["velocity_noise"]) * _rms_speed(whole, v_all)
+    cols, los, his = [], [], []
+    for perm in _partners(int(params["seed"]), len(x_all), int(params["pairs"])):
+        partner = perm[position]
+        d = x - x_all[partner]
+        w = np.cross(omega, d)
+        w2 = np.sum(w * w, axis=1)
+        lever = np.sqrt(w2)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            m = np.sum((v - v_all[partner]) * w, axis=1) / w2
+            rms_lever = float(np.sqrt(np.nanmean(w2))) if np.any(np.isfinite(w2)) else 0.0
+            bad = ~(lever > params["min_lever"] * rms_lever) | (partner == position)
+        m = np.where(bad, np.nan, m)
+        cols.append(m)
+        if sigma > 0:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                e = params["band"] * np.sqrt(2.0) * sigma / lever
+            los.append(m - e)
+            his.append(m + e)
+    if sigma <= 0:
+        return Votes((signed_log(np.stack(cols, axis=1)),), distinct=True)
+    return _band_votes(np.concatenate(los), np.concatenate(his), space, len(cols), n)
+
+
+def _band_votes(lo: np.ndarray, hi: np.ndarray, space: Space, groups: int, n: int
+                ) -> list[Votes]:
+    """Interval votes ``[lo, hi]`` (signed magnitudes, ``groups`` per record, stacked
+    group by group) on the signed-log axis, every bin between the ends."""
+    ax = space.axes[0]
+    a, b = signed_log(lo), signed_log(hi)
+    width = np.where(np.isfinite(a) & np.isfinite(b), np.abs(b - a), np.nan)
+    k = int(min(np.nanmax(width, initial=0.0) / ax.step, ax.bins)) + 2
+    t = np.linspace(0.0, 1.0, k)
+    pts = a[:, None] + (b - a)[:, None] * t[None, :]  # (groups * n, k)
+    out = []
+    for g in range(groups):
+        out.append(Votes((pts[g * n:(g + 1) * n],), rows=np.arange(n)))
+    return out
+
+
+def _records_xv(src: Sources) -> tuple[np.ndarray, np.ndarray, None]:
+    return np.stack(src.values[0:3], axis=-1), np.stack(src.values[3:6], axis=-1), None
+
+
+def _rms_speed(whole: Sources, v_all: np.ndarray) -> float:
+    """The RMS speed of all voting records (finite ones): the noise level's scale."""
+    s = np.sum(v_all * v_all, axis=1)
+    s = s[np.isfinite(s)]
+    return float(np.sqrt(s.mean())) if s.size else 0.0
+
+
 @functools.lru_cache(maxsize=8)
 def _partners(seed: int, n: int, pairs: int) -> tuple[np.ndarray, ...]:
     """The ``pairs`` seeded permutations of ``n`` records (cached: the family calls the
@@ -505,6 +688,33 @@ def _omega_once(readouts, names) -> np.ndarray | None:
     return omega
 
 
+_CENTROIDS: list = []  # one entry: (whole, centroid); see records_centroid
+
+
+def records_centroid(src: Sources) -> np.ndarray:
+    """The centroid of the positions of all voting records of the call
+    (:meth:`Sources.everyone`, non-finite records left out): the origin ``origin:
+    centroid`` votes about.  Computed once per call of the family (cached on the
+    records object) and the same for all its chunks.
+
+    Examples
+    --------
+    >>> from netsim.relations import Sources
+    >>> x = (np.array([0.0, 2.0, np.nan]), np.array([1.0, 3.0, 0.0]), np.zeros(3))
+    >>> src = Sources(x + (np.zeros(3),) * 4, (), np.ones(3), np.arange(3))
+    >>> records_centroid(src).tolist()
+    [1.0, 2.0, 0.0]
+    """
+    whole, _ = src.everyone()
+    if _CENTROIDS and _CENTROIDS[0][0] is whole:
+        return _CENTROIDS[0][1]
+    x = np.stack(whole.values[0:3], axis=-1)
+    x = x[np.all(np.isfinite(x), axis=1)]
+    c = x.mean(axis=0) if len(x) else np.zeros(3)
+    _CENTROIDS[:] = [(whole, c)]
+    return c
+
+
 def _estimate(src: Sources, params: dict
               ) -> tuple[RigidEstimate, Sources, np.ndarray, float | None]:
     """The estimate from the readouts, its |Omega| weighted (:func:`slope_weights`) over
@@ -516,13 +726,17 @@ def _estimate(src: Sources, params: dict
     its other chunks (the cache holds those objects, so their ids stay theirs)."""
     whole, _ = src.everyone()
     key = (id(whole), id(src.readouts), tuple(params["origin0"]), tuple(params["omega"]),
-           tuple(params["translation"]), tuple(params["translation_fine"]))
+           tuple(params["translation"]), tuple(params["translation_fine"]),
+           tuple(params["magnitude"]), params["translation_origin"])
     if _ESTIMATES and _ESTIMATES[0][0] == key and _ESTIMATES[0][1] is whole \
             and _ESTIMATES[0][2] is src.readouts:
         return _ESTIMATES[0][3]
     rho = _records(whole)[0] - np.asarray(params["origin0"], float)
+    origin = records_centroid(src) if params["translation_origin"] == "centroid" else None
     est = estimate_from_readouts(src.readouts, params["omega"], params["translation"],
-                                 params["translation_fine"], rho=rho)
+                                 params["translation_fine"], rho=rho,
+                                 magnitude=params["magnitude"], origin=origin,
+                                 origin0=params["origin0"])
     t_all = _records(whole)[2]
     time = float(np.max(t_all)) if t_all.size else None  # the frame's time: of all records
     result = (est, whole, rho, time)
@@ -537,6 +751,8 @@ def _rho(src: Sources, params: dict) -> tuple[np.ndarray, np.ndarray] | None:
     x, v, t = _records(src)
     if params["origin"] == "fixed":
         return x - np.asarray(params["origin0"], float), v
+    if params["origin"] == "centroid":
+        return x - records_centroid(src), v
     est, _, _, time = _estimate(src, params)
     if est.Omega is None or time is None:
         return None
@@ -551,11 +767,16 @@ TRANSLATION_PARAMS = {
     "translation": TRANSLATION,
     "translation_fine": TRANSLATION_FINE,
     "centre": CENTRE,
-    "origin": Scalar("str", default="fixed", choices=("fixed", "advanced"),
+    "origin": Scalar("str", default="fixed", choices=("fixed", "advanced", "centroid"),
                      doc="fixed: rho = x - origin0 at every frame (the per-frame spaces); "
+                         "centroid: rho = x - c, c the centroid of the frame's records (an "
+                         "origin inside the data, so v_T is bounded by the records' speeds: "
+                         "the range may be [-speed_max, speed_max]); "
                          "advanced: rho = x - x_b(t), the origin advanced by (4.2) with v_b "
-                         "from the fixed-origin spaces' readouts (translation, "
+                         "from the per-frame spaces' readouts (translation, "
                          "translation_fine), so v_T = v_b is the same in every frame."),
+    "translation_origin": TRANSLATION_ORIGIN,
+    "magnitude": MAGNITUDE,
     "origin0": ORIGIN0,
     "reference_time": T0,
 }
@@ -593,6 +814,12 @@ def rigid_translation_component(src: Sources, space: Space, params: dict
     k = _COMPONENT[params["component"]]
     slope = -np.cross(omega, rho)[:, k]  # v_Tk = v_k + slope |Omega|
     intercept = v[:, k]
+    if params["magnitude"]:  # |Omega| = M* (1 + u): the line in (u, V)
+        spin = magnitude_from_readouts(src.readouts, params["magnitude"])
+        if spin is None:
+            return nan
+        intercept = intercept + slope * spin
+        slope = slope * spin
     # The line  slope * M - V = -intercept  in (M, V) = (|Omega|, v_Tk).
     c = -intercept
     if params["centre"]:
@@ -600,6 +827,8 @@ def rigid_translation_component(src: Sources, space: Space, params: dict
         if centre is None:
             return nan
         m0, v0 = float(centre[0]), float(centre[1])
+        if params["magnitude"]:
+            m0 = 0.0  # around M* itself: the coarse u is ill-conditioned when lines are flat
         c = c - slope * m0 + v0  # offsets: M = m0 + dM, V = v0 + dV
     return _line_points(slope, -np.ones(n), c, space)
 
@@ -620,6 +849,8 @@ def _one_bin_per_record(source_shape, space: Space, params: dict) -> str | None:
     "omega": OMEGA,
     "translation": TRANSLATION,
     "translation_fine": TRANSLATION_FINE,
+    "translation_origin": TRANSLATION_ORIGIN,
+    "magnitude": MAGNITUDE,
     "origin0": ORIGIN0,
     "tolerance": Scalar("float", default=0.02, exclusive_minimum=0.0,
                         doc="Relative tolerance of (4.6): |v - v_pred| <= tolerance * "
