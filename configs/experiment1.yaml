@@ -29,7 +29,5 @@ stimulus:
   rng: 1
 input: {population: records, fields: [x, y, z, vx, vy, vz, t], every: 7}
 run: {steps: 63, progress: false}
-overrides:
-  populations.members.axis: {name: record, range: [0, 199], bins: 200}
 probes:
   - {population: members, fields: [potential], every: 7}

@@ -28,7 +28,5 @@ stimulus:
   rng: 1
 input: {population: records, fields: [x, y, z, vx, vy, vz, t], every: 7}
 run: {steps: 63, progress: false}
-overrides:
-  populations.members.axis: {name: record, range: [0, 399], bins: 400}
 probes:
   - {population: members, fields: [potential], every: 7}

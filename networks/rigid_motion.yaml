@@ -91,7 +91,7 @@ populations:
   members:
     kind: value
     doc: 1 for the records that satisfy (4.6) for the found parameters (recursive filtering).
-    axis: {name: record, range: [0, 399], bins: 400}   # set to the number of records
+    axis: {name: record, range: [0, 'max(n_records - 1, 1)'], bins: n_records}   # one bin per record
     unit: {<<: *frame_clock, mode: replace, normalise: false}
     sites: *votes
 links:

@@ -727,15 +727,15 @@ def _estimate(src: Sources, params: dict
     whole, _ = src.everyone()
     key = (id(whole), id(src.readouts), tuple(params["origin0"]), tuple(params["omega"]),
            tuple(params["translation"]), tuple(params["translation_fine"]),
-           tuple(params["magnitude"]), params["translation_origin"])
+           tuple(params.get("magnitude", ())), params.get("translation_origin", "fixed"))
     if _ESTIMATES and _ESTIMATES[0][0] == key and _ESTIMATES[0][1] is whole \
             and _ESTIMATES[0][2] is src.readouts:
         return _ESTIMATES[0][3]
     rho = _records(whole)[0] - np.asarray(params["origin0"], float)
-    origin = records_centroid(src) if params["translation_origin"] == "centroid" else None
+    origin = records_centroid(src) if params.get("translation_origin", "fixed") == "centroid" else None
     est = estimate_from_readouts(src.readouts, params["omega"], params["translation"],
                                  params["translation_fine"], rho=rho,
-                                 magnitude=params["magnitude"], origin=origin,
+                                 magnitude=params.get("magnitude", ()), origin=origin,
                                  origin0=params["origin0"])
     t_all = _records(whole)[2]
     time = float(np.max(t_all)) if t_all.size else None  # the frame's time: of all records
@@ -814,8 +814,8 @@ def rigid_translation_component(src: Sources, space: Space, params: dict
     k = _COMPONENT[params["component"]]
     slope = -np.cross(omega, rho)[:, k]  # v_Tk = v_k + slope |Omega|
     intercept = v[:, k]
-    if params["magnitude"]:  # |Omega| = M* (1 + u): the line in (u, V)
-        spin = magnitude_from_readouts(src.readouts, params["magnitude"])
+    if params.get("magnitude", ()):  # |Omega| = M* (1 + u): the line in (u, V)
+        spin = magnitude_from_readouts(src.readouts, params.get("magnitude", ()))
         if spin is None:
             return nan
         intercept = intercept + slope * spin
@@ -827,7 +827,7 @@ def rigid_translation_component(src: Sources, space: Space, params: dict
         if centre is None:
             return nan
         m0, v0 = float(centre[0]), float(centre[1])
-        if params["magnitude"]:
+        if params.get("magnitude", ()):
             m0 = 0.0  # around M* itself: the coarse u is ill-conditioned when lines are flat
         c = c - slope * m0 + v0  # offsets: M = m0 + dM, V = v0 + dV
     return _line_points(slope, -np.ones(n), c, space)

@@ -128,6 +128,9 @@ def _scalar(node: Scalar) -> dict:
             out["enum"] = sorted(names, key=str) + ([None] if node.nullable else [])
     elif t == "int":
         out["type"] = _types(["integer"], node.nullable)
+    elif t == "int_quantity":
+        # A whole number, or an expression over stimulus quantities.
+        out["type"] = _types(["integer", "string"], node.nullable)
     elif t == "quantity":
         # A number, a fraction string, or an expression over stimulus quantities.
         out["type"] = _types(["number", "string"], node.nullable)
@@ -138,10 +141,10 @@ def _scalar(node: Scalar) -> dict:
         out["pattern"] = FRACTION_PATTERN
     else:  # pragma: no cover - schema bug
         raise AssertionError(f"unknown scalar type {t}")
-    if t in ("int", "float", "quantity"):
+    if t in ("int", "float", "quantity", "int_quantity"):
         # The loader's magnitude bounds (schema.check_number) hold for every number slot.
         big = node.magnitude if node.magnitude is not None else (
-            INT_MAX if t == "int" else FLOAT_MAX)
+            INT_MAX if t in ("int", "int_quantity") else FLOAT_MAX)
         if node.minimum is not None:
             out["minimum"] = max(node.minimum, -big)
         elif node.exclusive_minimum is None:

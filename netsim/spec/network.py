@@ -58,8 +58,10 @@ AXIS = Obj(
     {
         "name": Scalar("str", doc="Axis name, e.g. omega_y (used in plots and readouts)."),
         "range": RANGE,
-        "bins": Scalar("int", exclusive_minimum=0,
-                       doc="Number of bins (units) along the axis; must be positive."),
+        "bins": Scalar("int_quantity", exclusive_minimum=0,
+                       doc="Number of bins (units) along the axis; a positive whole number, "
+                           "or an expression over stimulus quantities (e.g. n_records: one "
+                           "bin per record), rounded to a whole number when resolved."),
         "units": Scalar("str", default="", doc="Physical unit for plots, e.g. px or rad/s."),
     },
     doc="One quantised axis of a parameter space.",
@@ -223,7 +225,8 @@ class NetworkSpec:
         """``(population, axis index)`` of every axis whose range is an expression over
         stimulus quantities, still to be resolved (:func:`resolve_network`)."""
         return [(name, i) for name, p in self.populations.items()
-                for i, a in enumerate(p.axes) if any(isinstance(v, str) for v in a["range"])]
+                for i, a in enumerate(p.axes)
+                if any(isinstance(v, str) for v in a["range"]) or isinstance(a["bins"], str)]
 
     def shape_of(self, pop: str, retina: tuple[int, int] | None = None) -> tuple[int, ...]:
         p = self.populations[pop]
@@ -232,7 +235,7 @@ class NetworkSpec:
             if shape is None:
                 raise ValueError("retina shape not known yet")
             return tuple(shape)
-        return tuple(int(a["bins"]) for a in p.axes)
+        return tuple(axis_bins(a) for a in p.axes)
 
     def unit_count(self, retina: tuple[int, int] | None = None) -> int:
         # math.prod on Python ints: np.prod would overflow int64 silently for the huge
@@ -315,8 +318,8 @@ def network_from_data(data: Any, lines: LineMap | None = None, file: str | None 
         else:
             axes = (frozen(p["axis"]),)
         for i, a in enumerate(axes):
-            lo, hi = a["range"]
             apath = path + (("axes", i) if p["kind"] == "parameter" else ("axis",))
+            lo, hi = a["range"]
             if isinstance(lo, str) or isinstance(hi, str):
                 continue  # sized from the data: checked when resolved (resolve_network)
             if not hi > lo:
@@ -375,6 +378,19 @@ def network_from_data(data: Any, lines: LineMap | None = None, file: str | None 
     return spec
 
 
+def axis_bins(axis: Mapping[str, Any]) -> int:
+    """The bins of an axis; 1 while they are an expression still to be resolved
+    (:func:`resolve_network`), so that counts before sizing stay defined.
+
+    Examples
+    --------
+    >>> axis_bins({"bins": 5}), axis_bins({"bins": "n_records"})
+    (5, 1)
+    """
+    b = axis["bins"]
+    return 1 if isinstance(b, str) else int(b)
+
+
 def resolve_network(spec: NetworkSpec, quantities: Mapping[str, float | None]
                     ) -> NetworkSpec:
     """``spec`` with every axis range that names stimulus quantities evaluated for
@@ -411,6 +427,19 @@ def resolve_network(spec: NetworkSpec, quantities: Mapping[str, float | None]
         axis = data["populations"][pop]["axes"][i] if p.kind == "parameter" \
             else data["populations"][pop]["axis"]
         exprs = list(p.axes[i]["range"])
+        bins = p.axes[i]["bins"]
+        if isinstance(bins, str):
+            try:
+                n = evaluate(bins, quantities)
+            except ValueError as exc:
+                raise ctx.error(path + ("bins",), f"sized from the data as {bins!r}: "
+                                f"{exc}") from None
+            if not 1 <= round(n) <= 2**31:
+                raise ctx.error(path + ("bins",), f"sized from the data as {bins!r} = {n:g} "
+                                f"for this stimulus; expected a positive number of bins")
+            axis["bins"] = int(round(n))
+        if not any(isinstance(e, str) for e in exprs):
+            continue
         try:
             values = [evaluate(e, quantities) if isinstance(e, str) else float(e)
                       for e in exprs]
@@ -508,7 +537,7 @@ def parameter_unit_counts(spec: NetworkSpec) -> tuple[int, int]:
     for p in spec.populations.values():
         if p.kind == "retinotopic":
             continue
-        declared += math.prod(int(a["bins"]) for a in p.axes)
+        declared += math.prod(axis_bins(a) for a in p.axes)
         for a in p.axes:
-            bins.setdefault(a["name"], int(a["bins"]))
+            bins.setdefault(a["name"], axis_bins(a))
     return declared, math.prod(bins.values()) if bins else 0

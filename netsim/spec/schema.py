@@ -41,7 +41,8 @@ class Scalar(Node):
 
     ``type`` is one of ``"int"``, ``"float"`` (an int, a float, or a fraction string such
     as ``"1/6"``), ``"quantity"`` (a float, or an expression over stimulus quantities such
-    as ``"2 * width"``, resolved at build time: :mod:`netsim.spec.quantities`), ``"str"``,
+    as ``"2 * width"``, resolved at build time: :mod:`netsim.spec.quantities`),
+    ``"int_quantity"`` (the same with a whole number, e.g. ``bins: n_records``), ``"str"``,
     ``"bool"``, ``"any"``.  ``choices`` is a tuple or a callable
     returning the allowed names (a registry).
     """
@@ -186,10 +187,13 @@ def _check_scalar(value: Any, node: Scalar, path: KeyPath, ctx: Context) -> Any:
         if not node.elsewhere:
             _check_numbers_in(value, path, ctx)
         return value
-    if t == "quantity" and isinstance(value, str) and to_float(value) is None:
+    if t in ("quantity", "int_quantity") and isinstance(value, str) \
+            and to_float(value) is None:
         return _check_quantity(value, path, ctx)
     if t == "quantity":
         t = "float"  # a plain number: the one number check below
+    elif t == "int_quantity":
+        t = "int"
     if t == "bool":
         if not isinstance(value, bool):
             raise ctx.error(path, f"expected true or false, found {_describe(value)}")

@@ -206,11 +206,15 @@ def test_velocity_pairs_do_not_depend_on_the_chunk_size(chunk):
     np.testing.assert_array_equal(a, b)
 
 
+FIXED_200 = ["populations.members.axis.bins=200", "populations.members.axis.range=[0, 199]"]
+
+
 def test_run_rigid_names_a_members_axis_that_does_not_fit_the_records():
-    # 300 records but the shipped members axis has 200 bins: the records past the axis
-    # were never tested and run.errors() died on a shape mismatch in precision_recall.
+    # 300 records but a members axis fixed by hand at 200 bins (the shipped one is sized
+    # from n_records): the records past the axis were never tested and run.errors() died
+    # on a shape mismatch in precision_recall.
     with pytest.raises(NetsimError) as info:
-        run_rigid(EXPERIMENTS["experiment1"], ["stimulus.n_points=300"])
+        run_rigid(EXPERIMENTS["experiment1"], ["stimulus.n_points=300", *FIXED_200])
     err = info.value
     assert err.key == "populations.members.axis"
     assert "200 record bins" in str(err) and "300 records" in str(err)
@@ -222,7 +226,8 @@ def test_netsim_run_refuses_more_records_than_members_bins(cli, tmp_path):
     # records past the members axis were silently never tested.
     out = tmp_path / "run"
     rc, _, err = cli("run", ROOT / "configs" / "experiment1.yaml", "--set",
-                     "stimulus.n_points=300", "--out", out, "--no-progress")
+                     "stimulus.n_points=300", *[a for o in FIXED_200 for a in ("--set", o)],
+                     "--out", out, "--no-progress")
     assert rc == 2 and not out.exists()
     line = err.strip()
     assert "\n" not in line and "populations.members.axis" in line

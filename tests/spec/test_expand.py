@@ -36,14 +36,13 @@ def test_hand_written_rigid_networks_expand_to_the_generated_ones(name):
 
 
 def test_rigid_networks_are_written_once():
-    """No generator script, and the three networks together are under half of the 765
-    generated lines they replaced."""
+    """No generator script, and the three networks together are under half of the lines
+    they expand to (the references; 765 generated lines when they replaced them)."""
     assert not (ROOT / "networks" / "tools").exists()
     total = sum(len((ROOT / "networks" / f"{n}.yaml").read_text().splitlines())
                 for n in RIGID)
-    assert total <= 765 // 2
     reference = sum(len((REFERENCE / f"{n}.yaml").read_text().splitlines()) for n in RIGID)
-    assert reference == 765
+    assert reference >= 765 and total <= reference // 2
 
 
 @pytest.mark.parametrize("path", sorted((ROOT / "networks").glob("*.yaml")),

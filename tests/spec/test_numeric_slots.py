@@ -34,7 +34,7 @@ NUMBERS = st.one_of(st.sampled_from(EXTREMES), st.floats(allow_nan=True, allow_i
 def numeric_slots(node, path=()):
     """(path, Scalar) for every int/float slot below ``node``, all variants included."""
     if isinstance(node, Scalar):
-        if node.type in ("int", "float"):
+        if node.type in ("int", "float", "int_quantity"):  # bins: a number or an expression
             yield path, node
     elif isinstance(node, List):
         yield from numeric_slots(node.item, path + (0,))
@@ -66,7 +66,7 @@ def _expect(value, node: Scalar):
     """What the one check must do with ``value``: the number, or None (refused)."""
     if isinstance(value, float) and not math.isfinite(value):
         return None
-    if node.type == "int":
+    if node.type in ("int", "int_quantity"):
         if isinstance(value, float) and not value.is_integer():
             return None
         limit = node.magnitude or INT_MAX

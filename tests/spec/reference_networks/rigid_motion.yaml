@@ -1,21 +1,6 @@
-# yaml-language-server: $schema=../schemas/network.schema.json
-# Rigid body motion from 3-d flow (Ballard & Kimball, Section 4, Experiments 1 and 2):
-# a Hough decomposition of the six unknowns (omega, |Omega|, v_T) into five 2-d spaces.
-#   omega        <(a1, a2), (omega_y, omega_z), rotation_axis_from_accelerations> (4.5), coarse, all frames
-#   omega_fine   the same votes in a tangent space around the omega maximum (Figure 7b)
-#   T{x,y,z}     <(rho, omega*), (|Omega|, v_Tk), (4.6)_k>                   (4.7)
-#   T{k}_fine    the same lines in offsets around each T{k} maximum
-#   members      recursive filtering: the records that satisfy (4.6) (Figure 12)
-# The records are the 3-d flow vectors (x, y, z, vx, vy, vz) and the frame time t: one
-# unit per track, a retina of (1, N) for a Tracks stimulus.  The origin is advanced by
-# (4.2): x_b(t) = x_b(0) + t v_b, x_b(0) the viewer's origin, with v_b solved from the
-# per-frame spaces (netsim.relations.rigid.advanced_translation); the nine-frame sums
-# T{k}_frames vote with that origin, so every frame votes for the same v_T = v_b.
-# Schedule (input.every = 6 steps per frame; frame_accumulator's every must match):
-#   phase 0 accelerations, 1 omega votes (and the delayed accelerations), 2 omega_fine
-#   votes, 3 T{k} with the settled omega*, 4 T{k}_fine; 5 the nine-frame sums
-#   T{k}_frames and the members take the settled readouts (a clock, frame_accumulator).
-# Bins and ranges are choices the paper leaves open (docs/rigid-body.md).
+# yaml-language-server: $schema=../../../schemas/network.schema.json
+# What networks/NAME.yaml expands to (netsim validate --expand), regenerated when it changes.
+# network 'rigid_motion' from networks/rigid_motion.yaml, expanded: foreach and extends resolved, overrides applied
 name: rigid_motion
 description: Rigid body motion by the pair method (4.4)-(4.5), then (|Omega|, v_Tk) (4.7).
 retina: input
@@ -27,111 +12,212 @@ populations:
   accel:
     kind: retinotopic
     doc: The last three velocities of each record and the accelerations a1, a2 (4.3).
-    fields: [v0x, v0y, v0z, v1x, v1y, v1z, v2x, v2y, v2z, t0, t1, t2, a1x, a1y, a1z, a2x, a2y, a2z, frames, valid]
+    fields: [v0x, v0y, v0z, v1x, v1y, v1z, v2x, v2y, v2z, t0, t1, t2, a1x, a1y, a1z, a2x, a2y, a2z, frames,
+      valid]
     unit: {function: accelerations}
-    sites: {input: {function: sum}}
+    sites:
+      input: {function: sum}
   accel_late:
     kind: retinotopic
     doc: The accelerations one step later, so that omega_fine sees them with omega's update.
     fields: [a1x, a1y, a1z, a2x, a2y, a2z, valid]
     unit: {function: delay}
-    sites: {input: {function: sum}}
+    sites:
+      input: {function: sum}
   omega:
     kind: parameter
     doc: H(omega_y, omega_z), folded onto omega_x >= 0 (the paper's H(omega_1, omega_2), axes OY, OZ).
     axes:
-      - {name: omega_y, range: [-1.0, 1.0], bins: 129}
-      - {name: omega_z, range: [-1.0, 1.0], bins: 129}
+    - name: omega_y
+      range: [-1.0, 1.0]
+      bins: 129
+    - name: omega_z
+      range: [-1.0, 1.0]
+      bins: 129
     unit: {function: accumulator, mode: integrate}
-    sites: {votes: {function: sum}}
+    sites:
+      votes: {function: sum}
   omega_fine:
     kind: parameter
     doc: The omega space rescaled around its maximum (gnomonic tangent coordinates, ~radians).
     axes:
-      - {name: d1, range: [-0.2, 0.2], bins: 257, units: rad}
-      - {name: d2, range: [-0.2, 0.2], bins: 257, units: rad}
-    unit: {function: accumulator, mode: integrate}   # once per frame: accel_late and omega change together
-    sites: {votes: {function: sum}}
+    - name: d1
+      range: [-0.2, 0.2]
+      bins: 257
+      units: rad
+    - name: d2
+      range: [-0.2, 0.2]
+      bins: 257
+      units: rad
+    unit: {function: accumulator, mode: integrate}
+    sites:
+      votes: {function: sum}
+  spin:
+    kind: parameter
+    doc: H(M), M the signed |Omega| of record pairs with omega* known, on a signed-log axis sign(M) (ln|M|
+      + 16).
+    axes:
+    - name: spin
+      range: [-17.2, 17.2]
+      bins: 34401
+      units: signed ln(rad/frame) + 16
+    unit: {function: accumulator, mode: replace}
+    sites:
+      votes: {function: sum}
   Tx:
     kind: parameter
-    doc: H(|Omega|, v_Tx) of the current frame, rho = x - p about the viewer's origin p (4.7).
+    doc: H(|Omega|, v_Tx) of the current frame, |Omega| = M* (1 + u) around the spin maximum M*, rho =
+      x - c about the records' centroid c (4.7).
     axes:
-      - {name: magnitude, range: [-0.16, 0.16], bins: 129, units: rad/frame}
-      - {name: v_Tx, range: [-0.12, 0.12], bins: 129, units: per frame}
-    unit: {function: accumulator, mode: replace}   # re-voted as omega* settles
-    sites: {votes: {function: sum}}
+    - name: magnitude
+      range: [-0.1, 0.1]
+      bins: 129
+      units: relative to M*
+    - name: v_Tx
+      range: [-speed_max, speed_max]
+      bins: 129
+      units: per frame
+    unit: {function: accumulator, mode: replace}
+    sites:
+      votes: {function: sum}
+  Ty:
+    kind: parameter
+    doc: H(|Omega|, v_Ty) of the current frame, |Omega| = M* (1 + u) around the spin maximum M*, rho =
+      x - c about the records' centroid c (4.7).
+    axes:
+    - name: magnitude
+      range: [-0.1, 0.1]
+      bins: 129
+      units: relative to M*
+    - name: v_Ty
+      range: [-speed_max, speed_max]
+      bins: 129
+      units: per frame
+    unit: {function: accumulator, mode: replace}
+    sites:
+      votes: {function: sum}
+  Tz:
+    kind: parameter
+    doc: H(|Omega|, v_Tz) of the current frame, |Omega| = M* (1 + u) around the spin maximum M*, rho =
+      x - c about the records' centroid c (4.7).
+    axes:
+    - name: magnitude
+      range: [-0.1, 0.1]
+      bins: 129
+      units: relative to M*
+    - name: v_Tz
+      range: [-speed_max, speed_max]
+      bins: 129
+      units: per frame
+    unit: {function: accumulator, mode: replace}
+    sites:
+      votes: {function: sum}
   Tx_fine:
     kind: parameter
-    doc: The finer space around the Tx maximum (offsets).
+    doc: The finer space around the Tx maximum (offsets, +-3 coarse bins).
     axes:
-      - {name: d_magnitude, range: [-0.025, 0.025], bins: 257, units: rad/frame}
-      - {name: d_v_Tx, range: [-0.01875, 0.01875], bins: 257, units: per frame}
+    - name: d_magnitude
+      range: [-0.02, 0.02]
+      bins: 257
+      units: relative to M*
+    - name: d_v_Tx
+      range: [-0.046875 * speed_max, 0.046875 * speed_max]
+      bins: 257
+      units: per frame
     unit: {function: accumulator, mode: replace}
-    sites: {votes: {function: sum}}
+    sites:
+      votes: {function: sum}
+  Ty_fine:
+    kind: parameter
+    doc: The finer space around the Ty maximum (offsets, +-3 coarse bins).
+    axes:
+    - name: d_magnitude
+      range: [-0.02, 0.02]
+      bins: 257
+      units: relative to M*
+    - name: d_v_Ty
+      range: [-0.046875 * speed_max, 0.046875 * speed_max]
+      bins: 257
+      units: per frame
+    unit: {function: accumulator, mode: replace}
+    sites:
+      votes: {function: sum}
+  Tz_fine:
+    kind: parameter
+    doc: The finer space around the Tz maximum (offsets, +-3 coarse bins).
+    axes:
+    - name: d_magnitude
+      range: [-0.02, 0.02]
+      bins: 257
+      units: relative to M*
+    - name: d_v_Tz
+      range: [-0.046875 * speed_max, 0.046875 * speed_max]
+      bins: 257
+      units: per frame
+    unit: {function: accumulator, mode: replace}
+    sites:
+      votes: {function: sum}
   Tx_frames:
     kind: parameter
     doc: H(|Omega|, v_Tx) summed over the frames (Figure 8b), the origin advanced by (4.2).
     axes:
-      - {name: magnitude, range: [-0.16, 0.16], bins: 129, units: rad/frame}
-      - {name: v_Tx, range: [-0.12, 0.12], bins: 129, units: per frame}
-    unit: {function: frame_accumulator, every: 6, phase: 5, mode: integrate}
-    sites: {votes: {function: sum}}
-  Ty:
-    kind: parameter
-    doc: H(|Omega|, v_Ty) of the current frame, rho = x - p about the viewer's origin p (4.7).
-    axes:
-      - {name: magnitude, range: [-0.16, 0.16], bins: 129, units: rad/frame}
-      - {name: v_Ty, range: [-0.12, 0.12], bins: 129, units: per frame}
-    unit: {function: accumulator, mode: replace}   # re-voted as omega* settles
-    sites: {votes: {function: sum}}
-  Ty_fine:
-    kind: parameter
-    doc: The finer space around the Ty maximum (offsets).
-    axes:
-      - {name: d_magnitude, range: [-0.025, 0.025], bins: 257, units: rad/frame}
-      - {name: d_v_Ty, range: [-0.01875, 0.01875], bins: 257, units: per frame}
-    unit: {function: accumulator, mode: replace}
-    sites: {votes: {function: sum}}
+    - name: magnitude
+      range: [-0.1, 0.1]
+      bins: 129
+      units: relative to M*
+    - name: v_Tx
+      range: [-speed_max, speed_max]
+      bins: 129
+      units: per frame
+    unit: {function: frame_accumulator, every: 7, phase: 6, mode: integrate}
+    sites:
+      votes: {function: sum}
   Ty_frames:
     kind: parameter
     doc: H(|Omega|, v_Ty) summed over the frames (Figure 8b), the origin advanced by (4.2).
     axes:
-      - {name: magnitude, range: [-0.16, 0.16], bins: 129, units: rad/frame}
-      - {name: v_Ty, range: [-0.12, 0.12], bins: 129, units: per frame}
-    unit: {function: frame_accumulator, every: 6, phase: 5, mode: integrate}
-    sites: {votes: {function: sum}}
-  Tz:
-    kind: parameter
-    doc: H(|Omega|, v_Tz) of the current frame, rho = x - p about the viewer's origin p (4.7).
-    axes:
-      - {name: magnitude, range: [-0.16, 0.16], bins: 129, units: rad/frame}
-      - {name: v_Tz, range: [-0.12, 0.12], bins: 129, units: per frame}
-    unit: {function: accumulator, mode: replace}   # re-voted as omega* settles
-    sites: {votes: {function: sum}}
-  Tz_fine:
-    kind: parameter
-    doc: The finer space around the Tz maximum (offsets).
-    axes:
-      - {name: d_magnitude, range: [-0.025, 0.025], bins: 257, units: rad/frame}
-      - {name: d_v_Tz, range: [-0.01875, 0.01875], bins: 257, units: per frame}
-    unit: {function: accumulator, mode: replace}
-    sites: {votes: {function: sum}}
+    - name: magnitude
+      range: [-0.1, 0.1]
+      bins: 129
+      units: relative to M*
+    - name: v_Ty
+      range: [-speed_max, speed_max]
+      bins: 129
+      units: per frame
+    unit: {function: frame_accumulator, every: 7, phase: 6, mode: integrate}
+    sites:
+      votes: {function: sum}
   Tz_frames:
     kind: parameter
     doc: H(|Omega|, v_Tz) summed over the frames (Figure 8b), the origin advanced by (4.2).
     axes:
-      - {name: magnitude, range: [-0.16, 0.16], bins: 129, units: rad/frame}
-      - {name: v_Tz, range: [-0.12, 0.12], bins: 129, units: per frame}
-    unit: {function: frame_accumulator, every: 6, phase: 5, mode: integrate}
-    sites: {votes: {function: sum}}
+    - name: magnitude
+      range: [-0.1, 0.1]
+      bins: 129
+      units: relative to M*
+    - name: v_Tz
+      range: [-speed_max, speed_max]
+      bins: 129
+      units: per frame
+    unit: {function: frame_accumulator, every: 7, phase: 6, mode: integrate}
+    sites:
+      votes: {function: sum}
   members:
     kind: value
     doc: 1 for the records that satisfy (4.6) for the found parameters (recursive filtering).
-    axis: {name: record, range: [0, 399], bins: 400}   # set to the number of records
-    unit: {function: frame_accumulator, every: 6, phase: 5, mode: replace, normalise: false}
-    sites: {votes: {function: sum}}
+    axis:
+      name: record
+      range: [0, 'max(n_records - 1, 1)']
+      bins: n_records
+    unit: {function: frame_accumulator, every: 7, phase: 6, mode: replace, normalise: false}
+    sites:
+      votes: {function: sum}
 links:
-  accel_in: {kind: one_to_one, from: records, fields: [vx, vy, vz, t], to: accel.input}
+  accel_in:
+    kind: one_to_one
+    from: records
+    fields: [vx, vy, vz, t]
+    to: accel.input
   omega_votes:
     kind: constraint
     from: accel
@@ -141,108 +227,192 @@ links:
     weight: valid
     delta: 0.5
     params: {min_conditioning: 0.0, max_conditioning: 0.5}
-  omega_star: {kind: readout, from: omega, refine: none}   # the bin centre: a fixed centre for omega_fine
-  accel_delay: {kind: one_to_one, from: accel, fields: [a1x, a1y, a1z, a2x, a2y, a2z, valid], to: accel_late.input}
+  omega_star: {kind: readout, from: omega, refine: none}
+  accel_delay:
+    kind: one_to_one
+    from: accel
+    fields: [a1x, a1y, a1z, a2x, a2y, a2z, valid]
+    to: accel_late.input
   omega_fine_votes:
     kind: constraint
-    from: accel_late
     fields: [a1x, a1y, a1z, a2x, a2y, a2z]
-    to: omega_fine.votes
     relation: rotation_axis_from_accelerations
     weight: valid
-    readouts: [omega_star]
     delta: 0.5
-    params: {min_conditioning: 0.0, max_conditioning: 0.5, centre: [omega_star]}
+    from: accel_late
+    to: omega_fine.votes
+    readouts: [omega_star]
+    params:
+      min_conditioning: 0.0
+      max_conditioning: 0.5
+      centre: [omega_star]
   omega_fine_star: {kind: readout, from: omega_fine, refine: centroid, radius: 1}
+  spin_votes:
+    kind: constraint
+    from: records
+    fields: [x, y, z, vx, vy, vz]
+    to: spin.votes
+    relation: rigid_magnitude_from_velocity_differences
+    readouts: [omega_star, omega_fine_star]
+    delta: 0.5
+    params:
+      omega: [omega_star, omega_fine_star]
+      pairs: 4
+      seed: 0
+      min_lever: 0.1
+  spin_star: {kind: readout, from: spin, refine: centroid, radius: 1}
   Tx_votes:
     kind: constraint
     from: records
     fields: [x, y, z, vx, vy, vz, t]
     to: Tx.votes
     relation: rigid_translation_component
-    readouts: [omega_star, omega_fine_star]
+    readouts: [omega_star, omega_fine_star, spin_star]
     delta: 0.5
-    params: {component: x, omega: [omega_star, omega_fine_star], origin: fixed, origin0: [0.0, 0.0, 0.0]}
-  Tx_star: {kind: readout, from: Tx, refine: centroid, radius: 1}
-  Tx_fine_votes:
-    kind: constraint
-    from: records
-    fields: [x, y, z, vx, vy, vz, t]
-    to: Tx_fine.votes
-    relation: rigid_translation_component
-    readouts: [omega_star, omega_fine_star, Tx_star]
-    delta: 0.5
-    params: {component: x, omega: [omega_star, omega_fine_star], origin: fixed, origin0: [0.0, 0.0, 0.0], centre: [Tx_star]}
-  Tx_fine_star: {kind: readout, from: Tx_fine, refine: centroid, radius: 2}
-  Tx_frames_votes:
-    kind: constraint
-    from: records
-    fields: [x, y, z, vx, vy, vz, t]
-    to: Tx_frames.votes
-    relation: rigid_translation_component
-    readouts: [omega_star, omega_fine_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star, Tz_fine_star]
-    delta: 0.5
-    params: {component: x, omega: [omega_star, omega_fine_star], origin: advanced, translation: [Tx_star, Ty_star, Tz_star], translation_fine: [Tx_fine_star, Ty_fine_star, Tz_fine_star], origin0: [0.0, 0.0, 0.0], reference_time: 0.0}
-  Tx_frames_star: {kind: readout, from: Tx_frames, refine: centroid, radius: 1}
+    params:
+      component: x
+      omega: [omega_star, omega_fine_star]
+      magnitude: [spin_star]
+      origin: centroid
+      origin0: [0.0, 0.0, 0.0]
   Ty_votes:
     kind: constraint
     from: records
     fields: [x, y, z, vx, vy, vz, t]
     to: Ty.votes
     relation: rigid_translation_component
-    readouts: [omega_star, omega_fine_star]
+    readouts: [omega_star, omega_fine_star, spin_star]
     delta: 0.5
-    params: {component: y, omega: [omega_star, omega_fine_star], origin: fixed, origin0: [0.0, 0.0, 0.0]}
-  Ty_star: {kind: readout, from: Ty, refine: centroid, radius: 1}
-  Ty_fine_votes:
-    kind: constraint
-    from: records
-    fields: [x, y, z, vx, vy, vz, t]
-    to: Ty_fine.votes
-    relation: rigid_translation_component
-    readouts: [omega_star, omega_fine_star, Ty_star]
-    delta: 0.5
-    params: {component: y, omega: [omega_star, omega_fine_star], origin: fixed, origin0: [0.0, 0.0, 0.0], centre: [Ty_star]}
-  Ty_fine_star: {kind: readout, from: Ty_fine, refine: centroid, radius: 2}
-  Ty_frames_votes:
-    kind: constraint
-    from: records
-    fields: [x, y, z, vx, vy, vz, t]
-    to: Ty_frames.votes
-    relation: rigid_translation_component
-    readouts: [omega_star, omega_fine_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star, Tz_fine_star]
-    delta: 0.5
-    params: {component: y, omega: [omega_star, omega_fine_star], origin: advanced, translation: [Tx_star, Ty_star, Tz_star], translation_fine: [Tx_fine_star, Ty_fine_star, Tz_fine_star], origin0: [0.0, 0.0, 0.0], reference_time: 0.0}
-  Ty_frames_star: {kind: readout, from: Ty_frames, refine: centroid, radius: 1}
+    params:
+      component: y
+      omega: [omega_star, omega_fine_star]
+      magnitude: [spin_star]
+      origin: centroid
+      origin0: [0.0, 0.0, 0.0]
   Tz_votes:
     kind: constraint
     from: records
     fields: [x, y, z, vx, vy, vz, t]
     to: Tz.votes
     relation: rigid_translation_component
-    readouts: [omega_star, omega_fine_star]
+    readouts: [omega_star, omega_fine_star, spin_star]
     delta: 0.5
-    params: {component: z, omega: [omega_star, omega_fine_star], origin: fixed, origin0: [0.0, 0.0, 0.0]}
+    params:
+      component: z
+      omega: [omega_star, omega_fine_star]
+      magnitude: [spin_star]
+      origin: centroid
+      origin0: [0.0, 0.0, 0.0]
+  Tx_star: {kind: readout, from: Tx, refine: centroid, radius: 1}
+  Ty_star: {kind: readout, from: Ty, refine: centroid, radius: 1}
   Tz_star: {kind: readout, from: Tz, refine: centroid, radius: 1}
+  Tx_fine_votes:
+    kind: constraint
+    from: records
+    fields: [x, y, z, vx, vy, vz, t]
+    to: Tx_fine.votes
+    relation: rigid_translation_component
+    readouts: [omega_star, omega_fine_star, spin_star, Tx_star]
+    delta: 0.5
+    params:
+      component: x
+      omega: [omega_star, omega_fine_star]
+      magnitude: [spin_star]
+      origin: centroid
+      origin0: [0.0, 0.0, 0.0]
+      centre: [Tx_star]
+  Ty_fine_votes:
+    kind: constraint
+    from: records
+    fields: [x, y, z, vx, vy, vz, t]
+    to: Ty_fine.votes
+    relation: rigid_translation_component
+    readouts: [omega_star, omega_fine_star, spin_star, Ty_star]
+    delta: 0.5
+    params:
+      component: y
+      omega: [omega_star, omega_fine_star]
+      magnitude: [spin_star]
+      origin: centroid
+      origin0: [0.0, 0.0, 0.0]
+      centre: [Ty_star]
   Tz_fine_votes:
     kind: constraint
     from: records
     fields: [x, y, z, vx, vy, vz, t]
     to: Tz_fine.votes
     relation: rigid_translation_component
-    readouts: [omega_star, omega_fine_star, Tz_star]
+    readouts: [omega_star, omega_fine_star, spin_star, Tz_star]
     delta: 0.5
-    params: {component: z, omega: [omega_star, omega_fine_star], origin: fixed, origin0: [0.0, 0.0, 0.0], centre: [Tz_star]}
+    params:
+      component: z
+      omega: [omega_star, omega_fine_star]
+      magnitude: [spin_star]
+      origin: centroid
+      origin0: [0.0, 0.0, 0.0]
+      centre: [Tz_star]
+  Tx_fine_star: {kind: readout, from: Tx_fine, refine: centroid, radius: 2}
+  Ty_fine_star: {kind: readout, from: Ty_fine, refine: centroid, radius: 2}
   Tz_fine_star: {kind: readout, from: Tz_fine, refine: centroid, radius: 2}
+  Tx_frames_votes:
+    kind: constraint
+    from: records
+    fields: [x, y, z, vx, vy, vz, t]
+    to: Tx_frames.votes
+    relation: rigid_translation_component
+    readouts: [omega_star, omega_fine_star, spin_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star,
+      Tz_fine_star]
+    delta: 0.5
+    params:
+      component: x
+      omega: [omega_star, omega_fine_star]
+      origin: advanced
+      translation: [Tx_star, Ty_star, Tz_star]
+      translation_fine: [Tx_fine_star, Ty_fine_star, Tz_fine_star]
+      translation_origin: centroid
+      magnitude: [spin_star]
+      origin0: [0.0, 0.0, 0.0]
+      reference_time: 0.0
+  Ty_frames_votes:
+    kind: constraint
+    from: records
+    fields: [x, y, z, vx, vy, vz, t]
+    to: Ty_frames.votes
+    relation: rigid_translation_component
+    readouts: [omega_star, omega_fine_star, spin_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star,
+      Tz_fine_star]
+    delta: 0.5
+    params:
+      component: y
+      omega: [omega_star, omega_fine_star]
+      origin: advanced
+      translation: [Tx_star, Ty_star, Tz_star]
+      translation_fine: [Tx_fine_star, Ty_fine_star, Tz_fine_star]
+      translation_origin: centroid
+      magnitude: [spin_star]
+      origin0: [0.0, 0.0, 0.0]
+      reference_time: 0.0
   Tz_frames_votes:
     kind: constraint
     from: records
     fields: [x, y, z, vx, vy, vz, t]
     to: Tz_frames.votes
     relation: rigid_translation_component
-    readouts: [omega_star, omega_fine_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star, Tz_fine_star]
+    readouts: [omega_star, omega_fine_star, spin_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star,
+      Tz_fine_star]
     delta: 0.5
-    params: {component: z, omega: [omega_star, omega_fine_star], origin: advanced, translation: [Tx_star, Ty_star, Tz_star], translation_fine: [Tx_fine_star, Ty_fine_star, Tz_fine_star], origin0: [0.0, 0.0, 0.0], reference_time: 0.0}
+    params:
+      component: z
+      omega: [omega_star, omega_fine_star]
+      origin: advanced
+      translation: [Tx_star, Ty_star, Tz_star]
+      translation_fine: [Tx_fine_star, Ty_fine_star, Tz_fine_star]
+      translation_origin: centroid
+      magnitude: [spin_star]
+      origin0: [0.0, 0.0, 0.0]
+      reference_time: 0.0
+  Tx_frames_star: {kind: readout, from: Tx_frames, refine: centroid, radius: 1}
+  Ty_frames_star: {kind: readout, from: Ty_frames, refine: centroid, radius: 1}
   Tz_frames_star: {kind: readout, from: Tz_frames, refine: centroid, radius: 1}
   member_votes:
     kind: constraint
@@ -250,6 +420,14 @@ links:
     fields: [x, y, z, vx, vy, vz, t]
     to: members.votes
     relation: rigid_membership
-    readouts: [omega_star, omega_fine_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star, Tz_fine_star]
+    readouts: [omega_star, omega_fine_star, spin_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star,
+      Tz_fine_star]
     delta: 0.5
-    params: {omega: [omega_star, omega_fine_star], translation: [Tx_star, Ty_star, Tz_star], translation_fine: [Tx_fine_star, Ty_fine_star, Tz_fine_star], origin0: [0.0, 0.0, 0.0], tolerance: 0.02}
+    params:
+      omega: [omega_star, omega_fine_star]
+      translation: [Tx_star, Ty_star, Tz_star]
+      translation_fine: [Tx_fine_star, Ty_fine_star, Tz_fine_star]
+      translation_origin: centroid
+      magnitude: [spin_star]
+      origin0: [0.0, 0.0, 0.0]
+      tolerance: 0.02
