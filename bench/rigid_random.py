@@ -1,136 +1,156 @@
-"""The shipped rigid-motion network on random rigid motions it was not made for (issue 11).
+"""The shipped rigid-motion networks on random rigid motions they were not made for (issue 11).
 
-A generator independent of netsim.stimuli: a ball of points whose motion is drawn with
-|Omega| log-uniform in [0.005, 0.5] rad/frame, translation speeds log-uniform over two
-decades, body centres 2 to 50 units away, "spin" (axis through the body's centre) or
-"orbit" (axis through a point up to 5 radii away) kinds, and 1:1 or 3:1 random noise
-vectors.  Each motion runs through configs/experiment2.yaml with the tracks as its
-stimulus and no other --set than the members axis; the table gives the errors against
-the issue's targets (omega 0.1 deg, |Omega| 0.5 %, v_T 0.5 % of the RMS speed, precision and
-recall 0.99) and whether the run warned.
+The 40 motions of tests/rigid/test_random_motions.py (its generator, independent of
+netsim.stimuli: |Omega| log-uniform in [0.005, 0.5] rad/frame, translation speeds in
+[0.005, 0.5], bodies 2-50 units away, spin and orbit kinds, 1:1 and 3:1 noise vectors), each
+through ``netsim run experiment2`` with the tracks as its stimulus and no other ``--set``
+(``--network`` picks a shipped variant by name).  The table gives the errors against the
+issue's targets (omega 0.1 deg, |Omega| 0.5 %, v_T 0.5 % of the RMS speed at the origin the
+network voted about, precision and recall 0.99; with ``--velocity-noise`` 1 deg, 2 %, 2 %,
+recall 0.9, precision 0.95) and whether the run warned.  ``--baselines`` adds least squares
+and RANSAC of (4.6) (netsim.rigid.baselines) on the last frame of the same data, about the
+records' centroid: RANSAC's threshold max(0.01 RMS, 3.5 sigma) is an oracle's.
 
-    python bench/rigid_random.py [--motions 40] [--velocity-noise 0.0]
+    python bench/rigid_random.py [--network rigid_motion] [--motions 40]
+                                 [--velocity-noise 0.0] [--ratio 1] [--baselines]
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import io
 import json
-import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests" / "rigid"))
+from test_random_motions import (  # noqa: E402  (the generator lives with its test)
+    N_FRAMES,
+    TARGETS,
+    good,
+    motion,
+    score,
+    tracks,
+    true_velocity,
+)
+
+NOISY_TARGETS = {"omega_deg": 1.0, "magnitude_rel": 0.02, "v_rel": 0.02, "precision": 0.95,
+                 "recall": 0.9}
 
 
-def motion(rng, k):
-    mag = float(np.exp(rng.uniform(np.log(0.005), np.log(0.5))))
-    axis = rng.normal(size=3)
-    axis /= np.linalg.norm(axis)
-    speed = float(np.exp(rng.uniform(np.log(0.005), np.log(0.5))))
-    direction = rng.normal(size=3)
-    v = speed * direction / np.linalg.norm(direction)
-    dist = float(np.exp(rng.uniform(np.log(2.0), np.log(50.0))))
-    d = rng.normal(size=3)
-    d[2] = -abs(d[2]) - 1.0  # in front of the viewer
-    centre = dist * d / np.linalg.norm(d)
-    kind = "spin" if k % 2 == 0 else "orbit"
-    pivot = centre + (rng.uniform(1, 5) * np.cross(axis, rng.normal(size=3))
-                      if kind == "orbit" else 0.0)
-    return mag * axis, v, centre, pivot, kind
+def _cli(*argv) -> tuple[int, str]:
+    from netsim.cli.main import main
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf), contextlib.redirect_stderr(buf):
+        rc = main([str(a) for a in argv])
+    return rc, buf.getvalue()
 
 
-def tracks(rng, Omega, v, centre, pivot, n=200, T=9, ratio=1.0, velocity_noise=0.0):
-    ball = rng.normal(size=(n, 3))
-    ball /= np.linalg.norm(ball, axis=1, keepdims=True)
-    x0 = centre + ball
-    pos, vel = [], []
-    for t in range(T):
-        R = Rotation.from_rotvec(Omega * t)
-        p_t = pivot + v * t  # the pivot translates with v
-        x = p_t + R.apply(x0 - pivot)
-        pos.append(x)
-        vel.append(v + np.cross(Omega, x - p_t))
-    pos, vel = np.array(pos), np.array(vel)
-    rms = float(np.sqrt((vel ** 2).sum(-1).mean()))
-    if velocity_noise:
-        vel = vel + rng.normal(scale=velocity_noise * rms, size=vel.shape)
-    m = int(round(ratio * n))
-    lo, hi = pos.min((0, 1)), pos.max((0, 1))
-    nx = rng.uniform(lo, hi, (T, m, 3))
-    nv = rng.normal(scale=rms / np.sqrt(3), size=(T, m, 3))
-    return (np.concatenate([pos, nx], 1), np.concatenate([vel, nv], 1),
-            np.r_[np.zeros(n, int), -np.ones(m, int)], rms)
-
-
-def run_one(folder, k, rng, velocity_noise):
-    Omega, v, centre, pivot, kind = motion(rng, k)
-    ratio = 1.0 if k % 4 < 2 else 3.0
-    P, V, labels, rms = tracks(rng, Omega, v, centre, pivot, ratio=ratio,
-                               velocity_noise=velocity_noise)
+def run_network(folder: Path, k: int, network: str, velocity_noise: float,
+                ratio: float | None) -> dict:
+    m = motion(k)
+    P, V, labels, rms = tracks(m, k, velocity_noise, ratio)
     npz = folder / f"m{k}.npz"
     np.savez(npz, positions=P, velocities=V, labels=labels)
-    n = P.shape[1]
     out = folder / f"run{k}"
-    cmd = [sys.executable, "-m", "netsim.cli.main", "run", "experiment2", "--out", str(out),
-           "--set", f"stimulus={{kind: npz, path: {npz}}}",
-           "--set", f"populations.members.axis={{name: record, range: [0, {n - 1}], "
-                    f"bins: {n}}}"]
-    proc = subprocess.run(cmd, capture_output=True, text=True, cwd=ROOT)
-    if proc.returncode != 0:
-        return {"k": k, "failed": proc.stderr.strip().splitlines()[-1]}
-    res = json.loads((out / "result.json").read_text())
-    rigid = res["estimate"]["rigid"]
-    true_mag = float(np.linalg.norm(Omega))
-    row = {"k": k, "kind": kind, "ratio": ratio, "magnitude": true_mag,
-           "speed": float(np.linalg.norm(v)), "distance": float(np.linalg.norm(centre)),
-           "warned": [w["kind"] for w in res["warnings"]]}
-    if rigid.get("found") != "motion":
-        row.update(omega_deg=np.nan, magnitude_rel=np.nan, v_rel=np.nan)
-    else:
-        w = np.asarray(rigid["omega"])
-        row["omega_deg"] = float(np.degrees(np.arccos(np.clip(w @ Omega / true_mag, -1, 1))))
-        row["magnitude_rel"] = float(rigid["magnitude"] / true_mag - 1)
-        xb, vb = np.asarray(rigid["x_b"]), np.asarray(rigid["v_b"])
-        t_last = P.shape[0] - 1
-        v_true = v + np.cross(Omega, xb - (pivot + v * t_last))  # field at x_b, last frame
-        row["v_rel"] = float(np.linalg.norm(vb - v_true) / rms)
-    pr = res["errors"].get("rigid", {})
-    row["precision"], row["recall"] = pr.get("precision", np.nan), pr.get("recall", np.nan)
+    argv = ["run", "experiment2", "--out", out, "--no-progress",
+            "--set", f"stimulus={{kind: npz, path: {npz}}}"]
+    if network != "rigid_motion":
+        argv += ["--set", f"network={network}"]
+    start = time.perf_counter()
+    rc, text = _cli(*argv)
+    if rc != 0:
+        return {"k": k, "failed": text.strip().splitlines()[-1]}
+    row = score(json.loads((out / "result.json").read_text()), m, rms)
+    row.update(k=k, kind=m["kind"], ratio=m["ratio"] if ratio is None else ratio,
+               magnitude=float(np.linalg.norm(m["Omega"])), speed=float(np.linalg.norm(m["v"])),
+               distance=float(np.linalg.norm(m["centre"])), seconds=time.perf_counter() - start)
     return row
+
+
+def run_baselines(k: int, velocity_noise: float, ratio: float | None) -> dict:
+    """Least squares and RANSAC of (4.6) on the last frame, about the records' centroid."""
+    from netsim.rigid.baselines import least_squares_motion, ransac_motion
+
+    m = motion(k)
+    P, V, labels, rms = tracks(m, k, velocity_noise, ratio)
+    x, v = P[-1], V[-1]
+    c = x.mean(axis=0)
+    sigma = velocity_noise * rms
+    out = {}
+    for name in ("lstsq", "ransac"):
+        if name == "lstsq":
+            v_c, Omega = least_squares_motion(x - c, v)[:2]
+        else:
+            v_c, Omega = ransac_motion(x - c, v, max(0.01 * rms, 3.5 * sigma), rng=k)[:2]
+        W = m["Omega"]
+        mag = float(np.linalg.norm(Omega))
+        out[name] = {
+            "omega_deg": float(np.degrees(np.arccos(np.clip(Omega @ W / (mag * np.linalg.norm(W)),
+                                                            -1, 1)))) if mag else np.nan,
+            "magnitude_rel": mag / float(np.linalg.norm(W)) - 1.0,
+            "v_rel": float(np.linalg.norm(v_c - true_velocity(m, c, N_FRAMES - 1)) / rms)}
+    return out
+
+
+def _fmt(r: dict) -> str:
+    return (f"{r['omega_deg']:9.3f} {100 * r['magnitude_rel']:9.3f} {100 * r['v_rel']:8.3f}")
 
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--network", default="rigid_motion",
+                    help="a shipped rigid network: rigid_motion, rigid_motion_great_circle, "
+                         "rigid_motion_velocity_pairs")
     ap.add_argument("--motions", type=int, default=40)
     ap.add_argument("--velocity-noise", type=float, default=0.0,
                     help="Gaussian velocity noise, as a fraction of the RMS speed")
-    ap.add_argument("--seed", type=int, default=2026)
+    ap.add_argument("--ratio", type=float, default=None,
+                    help="noise vectors per body point for every motion (default: the "
+                         "generator's 1:1 and 3:1)")
+    ap.add_argument("--baselines", action="store_true",
+                    help="also least squares and RANSAC on the last frame")
     args = ap.parse_args(argv)
-    rng = np.random.default_rng(args.seed)
-    ok = 0
+    targets = NOISY_TARGETS if args.velocity_noise else TARGETS
+    ok, base_ok = 0, {"lstsq": 0, "ransac": 0}
+    times = []
+    head = (f"{'k':>3} {'kind':5} {'noise':>5} {'|Omega|':>8} {'speed':>7} {'dist':>6} "
+            f"{'omega deg':>9} {'|Omega| %':>9} {'v_T %':>8} {'P':>5} {'R':>5}")
+    if args.baselines:
+        head += f" | {'lstsq: omega, |Omega| %, v_T %':>28} | {'ransac':>28}"
+    print(head + "  warnings")
     with tempfile.TemporaryDirectory() as tmp:
-        print(f"{'k':>3} {'kind':5} {'noise':>5} {'|Omega|':>8} {'speed':>7} {'dist':>6} "
-              f"{'omega deg':>9} {'|Omega| %':>9} {'v_T %':>8} {'P':>5} {'R':>5}  warnings")
         for k in range(args.motions):
-            r = run_one(Path(tmp), k, rng, args.velocity_noise)
+            r = run_network(Path(tmp), k, args.network, args.velocity_noise, args.ratio)
             if "failed" in r:
                 print(f"{k:3d} failed: {r['failed']}")
                 continue
-            good = (r["omega_deg"] <= 0.1 and abs(r["magnitude_rel"]) <= 0.005
-                    and r["v_rel"] <= 0.005 and r["precision"] >= 0.99
-                    and r["recall"] >= 0.99)
-            ok += bool(good)
-            print(f"{k:3d} {r['kind']:5} {r['ratio']:4.0f}:1 {r['magnitude']:8.4f} "
-                  f"{r['speed']:7.4f} {r['distance']:6.1f} {r['omega_deg']:9.3f} "
-                  f"{100 * r['magnitude_rel']:9.2f} {100 * r['v_rel']:8.2f} "
-                  f"{r['precision']:5.2f} {r['recall']:5.2f}  {','.join(r['warned']) or '-'}"
-                  f"{'' if good else '  MISS'}", flush=True)
-    print(f"within all targets: {ok} of {args.motions}")
+            times.append(r["seconds"])
+            hit = good(r, targets)
+            ok += hit
+            line = (f"{k:3d} {r['kind']:5} {r['ratio']:4.0f}:1 {r['magnitude']:8.4f} "
+                    f"{r['speed']:7.4f} {r['distance']:6.1f} {_fmt(r)} "
+                    f"{r['precision']:5.2f} {r['recall']:5.2f}")
+            if args.baselines:
+                b = run_baselines(k, args.velocity_noise, args.ratio)
+                for name in ("lstsq", "ransac"):
+                    line += f" | {_fmt(b[name])}"
+                    base_ok[name] += good({**b[name], "precision": 1.0, "recall": 1.0},
+                                          targets)
+            print(line + f"  {','.join(r['warned']) or '-'}{'' if hit else '  MISS'}",
+                  flush=True)
+    print(f"{args.network}: within all targets {ok} of {args.motions}"
+          f" (median {np.median(times):.2f} s per run)")
+    if args.baselines:
+        print(f"within the omega, |Omega| and v_T targets: lstsq {base_ok['lstsq']}, "
+              f"ransac {base_ok['ransac']} of {args.motions}")
 
 
 if __name__ == "__main__":

@@ -134,7 +134,9 @@ def estimate_dict(frame: Frame) -> dict:
     Keys: ``omega`` (the unit axis, sign resolved), ``omega_angles_deg`` (its azimuth in
     the x-y plane and elevation from it), ``magnitude`` (|Omega|, rad per frame) and
     ``rotation_deg_per_frame``, ``Omega``, ``x_b`` (the origin advanced by (4.2), length
-    units) and ``v_b`` (the translation there, length units per frame), the screw axis
+    units) and ``v_b`` (the translation there, length units per frame), ``origin`` and
+    ``v_origin`` (the point the (|Omega|, v_Tk) spaces voted about, the records'
+    centroid, and the velocity found there), the screw axis
     (``screw_point``, ``screw_translation``), ``members`` (the record indices recursive
     filtering keeps) and ``n_members``; ``found`` says how far the network got.
 
@@ -161,6 +163,8 @@ def estimate_dict(frame: Frame) -> dict:
                    Omega=est.Omega.tolist(), x_b=frame.x_b.tolist(), v_b=frame.v_b.tolist(),
                    screw_point=screw.point.tolist(),
                    screw_translation=float(screw.translation))
+        if est.origin is not None:
+            out.update(origin=est.origin.tolist(), v_origin=est.v_origin.tolist())
     if frame.members is not None:
         kept = np.flatnonzero(frame.members > 0.5)
         out["n_members"] = int(kept.size)
