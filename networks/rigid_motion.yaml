@@ -174,4 +174,4 @@ links:
     relation: rigid_membership
     readouts: *solution
     delta: 0.5
-    params: {omega: *omega, translation: *translation, translation_fine: *translation_fine, translation_origin: centroid, magnitude: *magnitude, origin0: *origin0, tolerance: 0.02}
+    params: {omega: *omega, translation: *translation, translation_fine: *translation_fine, translation_origin: centroid, magnitude: *magnitude, origin0: *origin0, tolerance: 0.02, speed_floor: 0.002}

@@ -858,6 +858,15 @@ def _one_bin_per_record(source_shape, space: Space, params: dict) -> str | None:
     "scale": Scalar("str", default="spread", choices=("spread", "rms_speed"),
                     doc="spread: the RMS spread of the predicted velocities (needs no "
                         "labels); rms_speed: the RMS predicted speed."),
+    "speed_floor": Scalar("float", default=0.0, minimum=0.0,
+                          doc="The tolerance is at least this fraction of the records' "
+                              "largest speed: the resolution of the v_T spaces (sized "
+                              "from speed_max), for a body whose velocity spread is far "
+                              "below its speed (a fast translation, a slow turn)."),
+    "velocity_noise": VELOCITY_NOISE,
+    "noise_tolerance": Scalar("float", default=3.4, exclusive_minimum=0.0,
+                              doc="With velocity_noise > 0 the tolerance is at least this "
+                                  "many standard deviations (3.4: 99 % of a 3-d Gaussian)."),
 })
 def rigid_membership(src: Sources, space: Space, params: dict) -> Votes:
     """Recursive filtering (Section 4, Figure 12): the records that satisfy (4.6).
@@ -875,7 +884,7 @@ def rigid_membership(src: Sources, space: Space, params: dict) -> Votes:
     rho = x - np.asarray(params["origin0"], float)
     # The estimate and the tolerance's scale are taken over all voting records, not the
     # family's chunk or the one record `netsim inspect` asks about.
-    est, _, rho_all, _ = _estimate(src, params)
+    est, whole, rho_all, _ = _estimate(src, params)
     if est.Omega is None or n == 0:
         return Votes((np.full((n, 1), np.nan),), distinct=True)
     # The per-frame spaces found v_T at the fixed point origin0: v = v_T + Omega x rho.
@@ -884,7 +893,19 @@ def rigid_membership(src: Sources, space: Space, params: dict) -> Votes:
         scale = float(np.sqrt(np.mean(np.sum(predicted ** 2, axis=1))))
     else:
         scale = velocity_spread(predicted)
-    mask = consistent(rho, v, np.zeros(3), est.v_T, est.Omega,
-                      tolerance=params["tolerance"], scale=scale)
+    tol = params["tolerance"] * scale
+    floor = params.get("speed_floor", 0.0)
+    noise = params.get("velocity_noise", 0.0)
+    if floor or noise:
+        v_all = _records(whole)[1]
+        speeds = np.sqrt(np.sum(v_all * v_all, axis=1))
+        speeds = speeds[np.isfinite(speeds)]
+        if floor and speeds.size:
+            tol = max(tol, floor * float(speeds.max()))
+        if noise and speeds.size:
+            sigma = noise * float(np.sqrt(np.mean(speeds ** 2)))
+            tol = max(tol, params.get("noise_tolerance", 3.4) * sigma)
+    mask = consistent(rho, v, np.zeros(3), est.v_T, est.Omega, tolerance=1.0,
+                      scale=max(tol, 1e-300))
     index = np.where(mask, src.index.astype(float), np.nan)
     return Votes((index[:, None],), distinct=True)
