@@ -12,7 +12,8 @@ and RANSAC of (4.6) (netsim.rigid.baselines) on the last frame of the same data,
 records' centroid: RANSAC's threshold max(0.01 RMS, 3.5 sigma) is an oracle's.
 
     python bench/rigid_random.py [--network rigid_motion] [--motions 40]
-                                 [--velocity-noise 0.0] [--ratio 1] [--baselines]
+                                 [--velocity-noise 0.0] [--ratio 1] [--declare-noise]
+                                 [--baselines]
 """
 
 from __future__ import annotations
@@ -40,6 +41,8 @@ from test_random_motions import (  # noqa: E402  (the generator lives with its t
     true_velocity,
 )
 
+#: The links whose votes carry a declared velocity noise (docs/rigid-body.md).
+DECLARE = ("spin_votes", "member_votes")
 NOISY_TARGETS = {"omega_deg": 1.0, "magnitude_rel": 0.02, "v_rel": 0.02, "precision": 0.95,
                  "recall": 0.9}
 
@@ -54,7 +57,7 @@ def _cli(*argv) -> tuple[int, str]:
 
 
 def run_network(folder: Path, k: int, network: str, velocity_noise: float,
-                ratio: float | None) -> dict:
+                ratio: float | None, declared: float = 0.0) -> dict:
     m = motion(k)
     P, V, labels, rms = tracks(m, k, velocity_noise, ratio)
     npz = folder / f"m{k}.npz"
@@ -64,6 +67,9 @@ def run_network(folder: Path, k: int, network: str, velocity_noise: float,
             "--set", f"stimulus={{kind: npz, path: {npz}}}"]
     if network != "rigid_motion":
         argv += ["--set", f"network={network}"]
+    if declared:
+        for link in DECLARE:
+            argv += ["--set", f"links.{link}.params.velocity_noise={declared}"]
     start = time.perf_counter()
     rc, text = _cli(*argv)
     if rc != 0:
@@ -115,6 +121,9 @@ def main(argv=None):
     ap.add_argument("--ratio", type=float, default=None,
                     help="noise vectors per body point for every motion (default: the "
                          "generator's 1:1 and 3:1)")
+    ap.add_argument("--declare-noise", action="store_true",
+                    help="declare the velocity noise to the network (links.spin_votes and "
+                         "links.member_votes params.velocity_noise): votes carry it")
     ap.add_argument("--baselines", action="store_true",
                     help="also least squares and RANSAC on the last frame")
     args = ap.parse_args(argv)
@@ -128,7 +137,8 @@ def main(argv=None):
     print(head + "  warnings")
     with tempfile.TemporaryDirectory() as tmp:
         for k in range(args.motions):
-            r = run_network(Path(tmp), k, args.network, args.velocity_noise, args.ratio)
+            r = run_network(Path(tmp), k, args.network, args.velocity_noise, args.ratio,
+                            args.velocity_noise if args.declare_noise else 0.0)
             if "failed" in r:
                 print(f"{k:3d} failed: {r['failed']}")
                 continue

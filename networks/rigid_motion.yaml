@@ -68,7 +68,7 @@ populations:
     kind: parameter
     doc: H(|Omega|, v_T<k>) of the current frame, |Omega| = M* (1 + u) around the spin maximum M*, rho = x - c about the records' centroid c (4.7).
     axes: &T_axes
-      - {name: magnitude, range: [-0.1, 0.1], bins: 129, units: relative to M*}
+      - {name: magnitude, range: [-2.0, 2.0], bins: 129, units: '|Omega| / M*'}
       - {name: v_T<k>, range: [-speed_max, speed_max], bins: 129, units: per frame}
     unit: {function: accumulator, mode: replace}   # re-voted as omega* settles
     sites: *votes
@@ -77,7 +77,7 @@ populations:
     kind: parameter
     doc: The finer space around the T<k> maximum (offsets, +-3 coarse bins).
     axes:
-      - {name: d_magnitude, range: [-0.02, 0.02], bins: 257, units: relative to M*}
+      - {name: d_magnitude, range: [-0.02, 0.02], bins: 257, units: '|Omega| / M* - 1'}
       - {name: d_v_T<k>, range: [-0.046875 * speed_max, 0.046875 * speed_max], bins: 257, units: per frame}
     unit: {function: accumulator, mode: replace}
     sites: *votes

@@ -245,17 +245,29 @@ def _true_axis(run: RigidRun, k: int) -> np.ndarray | None:
     return fold_hemisphere(W / np.linalg.norm(W))[0]
 
 
-def _true_translation(run: RigidRun, k: int, advanced: bool) -> np.ndarray | None:
-    """(signed |Omega|, v_Tx, v_Ty, v_Tz) true at frame ``k``: about the viewer's origin
-    (a), or at the origin advanced by (4.2), where v_T = v_b (b)."""
+def _true_translation(run: RigidRun, k: int, advanced: bool,
+                      origin: np.ndarray | None = None) -> np.ndarray | None:
+    """(signed |Omega|, v_Tx, v_Ty, v_Tz) true at frame ``k``: about the point the
+    per-frame spaces voted about (``origin``: the records' centroid; None: the viewer's
+    origin) (a), or at the origin advanced by (4.2), where v_T = v_b (b)."""
     truth = (run.stimulus.meta or {}).get("truth") or {}
     if not all(key in truth for key in ("Omega", "x_b", "v_b")):
         return None
     W = np.asarray(truth["Omega"][k], float)
     x_b, v_b = np.asarray(truth["x_b"][k], float), np.asarray(truth["v_b"][k], float)
     sign = fold_hemisphere(W / np.linalg.norm(W))[1]  # |Omega| signed along the folded axis
-    v = v_b if advanced else change_origin(x_b, v_b, W, np.zeros(3))
+    at = np.zeros(3) if origin is None else np.asarray(origin, float)
+    v = v_b if advanced else change_origin(x_b, v_b, W, at)
     return np.r_[sign * np.linalg.norm(W), v]
+
+
+def _magnitude_scale(axis: dict, est) -> float:
+    """The factor from a (|Omega|, v_Tk) space's first axis to signed |Omega|: 1 for an
+    absolute axis, M* (signed along the folded axis) for one relative to the spin space."""
+    if not str(axis.get("units", "")).startswith("|Omega| / M*") or est.magnitude is None:
+        return 1.0
+    sign = 1.0 if float(np.dot(est.omega, est.omega_folded)) >= 0 else -1.0
+    return sign * float(est.magnitude)
 
 
 def figure_translation(run: RigidRun, path: Path, *, title: str, frame: int = 2) -> Path:
@@ -273,22 +285,27 @@ def figure_translation(run: RigidRun, path: Path, *, title: str, frame: int = 2)
     frames = run.frames
     frame = min(frame, len(frames) - 1)
     fig, axs = plt.subplots(2, 3, figsize=(13, 8))
+    centroid = frames[frame].estimate.origin is not None
     for row, (label, f, suffix) in enumerate(
-            ((f"(a) TIME = {frame + 1}, origin at the viewer", frames[frame], ""),
+            ((f"(a) TIME = {frame + 1}, origin at the "
+              f"{'records' + chr(39) + ' centroid' if centroid else 'viewer'}",
+              frames[frame], ""),
              (f"(b) TIME = 1-{len(frames)}, origin advanced by (4.2)", frames[-1],
               "_frames"))):
         for col, k in enumerate("xyz"):
             name = f"T{k}{suffix}"
             ax = axs[row, col]
             axes = run.axes[name]
-            m, v = _centres(axes[0]), _centres(axes[1])
+            m, v = _centres(axes[0]) * _magnitude_scale(axes[0], f.estimate), \
+                _centres(axes[1])
             h = f.spaces[name]
             im = ax.pcolormesh(_edges(m), _edges(v), h.T, cmap="gray", vmin=0,
                                vmax=float(h.max()) or None, shading="flat")
             fig.colorbar(im, ax=ax, label="C (fraction of the votes)")
             ax.set_xlabel("|Omega| (rad/frame, signed along the folded axis)")
             ax.set_ylabel(f"v_T{k} (length units/frame)")
-            true = _true_translation(run, f.index, advanced=bool(suffix))
+            true = _true_translation(run, f.index, advanced=bool(suffix),
+                                     origin=f.estimate.origin)
             if true is not None:
                 _mark(ax, true[0], true[1 + "xyz".index(k)], "truth")
             if h.max() > 0:

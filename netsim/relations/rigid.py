@@ -69,7 +69,8 @@ TRANSLATION_ORIGIN = Scalar("str", default="fixed", choices=("fixed", "centroid"
 MAGNITUDE = List(Scalar("str"), default=[], max_items=1,
                  doc="The spin space's readout (rigid_magnitude_from_velocity_differences): "
                      "when given, the first axis of the (|Omega|, v_Tk) space is relative, "
-                     "|Omega| = M* (1 + u), M* the signed magnitude it read.")
+                     "|Omega| = M* r, M* the signed magnitude it read (with centre: "
+                     "offsets dr around r = 1, |Omega| = M* (1 + dr)).")
 VELOCITY_NOISE = Scalar("float", default=0.0, minimum=0.0,
                         doc="Votes that carry their uncertainty: the per-component standard "
                             "deviation of the velocities as a fraction of the records' RMS "
@@ -307,8 +308,9 @@ def estimate_from_readouts(readouts: Mapping[str, ReadoutValue], omega: Sequence
     The three signed |Omega| are averaged with ``weights``, by default
     :func:`slope_weights` of ``rho`` when given, else equally.  With ``magnitude`` (the
     readout of the spin space, :func:`rigid_magnitude_from_velocity_differences`) the
-    (|Omega|, v_Tk) spaces' first axis is relative, ``|Omega| = M* (1 + u)``, and |Omega|
-    is the spin stage's M* (the three spaces' values stay in ``magnitudes``).  With
+    (|Omega|, v_Tk) spaces' first axis is relative, ``|Omega| = M* r`` (their finer spaces
+    ``M* (1 + dr)``, around r = 1), and |Omega| is the spin stage's M* (the three spaces'
+    values stay in ``magnitudes``).  With
     ``origin`` (the point the spaces voted about) their v_T is the velocity there and is
     carried to ``origin0`` by (2.5): ``v_T(origin0) = v_T + Omega x (origin0 - origin)``.
 
@@ -338,11 +340,13 @@ def estimate_from_readouts(readouts: Mapping[str, ReadoutValue], omega: Sequence
         return RigidEstimate(w, w, None, None, None)
     mags, v_T = tr
     if spin is not None:
-        # The fine spaces are centred on u = 0 (M* itself), so their offset is all of u;
-        # |Omega| is the spin stage's M*, the three spaces' u only a consistency check.
+        # The coarse spaces' first axis is r = |Omega| / M*; the fine ones are centred on
+        # r = 1 (M* itself) in offsets dr.  |Omega| is the spin stage's M*, the three
+        # spaces' r only a consistency check (ill-conditioned when the lines are flat).
+        coarse = translation_from_readouts(readouts, translation, ())
         fine = translation_from_readouts(readouts, translation_fine, ()) \
             if len(translation_fine) == 3 else None
-        mags = spin * (1.0 + (fine[0] if fine is not None else mags))
+        mags = spin * (1.0 + fine[0]) if fine is not None else spin * coarse[0]
         signed = spin
     else:
         if weights is None and rho is not None and len(rho):
@@ -814,11 +818,12 @@ def rigid_translation_component(src: Sources, space: Space, params: dict
     k = _COMPONENT[params["component"]]
     slope = -np.cross(omega, rho)[:, k]  # v_Tk = v_k + slope |Omega|
     intercept = v[:, k]
-    if params.get("magnitude", ()):  # |Omega| = M* (1 + u): the line in (u, V)
+    if params.get("magnitude", ()):  # |Omega| = M* r: the line in (r, V)
         spin = magnitude_from_readouts(src.readouts, params.get("magnitude", ()))
         if spin is None:
             return nan
-        intercept = intercept + slope * spin
+        if params["centre"]:  # the finer space: |Omega| = M* (1 + dr), around r = 1
+            intercept = intercept + slope * spin
         slope = slope * spin
     # The line  slope * M - V = -intercept  in (M, V) = (|Omega|, v_Tk).
     c = -intercept
@@ -828,7 +833,7 @@ def rigid_translation_component(src: Sources, space: Space, params: dict
             return nan
         m0, v0 = float(centre[0]), float(centre[1])
         if params.get("magnitude", ()):
-            m0 = 0.0  # around M* itself: the coarse u is ill-conditioned when lines are flat
+            m0 = 0.0  # around M* itself: the coarse r is ill-conditioned when lines are flat
         c = c - slope * m0 + v0  # offsets: M = m0 + dM, V = v0 + dV
     return _line_points(slope, -np.ones(n), c, space)
 
