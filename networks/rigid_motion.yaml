@@ -158,7 +158,7 @@ links:
     params:
       component: <k>
       omega: *omega
-      origin: advanced
+      origin: screw
       translation: &translation [Tx_star, Ty_star, Tz_star]
       translation_fine: &translation_fine [Tx_fine_star, Ty_fine_star, Tz_fine_star]
       translation_origin: centroid

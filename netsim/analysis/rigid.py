@@ -15,7 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from netsim.relations.rigid import RigidEstimate, advanced_translation, estimate_from_readouts
+from netsim.relations.rigid import (
+    RigidEstimate,
+    advanced_translation,
+    estimate_from_readouts,
+    magnitude_from_readouts,
+)
 from netsim.rigid.filtering import precision_recall
 from netsim.rigid.motion import ScrewAxis, change_origin, screw_axis
 from netsim.rigid.rotation import axis_angle, directed_axis_angle
@@ -39,6 +44,7 @@ class Frame:
     x_b: np.ndarray | None  # that origin, x_b(t) = x_b(0) + t v_b
     v_b_frames: np.ndarray | None  # the nine-frame spaces' v_T (Figure 8b)
     magnitude_frames: np.ndarray | None
+    frames_origin: str = "advanced"  # the nine-frame spaces' origin: advanced or screw
 
 
 def is_rigid(model) -> bool:
@@ -121,11 +127,16 @@ def snapshot(sim, k: int) -> Frame:
            and readouts[f"T{c}_frames_star"].found for c in "xyz"):
         vals = np.array([readouts[f"T{c}_frames_star"].best for c in "xyz"])
         mf, vf = vals[:, 0], vals[:, 1]
+        spin = magnitude_from_readouts(readouts, voting(sim.model)[1])
+        if spin is not None:  # the first axis is |Omega| / M*
+            mf = mf * spin
     pops = sim.model.populations
     members = pops["members"].state[pops["members"].index["potential"]].copy() \
         if "members" in pops else None
     spaces = {s: pops[s].state[pops[s].index["output"]].copy() for s in SPACES if s in pops}
-    return Frame(k, t, spaces, members, est, v_b, x_b, vf, mf)
+    frames_origin = str(sim.model.links["Tx_frames_votes"].params.get("origin", "advanced")) \
+        if "Tx_frames_votes" in sim.model.links else "advanced"
+    return Frame(k, t, spaces, members, est, v_b, x_b, vf, mf, frames_origin)
 
 
 def estimate_dict(frame: Frame) -> dict:
@@ -244,7 +255,11 @@ def motion_errors(frame: Frame, stimulus) -> dict:
                        "screw_point": screw.point.tolist(),
                        "screw_translation": float(screw.translation)}
     if frame.v_b_frames is not None:
-        out["v_T_frames_rel"] = float(np.linalg.norm(frame.v_b_frames - t_vb) / rms)
+        # The nine-frame spaces' origin: on the screw axis (their v_T the slide along it),
+        # or advanced by (4.2) (v_T = v_b).
+        v_frames = true_screw.translation * W / np.linalg.norm(W) \
+            if frame.frames_origin == "screw" else t_vb
+        out["v_T_frames_rel"] = float(np.linalg.norm(frame.v_b_frames - v_frames) / rms)
         out["magnitude_frames_rel"] = float(
             np.mean(np.abs(frame.magnitude_frames)) / np.linalg.norm(W) - 1.0)
     if frame.members is not None and stimulus.labels is not None:

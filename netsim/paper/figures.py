@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 from netsim import atomic
 from netsim.paper.experiments import RigidRun  # noqa: E402
 from netsim.relations.rigid import tangent_basis  # noqa: E402
-from netsim.rigid.motion import change_origin  # noqa: E402
+from netsim.rigid.motion import change_origin, screw_axis  # noqa: E402
 from netsim.rigid.rotation import fold_hemisphere, plane_to_omega  # noqa: E402
 
 __all__ = ["figure_flow", "figure_omega", "figure_translation", "keep_figures",
@@ -246,10 +246,12 @@ def _true_axis(run: RigidRun, k: int) -> np.ndarray | None:
 
 
 def _true_translation(run: RigidRun, k: int, advanced: bool,
-                      origin: np.ndarray | None = None) -> np.ndarray | None:
+                      origin: np.ndarray | None = None, screw: bool = False
+                      ) -> np.ndarray | None:
     """(signed |Omega|, v_Tx, v_Ty, v_Tz) true at frame ``k``: about the point the
     per-frame spaces voted about (``origin``: the records' centroid; None: the viewer's
-    origin) (a), or at the origin advanced by (4.2), where v_T = v_b (b)."""
+    origin) (a), or for the nine-frame sums (b) at the origin advanced by (4.2), where
+    v_T = v_b, or on the screw axis (``screw``), where v_T is the slide along it."""
     truth = (run.stimulus.meta or {}).get("truth") or {}
     if not all(key in truth for key in ("Omega", "x_b", "v_b")):
         return None
@@ -258,6 +260,8 @@ def _true_translation(run: RigidRun, k: int, advanced: bool,
     sign = fold_hemisphere(W / np.linalg.norm(W))[1]  # |Omega| signed along the folded axis
     at = np.zeros(3) if origin is None else np.asarray(origin, float)
     v = v_b if advanced else change_origin(x_b, v_b, W, at)
+    if advanced and screw:
+        v = screw_axis(x_b, v_b, W).translation * W / np.linalg.norm(W)
     return np.r_[sign * np.linalg.norm(W), v]
 
 
@@ -286,11 +290,12 @@ def figure_translation(run: RigidRun, path: Path, *, title: str, frame: int = 2)
     frame = min(frame, len(frames) - 1)
     fig, axs = plt.subplots(2, 3, figsize=(13, 8))
     centroid = frames[frame].estimate.origin is not None
+    sums = "on the screw axis" if frames[-1].frames_origin == "screw" else "advanced by (4.2)"
     for row, (label, f, suffix) in enumerate(
             ((f"(a) TIME = {frame + 1}, origin at the "
               f"{'records' + chr(39) + ' centroid' if centroid else 'viewer'}",
               frames[frame], ""),
-             (f"(b) TIME = 1-{len(frames)}, origin advanced by (4.2)", frames[-1],
+             (f"(b) TIME = 1-{len(frames)}, origin {sums}", frames[-1],
               "_frames"))):
         for col, k in enumerate("xyz"):
             name = f"T{k}{suffix}"
@@ -305,7 +310,8 @@ def figure_translation(run: RigidRun, path: Path, *, title: str, frame: int = 2)
             ax.set_xlabel("|Omega| (rad/frame, signed along the folded axis)")
             ax.set_ylabel(f"v_T{k} (length units/frame)")
             true = _true_translation(run, f.index, advanced=bool(suffix),
-                                     origin=f.estimate.origin)
+                                     origin=f.estimate.origin,
+                                     screw=f.frames_origin == "screw")
             if true is not None:
                 _mark(ax, true[0], true[1 + "xyz".index(k)], "truth")
             if h.max() > 0:

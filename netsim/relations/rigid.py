@@ -43,7 +43,7 @@ import numpy as np
 from netsim.relations import ReadoutValue, Sources, Space, Votes, relation
 from netsim.relations.lines import _line_points
 from netsim.rigid.filtering import consistent, velocity_spread
-from netsim.rigid.motion import rigid_velocity
+from netsim.rigid.motion import rigid_velocity, screw_axis
 from netsim.rigid.rotation import fold_hemisphere, pair_axes, plane_to_omega
 from netsim.rigid.translation import resolve_sign
 from netsim.spec.schema import List, Scalar
@@ -736,7 +736,8 @@ def _estimate(src: Sources, params: dict
             and _ESTIMATES[0][2] is src.readouts:
         return _ESTIMATES[0][3]
     rho = _records(whole)[0] - np.asarray(params["origin0"], float)
-    origin = records_centroid(src) if params.get("translation_origin", "fixed") == "centroid" else None
+    centroid = params.get("translation_origin", "fixed") == "centroid"
+    origin = records_centroid(src) if centroid else None
     est = estimate_from_readouts(src.readouts, params["omega"], params["translation"],
                                  params["translation_fine"], rho=rho,
                                  magnitude=params.get("magnitude", ()), origin=origin,
@@ -758,6 +759,11 @@ def _rho(src: Sources, params: dict) -> tuple[np.ndarray, np.ndarray] | None:
     if params["origin"] == "centroid":
         return x - records_centroid(src), v
     est, _, _, time = _estimate(src, params)
+    if params["origin"] == "screw":
+        if est.Omega is None or est.origin is None:
+            return None
+        p = screw_axis(est.origin, est.v_origin, est.Omega).point
+        return (None if not np.all(np.isfinite(p)) else x - p), v
     if est.Omega is None or time is None:
         return None
     v_b = advanced_translation(est.v_T, est.Omega, time, params["reference_time"])
@@ -771,14 +777,20 @@ TRANSLATION_PARAMS = {
     "translation": TRANSLATION,
     "translation_fine": TRANSLATION_FINE,
     "centre": CENTRE,
-    "origin": Scalar("str", default="fixed", choices=("fixed", "advanced", "centroid"),
+    "origin": Scalar("str", default="fixed", choices=("fixed", "advanced", "centroid", "screw"),
                      doc="fixed: rho = x - origin0 at every frame (the per-frame spaces); "
                          "centroid: rho = x - c, c the centroid of the frame's records (an "
                          "origin inside the data, so v_T is bounded by the records' speeds: "
                          "the range may be [-speed_max, speed_max]); "
                          "advanced: rho = x - x_b(t), the origin advanced by (4.2) with v_b "
                          "from the per-frame spaces' readouts (translation, "
-                         "translation_fine), so v_T = v_b is the same in every frame."),
+                         "translation_fine), so v_T = v_b is the same in every frame "
+                         "(exact when x_b(0) lies on the rotation axis, as in the paper's "
+                         "experiments); screw: rho = x - p(t), p the point of the screw "
+                         "axis nearest the centroid, from the same readouts (needs "
+                         "translation_origin: centroid): v_T is the slide along the axis, "
+                         "the same in every frame for any constant motion and at most "
+                         "the records' speed (the origin the paper wished for)."),
     "translation_origin": TRANSLATION_ORIGIN,
     "magnitude": MAGNITUDE,
     "origin0": ORIGIN0,
@@ -812,7 +824,7 @@ def rigid_translation_component(src: Sources, space: Space, params: dict
     if omega is None or n == 0:
         return nan
     got = _rho(src, params)
-    if got is None:
+    if got is None or got[0] is None:
         return nan
     rho, v = got
     k = _COMPONENT[params["component"]]

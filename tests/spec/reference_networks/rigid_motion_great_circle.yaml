@@ -70,9 +70,9 @@ populations:
       x - c about the records' centroid c (4.7).
     axes:
     - name: magnitude
-      range: [-0.1, 0.1]
+      range: [-2.0, 2.0]
       bins: 129
-      units: relative to M*
+      units: '|Omega| / M*'
     - name: v_Tx
       range: [-speed_max, speed_max]
       bins: 129
@@ -86,9 +86,9 @@ populations:
       x - c about the records' centroid c (4.7).
     axes:
     - name: magnitude
-      range: [-0.1, 0.1]
+      range: [-2.0, 2.0]
       bins: 129
-      units: relative to M*
+      units: '|Omega| / M*'
     - name: v_Ty
       range: [-speed_max, speed_max]
       bins: 129
@@ -102,9 +102,9 @@ populations:
       x - c about the records' centroid c (4.7).
     axes:
     - name: magnitude
-      range: [-0.1, 0.1]
+      range: [-2.0, 2.0]
       bins: 129
-      units: relative to M*
+      units: '|Omega| / M*'
     - name: v_Tz
       range: [-speed_max, speed_max]
       bins: 129
@@ -119,7 +119,7 @@ populations:
     - name: d_magnitude
       range: [-0.02, 0.02]
       bins: 257
-      units: relative to M*
+      units: '|Omega| / M* - 1'
     - name: d_v_Tx
       range: [-0.046875 * speed_max, 0.046875 * speed_max]
       bins: 257
@@ -134,7 +134,7 @@ populations:
     - name: d_magnitude
       range: [-0.02, 0.02]
       bins: 257
-      units: relative to M*
+      units: '|Omega| / M* - 1'
     - name: d_v_Ty
       range: [-0.046875 * speed_max, 0.046875 * speed_max]
       bins: 257
@@ -149,7 +149,7 @@ populations:
     - name: d_magnitude
       range: [-0.02, 0.02]
       bins: 257
-      units: relative to M*
+      units: '|Omega| / M* - 1'
     - name: d_v_Tz
       range: [-0.046875 * speed_max, 0.046875 * speed_max]
       bins: 257
@@ -162,9 +162,9 @@ populations:
     doc: H(|Omega|, v_Tx) summed over the frames (Figure 8b), the origin advanced by (4.2).
     axes:
     - name: magnitude
-      range: [-0.1, 0.1]
+      range: [-2.0, 2.0]
       bins: 129
-      units: relative to M*
+      units: '|Omega| / M*'
     - name: v_Tx
       range: [-speed_max, speed_max]
       bins: 129
@@ -177,9 +177,9 @@ populations:
     doc: H(|Omega|, v_Ty) summed over the frames (Figure 8b), the origin advanced by (4.2).
     axes:
     - name: magnitude
-      range: [-0.1, 0.1]
+      range: [-2.0, 2.0]
       bins: 129
-      units: relative to M*
+      units: '|Omega| / M*'
     - name: v_Ty
       range: [-speed_max, speed_max]
       bins: 129
@@ -192,9 +192,9 @@ populations:
     doc: H(|Omega|, v_Tz) summed over the frames (Figure 8b), the origin advanced by (4.2).
     axes:
     - name: magnitude
-      range: [-0.1, 0.1]
+      range: [-2.0, 2.0]
       bins: 129
-      units: relative to M*
+      units: '|Omega| / M*'
     - name: v_Tz
       range: [-speed_max, speed_max]
       bins: 129
@@ -364,7 +364,7 @@ links:
     params:
       component: x
       omega: [omega_star, omega_fine_star]
-      origin: advanced
+      origin: screw
       translation: [Tx_star, Ty_star, Tz_star]
       translation_fine: [Tx_fine_star, Ty_fine_star, Tz_fine_star]
       translation_origin: centroid
@@ -383,7 +383,7 @@ links:
     params:
       component: y
       omega: [omega_star, omega_fine_star]
-      origin: advanced
+      origin: screw
       translation: [Tx_star, Ty_star, Tz_star]
       translation_fine: [Tx_fine_star, Ty_fine_star, Tz_fine_star]
       translation_origin: centroid
@@ -402,7 +402,7 @@ links:
     params:
       component: z
       omega: [omega_star, omega_fine_star]
-      origin: advanced
+      origin: screw
       translation: [Tx_star, Ty_star, Tz_star]
       translation_fine: [Tx_fine_star, Ty_fine_star, Tz_fine_star]
       translation_origin: centroid
@@ -429,3 +429,4 @@ links:
       magnitude: [spin_star]
       origin0: [0.0, 0.0, 0.0]
       tolerance: 0.02
+      speed_floor: 0.002
