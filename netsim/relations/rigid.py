@@ -763,7 +763,9 @@ def _rho(src: Sources, params: dict) -> tuple[np.ndarray, np.ndarray] | None:
         if est.Omega is None or est.origin is None:
             return None
         p = screw_axis(est.origin, est.v_origin, est.Omega).point
-        return (None if not np.all(np.isfinite(p)) else x - p), v
+        if not np.all(np.isfinite(p)):  # no rotation, no axis: about the centroid
+            p = est.origin
+        return x - p, v
     if est.Omega is None or time is None:
         return None
     v_b = advanced_translation(est.v_T, est.Omega, time, params["reference_time"])
@@ -824,7 +826,7 @@ def rigid_translation_component(src: Sources, space: Space, params: dict
     if omega is None or n == 0:
         return nan
     got = _rho(src, params)
-    if got is None or got[0] is None:
+    if got is None:
         return nan
     rho, v = got
     k = _COMPONENT[params["component"]]
