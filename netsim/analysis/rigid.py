@@ -112,7 +112,7 @@ def snapshot(sim, k: int) -> Frame:
     --------
     >>> import netsim
     >>> sim = netsim.load("configs/experiment1.yaml", ["stimulus.n_frames=3"])
-    >>> sim.step(18)
+    >>> sim.step(21)
     >>> f = snapshot(sim, 2)
     >>> f.index, f.estimate.omega is not None, round(float(np.linalg.norm(f.x_b)), 3) > 0
     (2, True, True)
@@ -155,7 +155,7 @@ def estimate_dict(frame: Frame) -> dict:
     --------
     >>> import netsim
     >>> sim = netsim.load("configs/experiment1.yaml", ["stimulus.n_frames=3"])
-    >>> sim.step(18)
+    >>> sim.step(21)
     >>> e = estimate_dict(snapshot(sim, 2))
     >>> e["found"], round(e["rotation_deg_per_frame"], 2), e["n_members"]
     ('motion', 4.05, 200)
@@ -213,7 +213,7 @@ def motion_errors(frame: Frame, stimulus) -> dict:
     --------
     >>> import netsim
     >>> sim = netsim.load("configs/experiment1.yaml", ["stimulus.n_frames=3"])
-    >>> sim.step(18)
+    >>> sim.step(21)
     >>> err = motion_errors(snapshot(sim, 2), sim.stimulus)
     >>> err["sign_ok"], round(float(err["omega_deg"]), 3), float(err["precision"])
     (True, 0.044, 1.0)

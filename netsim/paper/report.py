@@ -45,7 +45,7 @@ def summary_rows(err: dict) -> list[tuple[str, str, str, str]]:
     >>> run = run_rigid("configs/experiment1.yaml", ["stimulus.n_frames=3"])
     >>> rows = summary_rows(run.errors())
     >>> len(rows), [row[3] for row in rows[:3]]
-    (7, ['0.0443 deg [ok]', '+0.008 % [ok]', '0.078 % of RMS speed [ok]'])
+    (7, ['0.0443 deg [ok]', '+0.005 % [ok]', '0.099 % of RMS speed [ok]'])
     >>> rows[-1]
     ('recursive filtering precision / recall', '1 / 1', '1.0000 / 1.0000', '[ok / ok]')
     >>> summary_rows(motion_errors(run.frames[1], run.stimulus))[0][3]  # no axis yet

@@ -369,7 +369,7 @@ def magnitude_from_readouts(readouts: Mapping[str, ReadoutValue], names: Sequenc
     >>> from netsim.relations import ReadoutValue
     >>> r = ReadoutValue(("spin",), np.array([[-(np.log(0.25) + 16.0)]]), np.ones(1),
     ...                  np.zeros((1, 1), int))
-    >>> magnitude_from_readouts({"s": r}, ["s"])
+    >>> round(magnitude_from_readouts({"s": r}, ["s"]), 12)
     -0.25
     """
     if not names:
@@ -405,7 +405,7 @@ def from_signed_log(s: np.ndarray) -> np.ndarray:
 
     Examples
     --------
-    >>> float(from_signed_log(signed_log(np.array(-0.125))))
+    >>> round(float(from_signed_log(signed_log(np.array(-0.125)))), 12)
     -0.125
     """
     s = np.asarray(s, float)
