@@ -576,6 +576,9 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
                                       "(nearly along the axis: no rotation to see)."),
               "velocity_noise": VELOCITY_NOISE,
               "band": BAND,
+              "max_band": Scalar("float", default=0.5, exclusive_minimum=0.0,
+                                 doc="Pairs whose band half-width exceeds this fraction of "
+                                     "their M do not vote (with velocity_noise > 0)."),
           })
 def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params: dict
                                               ) -> Votes:
@@ -621,8 +624,11 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
         if sigma > 0:
             with np.errstate(divide="ignore", invalid="ignore"):
                 e = params["band"] * np.sqrt(2.0) * sigma / lever
-            los.append(m - e)
-            his.append(m + e)
+                # A band wider than max_band of its own value says almost nothing (and
+                # would cover thousands of bins): such pairs do not vote.
+                wide = ~(e <= params["max_band"] * np.abs(m))
+            los.append(np.where(wide, np.nan, m - e))
+            his.append(np.where(wide, np.nan, m + e))
     if sigma <= 0:
         return Votes((signed_log(np.stack(cols, axis=1)),), distinct=True)
     return _band_votes(np.concatenate(los), np.concatenate(his), space, len(cols), n)
@@ -634,8 +640,8 @@ def _band_votes(lo: np.ndarray, hi: np.ndarray, space: Space, groups: int, n: in
     group by group) on the signed-log axis, every bin between the ends."""
     ax = space.axes[0]
     a, b = signed_log(lo), signed_log(hi)
-    width = np.where(np.isfinite(a) & np.isfinite(b), np.abs(b - a), np.nan)
-    k = int(min(np.nanmax(width, initial=0.0) / ax.step, ax.bins)) + 2
+    width = np.where(np.isfinite(a) & np.isfinite(b), np.abs(b - a), 0.0)
+    k = int(min(np.max(width, initial=0.0) / ax.step, ax.bins)) + 2
     t = np.linspace(0.0, 1.0, k)
     pts = a[:, None] + (b - a)[:, None] * t[None, :]  # (groups * n, k)
     out = []
