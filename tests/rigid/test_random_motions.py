@@ -122,6 +122,7 @@ def run_motion(cli, folder, k: int, network: str = "rigid_motion",
     network by its shipped name); the scored row."""
     m = motion(k)
     P, V, labels, rms = tracks(m, k, velocity_noise, ratio)
+    folder.mkdir(parents=True, exist_ok=True)
     npz = folder / f"m{k}.npz"
     np.savez(npz, positions=P, velocities=V, labels=labels)
     out = folder / f"run_{network}_{k}"
@@ -184,3 +185,36 @@ def test_forty_random_motions_variants(cli, tmp_path, network):
     rows = [run_motion(cli, tmp_path, k, network) for k in range(40)]
     passed = [r["k"] for r in rows if good(r)]
     assert len(passed) >= 37, [r for r in rows if not good(r)]
+
+
+NOISY = {"omega_deg": 1.0, "magnitude_rel": 0.02, "v_rel": 0.02, "precision": 0.95,
+         "recall": 0.9}
+DECLARED = ("links.spin_votes.params.velocity_noise=0.01",
+            "links.member_votes.params.velocity_noise=0.01")
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="issue 11's noisy target is not met yet: "
+                   "docs/rigid-body.md 'Votes that carry their uncertainty' gives the count")
+def test_forty_random_motions_with_one_percent_velocity_noise(cli, tmp_path):
+    """The same motions with 1 % Gaussian velocity noise and 1:1 noise vectors, the noise
+    declared to the velocity-pairs network (the pair method differences twice and does
+    not survive it): omega 1 deg, |Omega| 2 %, v_T 2 %, recall 0.9, precision 0.95 in at
+    least 36 of 40."""
+    rows = [run_motion(cli, tmp_path, k, "rigid_motion_velocity_pairs", velocity_noise=0.01,
+                       ratio=1.0, extra=DECLARED) for k in range(40)]
+    passed = [r["k"] for r in rows if good(r, NOISY)]
+    assert len(passed) >= 36, passed
+
+
+@pytest.mark.slow
+def test_declared_noise_keeps_the_noisy_body_in_recursive_filtering(cli, tmp_path):
+    """Motion 0 with 1 % velocity noise: with the paper's exact tolerance recursive
+    filtering drops most of the body (recall 0.085 measured); with the noise declared
+    (band votes for |Omega|, a 3.4 sigma tolerance) every noisy target is met."""
+    exact = run_motion(cli, tmp_path / "exact", 0, "rigid_motion_velocity_pairs",
+                       velocity_noise=0.01, ratio=1.0)
+    banded = run_motion(cli, tmp_path / "band", 0, "rigid_motion_velocity_pairs",
+                        velocity_noise=0.01, ratio=1.0, extra=DECLARED)
+    assert exact["recall"] < 0.5 and banded["recall"] >= 0.9, (exact, banded)
+    assert good(banded, NOISY), banded
