@@ -180,13 +180,17 @@ def coverage_warnings(model, rigid_estimate: dict, n_records: int) -> list[dict]
         pop = model.populations.get(f"T{k}")
         if pop is not None:
             (m_lo, m_hi), (v_lo, v_hi) = (a["range"] for a in pop.axes)
+            m_units = pop.axes[0].get("units") or "rad/frame"
             ranges.append(f"v_T{k} in [{v_lo:g}, {v_hi:g}]")
-    mag = f"|Omega| in [{m_lo:g}, {m_hi:g}] rad/frame, " if ranges else ""
+    mag = f"|Omega| in [{m_lo:g}, {m_hi:g}] {m_units}, " if ranges else ""
+    link = model.links.get("Tx_votes")
+    origin = "the records' centroid" if link is not None and \
+        link.params.get("origin") == "centroid" else "the origin x_b(0)"
     return [{
         "kind": "coverage", "readout": "members", "population": "members", "axis": None,
         "message": f"recursive filtering kept {kept} of {n_records} records: the motion is "
                    f"probably outside the spaces ({mag}{', '.join(ranges)} per frame, about "
-                   f"the origin x_b(0)); widen populations.T<k>.axes (and the T<k>_frames "
+                   f"{origin}); widen populations.T<k>.axes (and the T<k>_frames "
                    f"spaces) with --set, or check that the records are 3-d flow of one "
                    f"rigid body"}]
 

@@ -86,10 +86,8 @@ def test_integrating_accumulator_still_counts_every_run(monkeypatch):
     assert len(calls["accumulator"]) == len(full_calls["accumulator"]) == 10
 
 
-def _rigid(m=None, steps=54, extra=()):
-    sim = netsim.load(ROOT / "configs/experiment2.yaml",
-                      ["stimulus.n_points=150", "populations.members.axis.bins=300",
-                       "populations.members.axis.range=[0, 299]", *extra])
+def _rigid(m=None, steps=63, extra=()):
+    sim = netsim.load(ROOT / "configs/experiment2.yaml", ["stimulus.n_points=150", *extra])
     per_step = []
     for _ in range(steps):
         sim.step()
@@ -101,8 +99,9 @@ def _rigid(m=None, steps=54, extra=()):
 def test_rigid_network_same_bits_fewer_evaluations(monkeypatch, kernels):
     """Experiment 2 (300 records, 9 frames): the same state, probes and readouts bit for
     bit with and without skipping; the per-frame (|Omega|, v_Tk) spaces, which re-voted
-    whenever the omega spaces ran, now vote once a frame, when the records arrive, except
-    while omega* settles."""
+    whenever the omega spaces ran, now vote twice a frame (when the records arrive, and
+    one step later when the spin maximum they read follows them), except while omega*
+    settles."""
     sim, per_step = _rigid(extra=[f"run.kernels={kernels}"])
     with monkeypatch.context() as m:
         _no_pure(m)
@@ -116,11 +115,11 @@ def test_rigid_network_same_bits_fewer_evaluations(monkeypatch, kernels):
     tx = [s for s, names in enumerate(per_step) if "Tx" in names]
     tx_ref = [s for s, names in enumerate(ref_steps) if "Tx" in names]
     assert len(tx_ref) >= 3 * 9 + 1  # before: whenever a source ran
-    per_frame = np.bincount(np.array(tx) // 6, minlength=9)
-    # Once a frame when the records arrive; three times in the frame where omega* first
-    # appears and settles.
-    assert per_frame.min() >= 1 and per_frame.max() <= 3, per_frame.tolist()
-    assert len(tx) <= 12 < len(tx_ref), (len(tx), len(tx_ref))
+    per_frame = np.bincount(np.array(tx) // 7, minlength=9)
+    # Twice a frame (the records, then the spin maximum); four times in the frame where
+    # omega* first appears and settles.
+    assert per_frame.min() >= 1 and per_frame.max() <= 4, per_frame.tolist()
+    assert len(tx) <= 2 * 9 + 2 < len(tx_ref), (len(tx), len(tx_ref))
     spaces = {f"T{k}{s}" for k in "xyz" for s in ("", "_fine")}
     n_new = sum(len(spaces.intersection(n)) for n in per_step)
     n_ref = sum(len(spaces.intersection(n)) for n in ref_steps)
