@@ -508,20 +508,41 @@ def _circle_votes(vectors: list[np.ndarray], centre, space: Space, oversample: f
     if centre is False:
         # The half circle is pi long on the sphere and no longer in projection.
         k = int(np.ceil(oversample * np.pi / min(ax.step for ax in space.axes))) + 1
-        ys, zs = [], []
+        ys, zs, ws = [], [], []
         for d in vectors:
             good = np.linalg.norm(d, axis=1) > 0
             circle = great_circle(np.where(good[:, None], d, np.array([1.0, 0.0, 0.0])),
                                   n=k)  # (N, k, 3), folded
             ys.append(np.where(good[:, None], circle[..., 1], np.nan))
             zs.append(np.where(good[:, None], circle[..., 2], np.nan))
-        return Votes((np.concatenate(ys, axis=1), np.concatenate(zs, axis=1)))
+            ws.append(_rim_weight(circle[..., 0]))
+        return Votes((np.concatenate(ys, axis=1), np.concatenate(zs, axis=1)),
+                     weight=np.concatenate(ws, axis=1))
     e1, e2 = tangent_basis(centre)
     groups = []
     for d in vectors:  # one line per vector: its circle in gnomonic coordinates
         d = np.where((np.linalg.norm(d, axis=1) > 0)[:, None], d, np.nan)  # no circle
         groups += _line_points(d @ e1, d @ e2, -(d @ centre), space)
     return groups
+
+
+def _rim_weight(wx: np.ndarray) -> np.ndarray:
+    """The weight of a great circle's vote at a bin of the coarse (omega_y, omega_z) space
+    where the axis has ``omega_x = wx``: ``2 wx / (1 + wx)``, in steps of 1/64.
+
+    A bin of the projected disc spans ``1/omega_x`` times more of the sphere radially than
+    tangentially, so random great circles (noise) cross bins near the rim up to
+    ``(1 + 1/omega_x) / 2`` times as often as at the centre, and a noisy body's blurred
+    peak loses to the rim.  The weight evens that background out; dyadic steps keep the
+    sums exact in any order (chunks).
+
+    Examples
+    --------
+    >>> _rim_weight(np.array([1.0, 0.5, 0.0])).tolist()
+    [1.0, 0.671875, 0.015625]
+    """
+    w = np.round(64.0 * 2.0 * wx / (1.0 + wx)) / 64.0
+    return np.maximum(np.nan_to_num(w, nan=1.0), 1.0 / 64.0)
 
 
 @relation("rotation_axis_from_velocity_differences", inputs=("vx", "vy", "vz"),
