@@ -35,7 +35,7 @@ GOAL = 5.0
 def run_network(overrides: list[str], kernels: str) -> dict:
     """Step experiment 2 frame by frame under ``kernels``; time and score it."""
     import netsim
-    from netsim.paper.experiments import Frame, _estimate, motion_errors
+    from netsim.analysis.rigid import motion_errors, snapshot
 
     t0 = time.perf_counter()
     sim = netsim.load(REPO / "configs" / "experiment2.yaml",
@@ -49,12 +49,7 @@ def run_network(overrides: list[str], kernels: str) -> dict:
         times.append(time.perf_counter() - t0)
     x, v = sim.stimulus.positions[-1], sim.stimulus.velocities[-1]
     # Score the network's answer (as netsim.paper.experiments.run_rigid does).
-    readouts = {name: r.read() for name, r in sim.model.readouts.items()}
-    t = float(sim.stimulus.meta["dt"]) * (sim.stimulus.n_frames - 1)
-    est, v_b, x_b = _estimate(readouts, x, t, np.zeros(3), 0.0)
-    members = sim.model.populations["members"]
-    frame = Frame(sim.stimulus.n_frames - 1, t, {}, members.state[members.index["potential"]],
-                  est, v_b, x_b, None, None)
+    frame = snapshot(sim, sim.stimulus.n_frames - 1)
     err = motion_errors(frame, sim.stimulus)
     return {"kernels": kernels, "build_s": build, "frames_s": times,
             "s_per_frame": float(np.median(times[2:])),  # frames 3..9: every stage votes
