@@ -496,8 +496,8 @@ def rotation_axis_great_circle(src: Sources, space: Space, params: dict
     return _circle_votes([a1, a2], _centre_axis(src, params), space, params["oversample"])
 
 
-def _circle_votes(vectors: list[np.ndarray], centre, space: Space, oversample: float
-                  ) -> Votes | list[Votes]:
+def _circle_votes(vectors: list[np.ndarray], centre, space: Space, oversample: float,
+                  rim_weight: bool = False) -> Votes | list[Votes]:
     """Every record votes the great circles ``w . d = 0`` of its vectors ``d`` (each (N, 3))."""
     from netsim.rigid.rotation import great_circle
 
@@ -517,7 +517,7 @@ def _circle_votes(vectors: list[np.ndarray], centre, space: Space, oversample: f
             zs.append(np.where(good[:, None], circle[..., 2], np.nan))
             ws.append(_rim_weight(circle[..., 0]))
         return Votes((np.concatenate(ys, axis=1), np.concatenate(zs, axis=1)),
-                     weight=np.concatenate(ws, axis=1))
+                     weight=np.concatenate(ws, axis=1) if rim_weight else None)
     e1, e2 = tangent_basis(centre)
     groups = []
     for d in vectors:  # one line per vector: its circle in gnomonic coordinates
@@ -554,6 +554,11 @@ def _rim_weight(wx: np.ndarray) -> np.ndarray:
                              doc="Seed of the fixed random pairing of the records."),
               "oversample": Scalar("float", default=1.0, minimum=1.0,
                                    doc="Samples per bin along the circle (>= 1)."),
+              "rim_weight": Scalar("bool", default=False,
+                                   doc="Weight the coarse votes 2 omega_x / (1 + omega_x) "
+                                       "(_rim_weight): random circles then cross every bin "
+                                       "of the projected disc about equally often, so a "
+                                       "noise-blurred body peak is not lost to the rim."),
           })
 def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: dict
                                             ) -> Votes | list[Votes]:
@@ -581,7 +586,8 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
         d = v - v_all[partner]
         d[partner == position] = 0.0
         diffs.append(d)
-    return _circle_votes(diffs, _centre_axis(src, params), space, params["oversample"])
+    return _circle_votes(diffs, _centre_axis(src, params), space, params["oversample"],
+                         bool(params.get("rim_weight", False)))
 
 
 @relation("rigid_magnitude_from_velocity_differences",
