@@ -23,7 +23,7 @@ links:
     relation: rotation_axis_from_velocity_differences
     weight: 1.0
     delta: 0.5
-    params: {pairs: 2, seed: 0, rim_weight: true}
+    params: {pairs: 2, seed: 0}
   accel_delay: {kind: one_to_one, from: records, fields: [vx, vy, vz], to: accel_late.input}
   omega_fine_votes:
     <<: *pairs

@@ -227,7 +227,7 @@ links:
     relation: rotation_axis_from_velocity_differences
     weight: 1.0
     delta: 0.5
-    params: {pairs: 2, seed: 0, rim_weight: true}
+    params: {pairs: 2, seed: 0}
   omega_star: {kind: readout, from: omega, refine: none}
   accel_delay:
     kind: one_to_one
