@@ -194,8 +194,8 @@ DECLARED = ("links.spin_votes.params.velocity_noise=0.01",
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 11's noisy target is not met yet: "
-                   "docs/rigid-body.md 'Votes that carry their uncertainty' gives the count")
+@pytest.mark.xfail(strict=True, reason="issue 11's noisy target is not met yet: 18 of 40 "
+                   "(docs/rigid-body.md, 'Votes that carry their uncertainty')")
 def test_forty_random_motions_with_one_percent_velocity_noise(cli, tmp_path):
     """The same motions with 1 % Gaussian velocity noise and 1:1 noise vectors, the noise
     declared to the velocity-pairs network (the pair method differences twice and does
