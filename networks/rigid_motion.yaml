@@ -3,19 +3,25 @@
 # a Hough decomposition of the six unknowns (omega, |Omega|, v_T) into 2-d spaces.
 #   omega        <(a1, a2), (omega_y, omega_z), rotation_axis_from_accelerations> (4.5), all frames
 #   omega_fine   the same votes in a tangent space around the omega maximum (Figure 7b)
+#   spin         <(x, v) pairs, omega*, M>: v_i - v_j = M omega x (x_i - x_j), signed-log axis
 #   T<k>         <(rho, omega*), (|Omega|, v_Tk), (4.6)_k> for k = x, y, z            (4.7)
-#   T<k>_fine    the same lines in offsets around each T<k> maximum
-#   T<k>_frames  the nine-frame sums (Figure 8b), the origin advanced by (4.2)
+#                with |Omega| = M* r, r in [-2, 2], about the records' centroid
+#   T<k>_fine    the same lines in offsets around each T<k> maximum (r around 1)
+#   T<k>_frames  the nine-frame sums (Figure 8b), about the screw axis point
 #   members      recursive filtering: the records that satisfy (4.6) (Figure 12)
 # The records are the 3-d flow vectors (x, y, z, vx, vy, vz) and the frame time t: one unit
-# per track, a retina of (1, N) for a Tracks stimulus.  The origin is advanced by (4.2):
-# x_b(t) = x_b(0) + t v_b, x_b(0) the viewer's origin, with v_b solved from the per-frame
-# spaces (netsim.relations.rigid.advanced_translation); the nine-frame sums vote with that
-# origin, so every frame votes for the same v_T = v_b.
-# Schedule (input.every = 6 steps per frame; the clocks below must match it):
+# per track, a retina of (1, N) for a Tracks stimulus.  Every space is sized from the data
+# (issue 11): v_Tk within +-speed_max (the velocity at the records' centroid is a mean of
+# theirs), |Omega| relative to the spin maximum M* (one log axis for every scale), one
+# members bin per record (n_records).  The answer is also given in the paper's terms: the
+# origin x_b(t) = x_b(0) + t v_b (4.2), x_b(0) the viewer's origin, v_b solved from the
+# per-frame spaces (netsim.relations.rigid.advanced_translation).
+# Schedule (input.every = 7 steps per frame; the clocks below must match it):
 #   phase 0 accelerations, 1 omega votes (and the delayed accelerations), 2 omega_fine votes,
-#   3 T<k> with the settled omega*, 4 T<k>_fine; 5 the nine-frame sums T<k>_frames and the
-#   members take the settled readouts (a clock, frame_accumulator).
+#   3 spin with the settled omega*, 4 T<k> around M*, 5 T<k>_fine; 6 the nine-frame sums
+#   T<k>_frames and the members take the settled readouts (a clock, frame_accumulator).
+# Votes may carry a declared velocity noise (params.velocity_noise of spin_votes and
+# member_votes; 0, the paper's exact votes, by default): docs/rigid-body.md.
 # Variants: rigid_motion_great_circle.yaml and rigid_motion_velocity_pairs.yaml extend this
 # file with another axis relation.  Each <k> entry is one declaration expanded over x, y, z
 # (foreach); `netsim validate --expand rigid_motion` prints the expanded network.
