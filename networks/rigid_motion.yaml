@@ -3,19 +3,25 @@
 # a Hough decomposition of the six unknowns (omega, |Omega|, v_T) into 2-d spaces.
 #   omega        <(a1, a2), (omega_y, omega_z), rotation_axis_from_accelerations> (4.5), all frames
 #   omega_fine   the same votes in a tangent space around the omega maximum (Figure 7b)
+#   spin         <(x, v) pairs, omega*, M>: v_i - v_j = M omega x (x_i - x_j), signed-log axis
 #   T<k>         <(rho, omega*), (|Omega|, v_Tk), (4.6)_k> for k = x, y, z            (4.7)
-#   T<k>_fine    the same lines in offsets around each T<k> maximum
-#   T<k>_frames  the nine-frame sums (Figure 8b), the origin advanced by (4.2)
+#                with |Omega| = M* r, r in [-2, 2], about the records' centroid
+#   T<k>_fine    the same lines in offsets around each T<k> maximum (r around 1)
+#   T<k>_frames  the nine-frame sums (Figure 8b), about the screw axis point
 #   members      recursive filtering: the records that satisfy (4.6) (Figure 12)
 # The records are the 3-d flow vectors (x, y, z, vx, vy, vz) and the frame time t: one unit
-# per track, a retina of (1, N) for a Tracks stimulus.  The origin is advanced by (4.2):
-# x_b(t) = x_b(0) + t v_b, x_b(0) the viewer's origin, with v_b solved from the per-frame
-# spaces (netsim.relations.rigid.advanced_translation); the nine-frame sums vote with that
-# origin, so every frame votes for the same v_T = v_b.
-# Schedule (input.every = 6 steps per frame; the clocks below must match it):
+# per track, a retina of (1, N) for a Tracks stimulus.  Every space is sized from the data
+# (issue 11): v_Tk within +-speed_max (the velocity at the records' centroid is a mean of
+# theirs), |Omega| relative to the spin maximum M* (one log axis for every scale), one
+# members bin per record (n_records).  The answer is also given in the paper's terms: the
+# origin x_b(t) = x_b(0) + t v_b (4.2), x_b(0) the viewer's origin, v_b solved from the
+# per-frame spaces (netsim.relations.rigid.advanced_translation).
+# Schedule (input.every = 7 steps per frame; the clocks below must match it):
 #   phase 0 accelerations, 1 omega votes (and the delayed accelerations), 2 omega_fine votes,
-#   3 T<k> with the settled omega*, 4 T<k>_fine; 5 the nine-frame sums T<k>_frames and the
-#   members take the settled readouts (a clock, frame_accumulator).
+#   3 spin with the settled omega*, 4 T<k> around M*, 5 T<k>_fine; 6 the nine-frame sums
+#   T<k>_frames and the members take the settled readouts (a clock, frame_accumulator).
+# Votes may carry a declared velocity noise (params.velocity_noise of spin_votes and
+# member_votes; 0, the paper's exact votes, by default): docs/rigid-body.md.
 # Variants: rigid_motion_great_circle.yaml and rigid_motion_velocity_pairs.yaml extend this
 # file with another axis relation.  Each <k> entry is one declaration expanded over x, y, z
 # (foreach); `netsim validate --expand rigid_motion` prints the expanded network.
@@ -56,22 +62,29 @@ populations:
       - {name: d2, range: [-0.2, 0.2], bins: 257, units: rad}
     unit: {function: accumulator, mode: integrate}   # once per frame: accel_late and omega change together
     sites: *votes
+  spin:
+    kind: parameter
+    doc: H(M), M the signed |Omega| of record pairs with omega* known, on a signed-log axis sign(M) (ln|M| + 16).
+    axes:
+      - {name: spin, range: [-17.2, 17.2], bins: 34401, units: signed ln(rad/frame) + 16}
+    unit: {function: accumulator, mode: replace}   # re-voted as omega* settles
+    sites: *votes
   T<k>:
     foreach: &xyz {k: [x, y, z]}
     kind: parameter
-    doc: H(|Omega|, v_T<k>) of the current frame, rho = x - p about the viewer's origin p (4.7).
+    doc: H(|Omega|, v_T<k>) of the current frame, |Omega| = M* (1 + u) around the spin maximum M*, rho = x - c about the records' centroid c (4.7).
     axes: &T_axes
-      - {name: magnitude, range: [-0.16, 0.16], bins: 129, units: rad/frame}
-      - {name: v_T<k>, range: [-0.12, 0.12], bins: 129, units: per frame}
+      - {name: magnitude, range: [-2.0, 2.0], bins: 129, units: '|Omega| / M*'}
+      - {name: v_T<k>, range: [-speed_max, speed_max], bins: 129, units: per frame}
     unit: {function: accumulator, mode: replace}   # re-voted as omega* settles
     sites: *votes
   T<k>_fine:
     foreach: *xyz
     kind: parameter
-    doc: The finer space around the T<k> maximum (offsets).
+    doc: The finer space around the T<k> maximum (offsets, +-3 coarse bins).
     axes:
-      - {name: d_magnitude, range: [-0.025, 0.025], bins: 257, units: rad/frame}
-      - {name: d_v_T<k>, range: [-0.01875, 0.01875], bins: 257, units: per frame}
+      - {name: d_magnitude, range: [-0.02, 0.02], bins: 257, units: '|Omega| / M* - 1'}
+      - {name: d_v_T<k>, range: [-0.046875 * speed_max, 0.046875 * speed_max], bins: 257, units: per frame}
     unit: {function: accumulator, mode: replace}
     sites: *votes
   T<k>_frames:
@@ -79,12 +92,12 @@ populations:
     kind: parameter
     doc: H(|Omega|, v_T<k>) summed over the frames (Figure 8b), the origin advanced by (4.2).
     axes: *T_axes
-    unit: &frame_clock {function: frame_accumulator, every: 6, phase: 5, mode: integrate}
+    unit: &frame_clock {function: frame_accumulator, every: 7, phase: 6, mode: integrate}
     sites: *votes
   members:
     kind: value
     doc: 1 for the records that satisfy (4.6) for the found parameters (recursive filtering).
-    axis: {name: record, range: [0, 399], bins: 400}   # set to the number of records
+    axis: {name: record, range: [0, 'max(n_records - 1, 1)'], bins: n_records}   # one bin per record
     unit: {<<: *frame_clock, mode: replace, normalise: false}
     sites: *votes
 links:
@@ -107,6 +120,16 @@ links:
     readouts: [omega_star]
     params: {min_conditioning: 0.0, max_conditioning: 0.5, centre: [omega_star]}
   omega_fine_star: {kind: readout, from: omega_fine, refine: centroid, radius: 1}
+  spin_votes:
+    kind: constraint
+    from: records
+    fields: [x, y, z, vx, vy, vz]
+    to: spin.votes
+    relation: rigid_magnitude_from_velocity_differences
+    readouts: [omega_star, omega_fine_star]
+    delta: 0.5
+    params: {omega: [omega_star, omega_fine_star], pairs: 4, seed: 0, min_lever: 0.1}
+  spin_star: {kind: readout, from: spin, refine: centroid, radius: 1}
   T<k>_votes:
     foreach: *xyz
     kind: constraint
@@ -114,9 +137,9 @@ links:
     fields: &record [x, y, z, vx, vy, vz, t]
     to: T<k>.votes
     relation: rigid_translation_component
-    readouts: [omega_star, omega_fine_star]
+    readouts: [omega_star, omega_fine_star, spin_star]
     delta: 0.5
-    params: {component: <k>, omega: &omega [omega_star, omega_fine_star], origin: fixed, origin0: &origin0 [0.0, 0.0, 0.0]}
+    params: {component: <k>, omega: &omega [omega_star, omega_fine_star], magnitude: &magnitude [spin_star], origin: centroid, origin0: &origin0 [0.0, 0.0, 0.0]}
   T<k>_star: {foreach: *xyz, kind: readout, from: T<k>, refine: centroid, radius: 1}
   T<k>_fine_votes:
     foreach: *xyz
@@ -125,9 +148,9 @@ links:
     fields: *record
     to: T<k>_fine.votes
     relation: rigid_translation_component
-    readouts: [omega_star, omega_fine_star, T<k>_star]
+    readouts: [omega_star, omega_fine_star, spin_star, T<k>_star]
     delta: 0.5
-    params: {component: <k>, omega: *omega, origin: fixed, origin0: *origin0, centre: [T<k>_star]}
+    params: {component: <k>, omega: *omega, magnitude: *magnitude, origin: centroid, origin0: *origin0, centre: [T<k>_star]}
   T<k>_fine_star: {foreach: *xyz, kind: readout, from: T<k>_fine, refine: centroid, radius: 2}
   T<k>_frames_votes:
     foreach: *xyz
@@ -136,14 +159,16 @@ links:
     fields: *record
     to: T<k>_frames.votes
     relation: rigid_translation_component
-    readouts: &solution [omega_star, omega_fine_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star, Tz_fine_star]
+    readouts: &solution [omega_star, omega_fine_star, spin_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star, Tz_fine_star]
     delta: 0.5
     params:
       component: <k>
       omega: *omega
-      origin: advanced
+      origin: screw
       translation: &translation [Tx_star, Ty_star, Tz_star]
       translation_fine: &translation_fine [Tx_fine_star, Ty_fine_star, Tz_fine_star]
+      translation_origin: centroid
+      magnitude: *magnitude
       origin0: *origin0
       reference_time: 0.0
   T<k>_frames_star: {foreach: *xyz, kind: readout, from: T<k>_frames, refine: centroid, radius: 1}
@@ -155,4 +180,4 @@ links:
     relation: rigid_membership
     readouts: *solution
     delta: 0.5
-    params: {omega: *omega, translation: *translation, translation_fine: *translation_fine, origin0: *origin0, tolerance: 0.02}
+    params: {omega: *omega, translation: *translation, translation_fine: *translation_fine, translation_origin: centroid, magnitude: *magnitude, origin0: *origin0, tolerance: 0.02, speed_floor: 0.002}

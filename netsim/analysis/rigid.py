@@ -15,7 +15,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from netsim.relations.rigid import RigidEstimate, advanced_translation, estimate_from_readouts
+from netsim.relations.rigid import (
+    RigidEstimate,
+    advanced_translation,
+    estimate_from_readouts,
+    magnitude_from_readouts,
+)
 from netsim.rigid.filtering import precision_recall
 from netsim.rigid.motion import ScrewAxis, change_origin, screw_axis
 from netsim.rigid.rotation import axis_angle, directed_axis_angle
@@ -39,6 +44,7 @@ class Frame:
     x_b: np.ndarray | None  # that origin, x_b(t) = x_b(0) + t v_b
     v_b_frames: np.ndarray | None  # the nine-frame spaces' v_T (Figure 8b)
     magnitude_frames: np.ndarray | None
+    frames_origin: str = "advanced"  # the nine-frame spaces' origin: advanced or screw
 
 
 def is_rigid(model) -> bool:
@@ -55,9 +61,30 @@ def is_rigid(model) -> bool:
     return all(n in model.readouts for n in (OMEGA[0], *TRANS))
 
 
-def _estimate(readouts: dict, x: np.ndarray, t: float, origin0: np.ndarray, t0: float
+def voting(model) -> tuple[str, list[str]]:
+    """``(origin, magnitude readouts)`` of the network's per-frame (|Omega|, v_Tk) spaces:
+    the origin they vote about (``fixed``: origin0; ``centroid``: the frame's records'
+    centroid) and the spin readout their |Omega| axis is relative to (none: absolute).
+
+    Examples
+    --------
+    >>> import netsim
+    >>> voting(netsim.load("configs/experiment1.yaml").model)
+    ('centroid', ['spin_star'])
+    """
+    params = model.links["Tx_votes"].params if "Tx_votes" in model.links else {}
+    return str(params.get("origin", "fixed")), list(params.get("magnitude") or [])
+
+
+def _estimate(readouts: dict, x: np.ndarray, t: float, origin0: np.ndarray, t0: float,
+              origin: str = "fixed", magnitude: tuple[str, ...] | list[str] = ()
               ) -> tuple[RigidEstimate, np.ndarray | None, np.ndarray | None]:
-    est = estimate_from_readouts(readouts, OMEGA, TRANS, TRANS_FINE, rho=x - origin0)
+    centre = None
+    if origin == "centroid":
+        good = x[np.all(np.isfinite(x), axis=1)]
+        centre = good.mean(axis=0) if len(good) else np.zeros(3)
+    est = estimate_from_readouts(readouts, OMEGA, TRANS, TRANS_FINE, rho=x - origin0,
+                                 magnitude=magnitude, origin=centre, origin0=origin0)
     if est.Omega is None:
         return est, None, None
     v_b = advanced_translation(est.v_T, est.Omega, t, t0)
@@ -85,7 +112,7 @@ def snapshot(sim, k: int) -> Frame:
     --------
     >>> import netsim
     >>> sim = netsim.load("configs/experiment1.yaml", ["stimulus.n_frames=3"])
-    >>> sim.step(18)
+    >>> sim.step(21)
     >>> f = snapshot(sim, 2)
     >>> f.index, f.estimate.omega is not None, round(float(np.linalg.norm(f.x_b)), 3) > 0
     (2, True, True)
@@ -94,17 +121,22 @@ def snapshot(sim, k: int) -> Frame:
     readouts = {n: r.read() for n, r in sim.model.readouts.items()}
     t = float(sim.stimulus.meta.get("dt", 1.0)) * k
     x = sim.stimulus.positions[k]
-    est, v_b, x_b = _estimate(readouts, x, t, origin0, t0)
+    est, v_b, x_b = _estimate(readouts, x, t, origin0, t0, *voting(sim.model))
     vf = mf = None
     if all(readouts.get(f"T{c}_frames_star") is not None
            and readouts[f"T{c}_frames_star"].found for c in "xyz"):
         vals = np.array([readouts[f"T{c}_frames_star"].best for c in "xyz"])
         mf, vf = vals[:, 0], vals[:, 1]
+        spin = magnitude_from_readouts(readouts, voting(sim.model)[1])
+        if spin is not None:  # the first axis is |Omega| / M*
+            mf = mf * spin
     pops = sim.model.populations
     members = pops["members"].state[pops["members"].index["potential"]].copy() \
         if "members" in pops else None
     spaces = {s: pops[s].state[pops[s].index["output"]].copy() for s in SPACES if s in pops}
-    return Frame(k, t, spaces, members, est, v_b, x_b, vf, mf)
+    frames_origin = str(sim.model.links["Tx_frames_votes"].params.get("origin", "advanced")) \
+        if "Tx_frames_votes" in sim.model.links else "advanced"
+    return Frame(k, t, spaces, members, est, v_b, x_b, vf, mf, frames_origin)
 
 
 def estimate_dict(frame: Frame) -> dict:
@@ -113,7 +145,9 @@ def estimate_dict(frame: Frame) -> dict:
     Keys: ``omega`` (the unit axis, sign resolved), ``omega_angles_deg`` (its azimuth in
     the x-y plane and elevation from it), ``magnitude`` (|Omega|, rad per frame) and
     ``rotation_deg_per_frame``, ``Omega``, ``x_b`` (the origin advanced by (4.2), length
-    units) and ``v_b`` (the translation there, length units per frame), the screw axis
+    units) and ``v_b`` (the translation there, length units per frame), ``origin`` and
+    ``v_origin`` (the point the (|Omega|, v_Tk) spaces voted about, the records'
+    centroid, and the velocity found there), the screw axis
     (``screw_point``, ``screw_translation``), ``members`` (the record indices recursive
     filtering keeps) and ``n_members``; ``found`` says how far the network got.
 
@@ -121,7 +155,7 @@ def estimate_dict(frame: Frame) -> dict:
     --------
     >>> import netsim
     >>> sim = netsim.load("configs/experiment1.yaml", ["stimulus.n_frames=3"])
-    >>> sim.step(18)
+    >>> sim.step(21)
     >>> e = estimate_dict(snapshot(sim, 2))
     >>> e["found"], round(e["rotation_deg_per_frame"], 2), e["n_members"]
     ('motion', 4.05, 200)
@@ -140,6 +174,8 @@ def estimate_dict(frame: Frame) -> dict:
                    Omega=est.Omega.tolist(), x_b=frame.x_b.tolist(), v_b=frame.v_b.tolist(),
                    screw_point=screw.point.tolist(),
                    screw_translation=float(screw.translation))
+        if est.origin is not None:
+            out.update(origin=est.origin.tolist(), v_origin=est.v_origin.tolist())
     if frame.members is not None:
         kept = np.flatnonzero(frame.members > 0.5)
         out["n_members"] = int(kept.size)
@@ -177,7 +213,7 @@ def motion_errors(frame: Frame, stimulus) -> dict:
     --------
     >>> import netsim
     >>> sim = netsim.load("configs/experiment1.yaml", ["stimulus.n_frames=3"])
-    >>> sim.step(18)
+    >>> sim.step(21)
     >>> err = motion_errors(snapshot(sim, 2), sim.stimulus)
     >>> err["sign_ok"], round(float(err["omega_deg"]), 3), float(err["precision"])
     (True, 0.044, 1.0)
@@ -219,7 +255,11 @@ def motion_errors(frame: Frame, stimulus) -> dict:
                        "screw_point": screw.point.tolist(),
                        "screw_translation": float(screw.translation)}
     if frame.v_b_frames is not None:
-        out["v_T_frames_rel"] = float(np.linalg.norm(frame.v_b_frames - t_vb) / rms)
+        # The nine-frame spaces' origin: on the screw axis (their v_T the slide along it),
+        # or advanced by (4.2) (v_T = v_b).
+        v_frames = true_screw.translation * W / np.linalg.norm(W) \
+            if frame.frames_origin == "screw" else t_vb
+        out["v_T_frames_rel"] = float(np.linalg.norm(frame.v_b_frames - v_frames) / rms)
         out["magnitude_frames_rel"] = float(
             np.mean(np.abs(frame.magnitude_frames)) / np.linalg.norm(W) - 1.0)
     if frame.members is not None and stimulus.labels is not None:
