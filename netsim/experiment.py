@@ -227,6 +227,9 @@ def simulator_for(exp: ExperimentSpec) -> Simulator:
         if inp["start"] + window > T:
             raise exp.error(("input", "fields"), f"the window needs {window} frames from "
                             f"frame {inp['start']} but the stimulus has {T}")
+        if inp.get("depth_fields"):
+            frames, fields, stacked = _with_depth(exp, seq, frames, fields, stacked,
+                                                  tuple(inp["depth_fields"]))
         inputs = InputSchedule(frames, pop.name, fields, inp["every"], inp["start"],
                                stacked=stacked)
     try:
@@ -244,6 +247,25 @@ def simulator_for(exp: ExperimentSpec) -> Simulator:
     sim.experiment = exp
     sim.stimulus = seq
     return sim
+
+
+def _with_depth(exp: ExperimentSpec, seq, frames: np.ndarray, fields: tuple[str, ...],
+                stacked: bool, depth_fields: tuple[str, ...]):
+    """Frames and depth of each window as one stacked record per window start:
+    ``(T - w + 1, 2 w, H, W)`` into ``fields + depth_fields`` (``input.depth_fields``)."""
+    if stacked:
+        raise exp.error(("input", "depth_fields"), "depth goes with a window of frames "
+                        "(input.source: frames), not with flow or tracks")
+    if getattr(seq, "depth", None) is None:
+        raise exp.error(("input", "depth_fields"), f"stimulus '{seq.name}' has no depth")
+    w = len(fields)
+    if len(depth_fields) != w:
+        raise exp.error(("input", "depth_fields"), f"{len(depth_fields)} depth fields for a "
+                        f"window of {w} frames; give as many as input.fields")
+    depth = seq.depth.astype(frames.dtype, copy=False)
+    n = frames.shape[0] - w + 1
+    both = np.stack([np.concatenate([frames[t:t + w], depth[t:t + w]]) for t in range(n)])
+    return both, fields + depth_fields, True
 
 
 def sized_experiment(exp: ExperimentSpec) -> ExperimentSpec:

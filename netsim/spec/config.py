@@ -86,6 +86,12 @@ CONFIG = Obj(
                                  doc="frames: the stimulus images, a window of consecutive "
                                      "frames; flow: its true flow, (u, v) of one frame pair "
                                      "into the two fields named (e.g. [u, v])."),
+                "depth_fields": List(Scalar("str"), default=None, nullable=True, min_items=1,
+                                     doc="Fields of the same population that receive the "
+                                         "stimulus's depth maps of the same window (as many "
+                                         "as fields; source: frames, a stimulus with "
+                                         "depth): frames and depth given together, as the "
+                                         "paper assumes (networks/combined.yaml)."),
             },
             default=None, nullable=True, doc="How the stimulus frames feed the network.",
         ),
@@ -396,6 +402,7 @@ def _check_references(cfg: dict, net: NetworkSpec, ctx: Context) -> None:
     if cfg["input"] is not None:
         p = pop(("input", "population"), cfg["input"]["population"])
         fields(("input", "fields"), p, cfg["input"]["fields"])
+        fields(("input", "depth_fields"), p, cfg["input"]["depth_fields"])
         if p.unit is not None:
             raise ctx.error(("input", "population"), f"population '{p.name}' has a unit "
                             f"function; input frames must go to a population without one")

@@ -4,4 +4,4 @@ Add your own with :func:`netsim.registry.unit_function` (see its example) and na
 a network file as ``unit: {function: my_name, ...params}``.
 """
 
-from netsim.builder.units import accumulator, basic, horn_schunck, rigid  # noqa: F401
+from netsim.builder.units import accumulator, basic, horn_schunck, rigid, sampling  # noqa: F401

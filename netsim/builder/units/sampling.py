@@ -1,0 +1,244 @@
+"""Unit functions of the combined flow-and-motion network (``networks/combined.yaml``).
+
+- ``sample_displaced``: a retinotopic field sampled at displaced positions, bilinearly
+  (:func:`scipy.ndimage.map_coordinates`): the paper's point-following
+  ``v2 = v(x + v1 dt, t + dt)`` (text after (4.4)) done by units, not by Python after
+  the run.
+- ``point_accelerations``: a1 = (v2 - v1) / dt, a2 = (v3 - v2) / dt (4.3) from three
+  velocity sites of one followed point.
+- ``open_until_marked``: marks that let everything through until some unit is marked
+  (a gate for masks whose marks come from an estimate that does not exist yet).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import ndimage
+
+from netsim.errors import NetsimError
+from netsim.registry import unit_function
+from netsim.spec.schema import Scalar
+
+
+def sample_at(values: np.ndarray, d_col: np.ndarray, d_row: np.ndarray, order: int = 1
+              ) -> tuple[np.ndarray, np.ndarray]:
+    """``values`` ``(n, H, W)`` sampled at ``(row + d_row, col + d_col)`` of every pixel,
+    and whether that position lies inside the image (1.0) or not (0.0).
+
+    Outside positions take the nearest edge value (``mode='nearest'``).
+
+    Examples
+    --------
+    A ramp 10 * col sampled half a pixel to the right: 10 * col + 5, except in the last
+    column, whose displaced position is outside:
+
+    >>> ramp = 10.0 * np.indices((2, 4))[1][None]
+    >>> got, inside = sample_at(ramp, np.full((2, 4), 0.5), np.zeros((2, 4)))
+    >>> got[0, 0].tolist(), inside[0].tolist()
+    ([5.0, 15.0, 25.0, 30.0], [1.0, 1.0, 1.0, 0.0])
+    """
+    H, W = values.shape[-2:]
+    rows, cols = np.indices((H, W), dtype=float)
+    rows = rows + d_row
+    cols = cols + d_col
+    inside = ((rows >= 0) & (rows <= H - 1) & (cols >= 0) & (cols <= W - 1)
+              & np.isfinite(rows) & np.isfinite(cols))
+    rows = np.where(np.isfinite(rows), rows, 0.0)
+    cols = np.where(np.isfinite(cols), cols, 0.0)
+    out = np.stack([ndimage.map_coordinates(np.asarray(v, float), [rows, cols], order=order,
+                                            mode="nearest") for v in values])
+    return out, inside.astype(float)
+
+
+@unit_function(
+    "sample_displaced",
+    sites=("at", "field"),
+    site_fields={"at": ("u (columns)", "v (rows)")},
+    params={
+        "order": Scalar("int", default=1, minimum=0, maximum=5,
+                        doc="Spline order of the sampling (1: bilinear)."),
+        "scale": Scalar("float", default=1.0,
+                        doc="The displacement is scale * (u, v) pixels (dt in frames)."),
+    },
+    stateless=True,
+    pure=True,
+)
+def sample_displaced(ctx):
+    """A retinotopic field read at displaced positions: the point-following of (4.3).
+
+    The ``at`` site holds a displacement (u, v) in pixels (columns, rows) at every unit,
+    e.g. the optic flow of the previous frame pair (or a sum of two such links: the
+    point's position after two frames); the ``field`` site the values to sample.  The
+    population's first fields take the ``field`` site's values at ``x + scale (u, v)``,
+    bilinear (``order``: 1) via :func:`scipy.ndimage.map_coordinates`; a field named
+    ``inside`` is 1 where that position is inside the image, else 0, and a field named
+    ``confidence`` is set to 0 there.
+
+    Example network: ``networks/combined.yaml`` (``v2 = v(x + v1 dt, t + dt)``).
+
+    Examples
+    --------
+    The field 10 * col + row read where a flow of (0.5, 1) px carries each pixel:
+
+    >>> from netsim.builder.builder import build
+    >>> from netsim.simulate.simulator import Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "s", "retina": [3, 4], "populations": {
+    ...     "flow": {"kind": "retinotopic", "fields": ["u", "v"]},
+    ...     "val": {"kind": "retinotopic", "fields": ["a"]},
+    ...     "moved": {"kind": "retinotopic", "fields": ["a", "inside"],
+    ...               "unit": {"function": "sample_displaced"},
+    ...               "sites": {"at": {}, "field": {}}}},
+    ...     "links": {
+    ...         "d": {"kind": "one_to_one", "from": "flow", "fields": ["u", "v"],
+    ...               "to": "moved.at"},
+    ...         "f": {"kind": "one_to_one", "from": "val", "fields": ["a"],
+    ...               "to": "moved.field"}}}))
+    >>> r, c = np.indices((3, 4))
+    >>> model.populations["val"].state[0] = 10.0 * c + r
+    >>> model.populations["flow"].state[:] = [[[0.5]], [[1.0]]]
+    >>> sim = Simulator(model)
+    >>> sim.step()
+    >>> sim["moved"].field("a")[0].tolist(), sim["moved"].field("inside")[2].tolist()
+    ([6.0, 16.0, 26.0, 31.0], [0.0, 0.0, 0.0, 0.0])
+    """
+    at = ctx.site("at")
+    values = ctx.site("field")
+    fields = ctx.pop.fields
+    n = len(fields) - (1 if "inside" in fields else 0)
+    if values.shape[0] < n or at.shape[0] < 2:
+        raise NetsimError(f"sample_displaced: population '{ctx.pop.name}' has {n} fields to "
+                          f"fill but its field site reads {values.shape[0]} (and 'at' needs "
+                          f"two: u, v; found {at.shape[0]})",
+                          key=f"populations.{ctx.pop.name}.sites")
+    s = float(ctx.params["scale"])
+    got, inside = sample_at(values[:n], s * at[0], s * at[1], int(ctx.params["order"]))
+    if "confidence" in fields:  # a position outside the image has no record
+        got[[f for f in fields if f != "inside"].index("confidence")] *= inside
+    k = 0
+    for i, name in enumerate(fields):
+        if name == "inside":
+            ctx.out[i] = inside
+        else:
+            ctx.out[i] = got[k]
+            k += 1
+
+
+POINT_ACCEL_FIELDS = ("a1x", "a1y", "a1z", "a2x", "a2y", "a2z", "valid")
+
+
+@unit_function(
+    "point_accelerations",
+    fields=POINT_ACCEL_FIELDS,
+    sites=("v1", "v2", "v3"),
+    site_fields={s: ("vx", "vy", "vz", "confidence") for s in ("v1", "v2", "v3")},
+    params={
+        "dt": Scalar("float", default=1.0, exclusive_minimum=0.0, doc="Frame interval."),
+        "min_confidence": Scalar("float", default=0.999,
+                                 doc="valid = 1 only where every velocity site's fourth "
+                                     "field (a confidence, or inside) is at least this."),
+    },
+    stateless=True,
+    pure=True,
+)
+def point_accelerations(ctx):
+    """a1 = (v2 - v1) / dt, a2 = (v3 - v2) / dt of one point followed through three frames
+    (4.3); the sites hold its velocity at x, at x + v1 dt and at x + v1 dt + v2 dt.
+
+    Each site reads (vx, vy, vz, c), c a confidence (flow3d's) or ``inside``
+    (sample_displaced's): ``valid`` is 1 where all three c are at least
+    ``min_confidence`` (and the accelerations finite), else 0, and the accelerations are
+    0 there.
+
+    Example network: ``networks/combined.yaml``.
+
+    Examples
+    --------
+    >>> from netsim.builder.builder import build
+    >>> from netsim.simulate.simulator import Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> pops = {f"p{k}": {"kind": "retinotopic", "fields": ["vx", "vy", "vz", "c"]}
+    ...         for k in (1, 2, 3)}
+    >>> pops["acc"] = {"kind": "retinotopic", "fields": list(POINT_ACCEL_FIELDS),
+    ...                "unit": {"function": "point_accelerations", "dt": 0.5},
+    ...                "sites": {"v1": {}, "v2": {}, "v3": {}}}
+    >>> links = {f"l{k}": {"kind": "one_to_one", "from": f"p{k}", "to": f"acc.v{k}",
+    ...                    "fields": ["vx", "vy", "vz", "c"]}
+    ...          for k in (1, 2, 3)}
+    >>> model = build(network_from_data({"name": "a", "retina": [1, 2],
+    ...                                  "populations": pops, "links": links}))
+    >>> for k, vx in ((1, 0.0), (2, 1.0), (3, 3.0)):
+    ...     model.populations[f"p{k}"].state[0] = vx
+    ...     model.populations[f"p{k}"].state[3] = [1.0, 0.0]  # the second unit: no confidence
+    >>> sim = Simulator(model)
+    >>> sim.step()
+    >>> [sim["acc"].field(f)[0].tolist() for f in ("a1x", "a2x", "valid")]
+    [[2.0, 0.0], [4.0, 0.0], [1.0, 0.0]]
+    """
+    dt = float(ctx.params["dt"])
+    v = [ctx.site(s) for s in ("v1", "v2", "v3")]
+    ok = np.ones(ctx.pop.shape, bool)
+    for s in v:
+        ok &= s[3] >= ctx.params["min_confidence"]
+    a1 = (v[1][:3] - v[0][:3]) / dt
+    a2 = (v[2][:3] - v[1][:3]) / dt
+    ok &= np.all(np.isfinite(a1), axis=0) & np.all(np.isfinite(a2), axis=0)
+    for k, c in enumerate("xyz"):
+        ctx.out[ctx.index(f"a1{c}")] = np.where(ok, a1[k], 0.0)
+        ctx.out[ctx.index(f"a2{c}")] = np.where(ok, a2[k], 0.0)
+    ctx.out[ctx.index("valid")] = ok
+    for i, name in enumerate(ctx.pop.fields):
+        if name not in POINT_ACCEL_FIELDS:
+            ctx.out[i] = ctx.prev[i]
+
+
+@unit_function(
+    "open_until_marked",
+    fields=("output",),
+    sites=("marks",),
+    params={
+        "threshold": Scalar("float", default=0.5, doc="A unit is marked at >= threshold."),
+        "enabled": Scalar("bool", default=True,
+                          doc="false: the output is 1 everywhere (the gate held open)."),
+    },
+    stateless=True,
+    pure=True,
+)
+def open_until_marked(ctx):
+    """A gate for masks fed by an estimate: output 1 everywhere while no unit of the
+    ``marks`` site is marked, then 1 exactly at the marked units.
+
+    A mask that lets only the records consistent with the found motion vote would
+    silence every record before the first estimate exists; behind this gate they all
+    vote until then.  ``enabled: false`` holds it open (a feedback switch).
+
+    Examples
+    --------
+    Marks [0, 0, 0], then [0, 1, 0] (one input frame per step):
+
+    >>> from netsim.builder.builder import build
+    >>> from netsim.simulate.simulator import InputSchedule, Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "g", "retina": [1, 3], "populations": {
+    ...     "m": {"kind": "retinotopic", "fields": ["output"]},
+    ...     "g": {"kind": "retinotopic", "fields": ["output"],
+    ...           "unit": {"function": "open_until_marked"}, "sites": {"marks": {}}}},
+    ...     "links": {"l": {"kind": "one_to_one", "from": "m", "to": "g.marks"}}}))
+    >>> frames = np.array([[[0.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]]])
+    >>> sim = Simulator(model, inputs=InputSchedule(frames, "m", ("output",), every=1))
+    >>> sim.step()
+    >>> sim["g"].output.tolist()
+    [[1.0, 1.0, 1.0]]
+    >>> sim.step()
+    >>> sim["g"].output.tolist()
+    [[0.0, 1.0, 0.0]]
+    """
+    marks = ctx.site("marks")[0] >= ctx.params["threshold"]
+    out = ctx.out[ctx.index("output")]
+    if not ctx.params["enabled"] or not marks.any():
+        out[...] = 1.0
+    else:
+        out[...] = marks
+    for i, name in enumerate(ctx.pop.fields):
+        if name != "output":
+            ctx.out[i] = ctx.prev[i]
