@@ -19,15 +19,17 @@
 # origin (4.2)); members holds, one bin per pixel of flow0 in C order, the records that
 # satisfy (4.6) for the readouts' estimate (rigid_membership).
 #
-# Feedback: the gate population (open_until_marked) passes the members on, or 1 for every
-# record while no record is a member.  Its marks cut the smoothing links of all three flow
+# Feedback: the gate population (open_until_marked) passes the members on or, while no
+# record is a member, marks the records that move (speed >= prior_threshold: a static
+# background has no rotation to find).  Its marks cut the smoothing links of all three flow
 # populations between a member and a non-member (rule same: Figure 5's deleted links; the
 # bodies move 1-2 px per frame, flow1 and flow2 are cut with frame 0's marks) and let only
 # the members vote in the omega and (|Omega|, v_Tk) spaces.
 # The feedback switch: populations.gate.unit.enabled = false holds the gate open (every
 # link and every vote enabled), the network otherwise unchanged.
 # Sizes: members has one bin per pixel (128 x 128 here); for another image size set
-# populations.members.axis.bins and .range (and gate's) to H * W and [0, H * W - 1].
+# populations.members.axis.bins and .range to H * W and [0, H * W - 1]
+# (netsim.paper.combined.size_overrides).
 name: combined
 description: Frames and depth to flow, 3-d flow, rigid motion and recursive filtering, with feedback.
 retina: input
@@ -107,13 +109,18 @@ populations:
     axis: {name: record, range: [0, 16383], bins: 16384}
     unit: {function: accumulator, mode: replace, normalise: false}
     sites: *votes
-  gate:
-    kind: value
-    doc: The marks the masks read - the members, or every record while there are none; the feedback switch.
-    axis: {name: record, range: [0, 16383], bins: 16384}
+  speed:
+    kind: retinotopic
+    doc: "The speed of the records of frame pair 0 (length per frame): the gate's prior."
     fields: [output]
-    unit: {function: open_until_marked, enabled: true}
-    sites: {marks: {function: sum}}
+    unit: {function: norm}
+    sites: {input: {function: sum}}
+  gate:
+    kind: retinotopic
+    doc: "The masks' marks: output, who votes (the members, or the moving records while they are too few); marks, the members (the smoothing cut); the feedback switch."
+    fields: [output, marks]
+    unit: {function: open_until_marked, prior_threshold: 0.03, min_marks: 0.5, enabled: true}
+    sites: {marks: {function: sum}, prior: {function: sum}}
 links:
   frames0: {kind: one_to_one, from: image, fields: [f0, f1], to: gradient0.frames}
   frames1: {kind: one_to_one, from: image, fields: [f1, f2], to: gradient1.frames}
@@ -173,7 +180,9 @@ links:
     weight: confidence
     delta: 0.5
     params: {omega: [omega_star], translation: [Tx_star, Ty_star, Tz_star], origin0: *origin0, tolerance: 0.25}
-  gate_in: {kind: one_to_one, from: members, to: gate.marks}
-  cut<k>: {foreach: *k012, kind: mask, from: gate, to: avg<k>, rule: same}
+  speed_in: {kind: one_to_one, from: rec0, fields: [vx, vy, vz], to: speed.input}
+  gate_in: {kind: one_to_one, from: members, to: gate.marks}   # bin i to pixel divmod(i, W)
+  gate_prior: {kind: one_to_one, from: speed, to: gate.prior}
+  cut<k>: {foreach: *k012, kind: mask, from: gate, field: marks, to: avg<k>, rule: same}
   omega_mask: {kind: mask, from: gate, to: omega_votes}
   T<k>_mask: {foreach: *xyz, kind: mask, from: gate, to: T<k>_votes}

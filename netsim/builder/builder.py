@@ -119,7 +119,9 @@ def build(spec: NetworkSpec, retina: tuple[int, int] | None = None,
             continue
         src, tgt = pops[ls.source], pops[ls.target]
         cls = LINK_KINDS[ls.kind].cls
-        if ls.kind in ("one_to_one", "stencil") and src.shape != tgt.shape:
+        c_order = ls.kind == "one_to_one" and "value" in (src.kind, tgt.kind) and \
+            src.size == tgt.size  # one bin per record to a unit of another shape
+        if ls.kind in ("one_to_one", "stencil") and src.shape != tgt.shape and not c_order:
             raise _located(NetsimError(f"shape mismatch: '{src.name}' has shape "
                                        f"{list(src.shape)} but '{tgt.name}' has shape "
                                        f"{list(tgt.shape)}"), spec, ("links", name))

@@ -1,4 +1,5 @@
-"""``one_to_one``: unit i of the source to unit i of the target (same shape)."""
+"""``one_to_one``: unit i of the source to unit i of the target (same shape, or the same
+number of units when one side is a one-axis value population: unit i in C order)."""
 
 from __future__ import annotations
 
@@ -20,7 +21,10 @@ class OneToOneLinks(LinkFamily):
 
     A ``mask`` sets one enabled bit per source unit: a disabled unit sends nothing (its
     target sees the site function's identity: 0 for ``sum``, and a ``mean`` counts no
-    link there).
+    link there).  A value population (one bin per record) and a population of another
+    shape with as many units are linked in C order, as a mask's marks are
+    (:func:`netsim.builder.links.mask.marks_fit`): bin i of ``members`` to pixel
+    ``divmod(i, W)`` (``networks/combined.yaml``).
 
     Example (YAML)::
 
@@ -30,11 +34,29 @@ class OneToOneLinks(LinkFamily):
     @staticmethod
     def check_spec(spec, link, error):
         LinkFamily.check_fields(spec, link, error)
+        a, b = spec.populations[link.source], spec.populations[link.target]
+        if "value" in (a.kind, b.kind) and a.kind != b.kind:
+            return  # equal numbers of units, checked when built (retina: input)
         LinkFamily.same_shape(spec, link, error)
 
     def __init__(self, spec, source, target):
         super().__init__(spec, source, target)
         self.weight = float(spec.params.get("weight", 1.0))
+        self._reshape = None
+        if source.shape != target.shape:
+            from netsim.errors import NetsimError
+
+            if "value" not in (source.kind, target.kind) or source.size != target.size:
+                raise NetsimError(f"shape mismatch: '{source.name}' has shape "
+                                  f"{list(source.shape)} but '{target.name}' has shape "
+                                  f"{list(target.shape)}; one_to_one links need equal shapes "
+                                  f"(or as many units, one side a value population)",
+                                  key=f"links.{spec.name}")
+            self._reshape = (len(self.fields),) + tuple(target.shape)
+
+    def x(self):
+        x = self.source.state[self._rows]
+        return x if self._reshape is None else x.reshape(self._reshape)
 
     @property
     def n_links(self) -> int:
@@ -53,7 +75,8 @@ class OneToOneLinks(LinkFamily):
         return value
 
     def _masked(self, x, function, normalise):
-        on = self.enabled
+        on = self.enabled if self._reshape is None else \
+            self.enabled.reshape(self._reshape[1:])
         if function in ("sum", "mean"):
             value = np.where(on, self.weight * x, 0.0).astype(x.dtype)
             if function == "sum":
@@ -64,7 +87,11 @@ class OneToOneLinks(LinkFamily):
         return np.where(on, self.weight * x, IDENTITY[function]).astype(x.dtype)
 
     def incoming(self, index):
-        x = self.source.state[(self._rows,) + tuple(index)]
-        return [IncomingLink(self.name, self.site, self.source.name, tuple(index),
-                             self.weight, bool(self.enabled[tuple(index)]),
+        index = tuple(int(i) for i in index)
+        if self._reshape is not None:  # the source unit of the same C-order position
+            flat = np.ravel_multi_index(index, self.target.shape)
+            index = tuple(int(i) for i in np.unravel_index(flat, self.source.shape))
+        x = self.source.state[(self._rows,) + index]
+        return [IncomingLink(self.name, self.site, self.source.name, index,
+                             self.weight, bool(self.enabled[index]),
                              tuple(np.atleast_1d(x).tolist()), per_source=True)]

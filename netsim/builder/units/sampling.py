@@ -137,6 +137,10 @@ POINT_ACCEL_FIELDS = ("a1x", "a1y", "a1z", "a2x", "a2y", "a2z", "valid")
         "min_confidence": Scalar("float", default=0.999,
                                  doc="valid = 1 only where every velocity site's fourth "
                                      "field (a confidence, or inside) is at least this."),
+        "min_speed": Scalar("float", default=0.0, minimum=0.0,
+                            doc="valid = 0 where |v1| is below this (length per frame): a "
+                                "static background has no rotation to find, and its "
+                                "accelerations are the flow's noise."),
     },
     stateless=True,
     pure=True,
@@ -148,7 +152,7 @@ def point_accelerations(ctx):
     Each site reads (vx, vy, vz, c), c a confidence (flow3d's) or ``inside``
     (sample_displaced's): ``valid`` is 1 where all three c are at least
     ``min_confidence`` (and the accelerations finite), else 0, and the accelerations are
-    0 there.
+    0 there; ``min_speed`` also leaves out points slower than it.
 
     Example network: ``networks/combined.yaml``.
 
@@ -183,6 +187,8 @@ def point_accelerations(ctx):
     a1 = (v[1][:3] - v[0][:3]) / dt
     a2 = (v[2][:3] - v[1][:3]) / dt
     ok &= np.all(np.isfinite(a1), axis=0) & np.all(np.isfinite(a2), axis=0)
+    if ctx.params["min_speed"] > 0:
+        ok &= np.sqrt(np.sum(v[0][:3] ** 2, axis=0)) >= ctx.params["min_speed"]
     for k, c in enumerate("xyz"):
         ctx.out[ctx.index(f"a1{c}")] = np.where(ok, a1[k], 0.0)
         ctx.out[ctx.index(f"a2{c}")] = np.where(ok, a2[k], 0.0)
@@ -195,50 +201,79 @@ def point_accelerations(ctx):
 @unit_function(
     "open_until_marked",
     fields=("output",),
-    sites=("marks",),
+    sites=("marks", "prior"),
     params={
         "threshold": Scalar("float", default=0.5, doc="A unit is marked at >= threshold."),
+        "prior_threshold": Scalar("float", default=0.0,
+                                  doc="While nothing is marked, a unit is open where its "
+                                      "prior site is >= this (no prior site: everywhere)."),
+        "min_marks": Scalar("float", default=0.0, minimum=0.0, maximum=1.0,
+                            doc="The marks count only when at least this fraction of the "
+                                "units the prior admits is marked (0: any mark)."),
         "enabled": Scalar("bool", default=True,
-                          doc="false: the output is 1 everywhere (the gate held open)."),
+                          doc="false: the output is 1 everywhere (the gate held open; the "
+                              "feedback switch of networks/combined.yaml)."),
     },
     stateless=True,
     pure=True,
 )
 def open_until_marked(ctx):
-    """A gate for masks fed by an estimate: output 1 everywhere while no unit of the
-    ``marks`` site is marked, then 1 exactly at the marked units.
+    """A gate for masks fed by an estimate: while no unit of the ``marks`` site is
+    marked, output 1 where the optional ``prior`` site is at least ``prior_threshold``
+    (everywhere without a prior), then 1 exactly at the marked units (once they are at
+    least ``min_marks`` of the units the prior admits).
 
     A mask that lets only the records consistent with the found motion vote would
-    silence every record before the first estimate exists; behind this gate they all
-    vote until then.  ``enabled: false`` holds it open (a feedback switch).
+    silence every record before the first estimate exists; behind this gate the records
+    the prior admits (e.g. those that move: a ``norm`` of their velocity) vote until
+    then.  A field named ``marks`` holds the marks themselves (1 everywhere when not
+    enabled): what a stencil mask with ``rule: same`` reads to cut links between marked
+    and unmarked units, or none.  ``enabled: false`` holds the gate open everywhere (a
+    feedback switch).
 
     Examples
     --------
-    Marks [0, 0, 0], then [0, 1, 0] (one input frame per step):
+    Marks [0, 0, 0], then [0, 1, 0] (one input frame per step), a prior [1, 1, 0]:
 
     >>> from netsim.builder.builder import build
     >>> from netsim.simulate.simulator import InputSchedule, Simulator
     >>> from netsim.spec.network import network_from_data
     >>> model = build(network_from_data({"name": "g", "retina": [1, 3], "populations": {
-    ...     "m": {"kind": "retinotopic", "fields": ["output"]},
+    ...     "m": {"kind": "retinotopic", "fields": ["output", "prior"]},
     ...     "g": {"kind": "retinotopic", "fields": ["output"],
-    ...           "unit": {"function": "open_until_marked"}, "sites": {"marks": {}}}},
-    ...     "links": {"l": {"kind": "one_to_one", "from": "m", "to": "g.marks"}}}))
-    >>> frames = np.array([[[0.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]]])
-    >>> sim = Simulator(model, inputs=InputSchedule(frames, "m", ("output",), every=1))
+    ...           "unit": {"function": "open_until_marked", "prior_threshold": 0.5},
+    ...           "sites": {"marks": {}, "prior": {}}}},
+    ...     "links": {"l": {"kind": "one_to_one", "from": "m", "to": "g.marks"},
+    ...               "p": {"kind": "one_to_one", "from": "m", "fields": ["prior"],
+    ...                     "to": "g.prior"}}}))
+    >>> frames = np.array([[[[0.0, 0.0, 0.0]], [[1.0, 1.0, 0.0]]],
+    ...                    [[[0.0, 1.0, 0.0]], [[1.0, 1.0, 0.0]]]])
+    >>> sim = Simulator(model, inputs=InputSchedule(frames, "m", ("output", "prior"),
+    ...                                             every=1, stacked=True))
     >>> sim.step()
     >>> sim["g"].output.tolist()
-    [[1.0, 1.0, 1.0]]
+    [[1.0, 1.0, 0.0]]
     >>> sim.step()
     >>> sim["g"].output.tolist()
     [[0.0, 1.0, 0.0]]
     """
-    marks = ctx.site("marks")[0] >= ctx.params["threshold"]
+    p = ctx.params
+    marks = ctx.site("marks")[0] >= p["threshold"]
     out = ctx.out[ctx.index("output")]
-    if not ctx.params["enabled"] or not marks.any():
+    prior = None
+    if "prior" in ctx.pop.sites and ctx.pop.sites["prior"].links:
+        prior = ctx.site("prior")[0] >= p["prior_threshold"]
+    admitted = prior.sum() if prior is not None else marks.size
+    if not p["enabled"]:
         out[...] = 1.0
-    else:
+    elif marks.any() and marks.sum() >= p["min_marks"] * admitted:
         out[...] = marks
+    elif prior is not None:
+        out[...] = prior
+    else:
+        out[...] = 1.0
+    if "marks" in ctx.pop.index:  # the marks themselves, for a smoothing cut
+        ctx.out[ctx.index("marks")] = marks if p["enabled"] else 1.0
     for i, name in enumerate(ctx.pop.fields):
-        if name != "output":
+        if name not in ("output", "marks"):
             ctx.out[i] = ctx.prev[i]

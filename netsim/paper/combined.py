@@ -1,0 +1,257 @@
+"""Measurements of the combined flow-and-motion network (``networks/combined.yaml``).
+
+The network computes everything itself; this module only reads its state and compares it
+with the scene's truth (:mod:`netsim.stimuli.scenes3d`):
+
+- the endpoint error of ``flow0`` (frames 0-1) in a band of ``width`` px around the true
+  motion boundaries (label changes) and in the interior (everything else, away from the
+  image border), :func:`flow_errors`;
+- the rigid estimate the readouts hold, and its errors against body 1: the axis in
+  degrees, |Omega| relative, v_T (the velocity at the origin ``origin0``) relative to the
+  body's RMS point speed, :func:`motion_errors`;
+- the smoothing links the masks deleted (:func:`deleted_links`);
+- the same run with the feedback switch off (``populations.gate.unit.enabled=false``),
+  :func:`compare_feedback`, and with the masks' marks fixed to the true labels
+  (:func:`oracle_cut`): what recursive filtering could give at best on that scene.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy import ndimage
+
+import netsim
+from netsim.relations.rigid import estimate_from_readouts
+
+__all__ = ["boundary_band", "compare_feedback", "deleted_links", "flow_errors", "motion_errors",
+           "oracle_cut", "run_curves", "size_overrides"]
+
+FEEDBACK_OFF = "populations.gate.unit.enabled=false"
+
+
+def boundary_band(labels: np.ndarray, width: int = 3) -> np.ndarray:
+    """The ``width`` px on each side of a true motion boundary: pixels at chessboard
+    distance < ``width`` from a pixel whose label differs from a 4-neighbour's.
+
+    Examples
+    --------
+    >>> lab = np.zeros((1, 10), int)
+    >>> lab[0, 5:] = 1
+    >>> boundary_band(lab, 1).astype(int).tolist()
+    [[0, 0, 0, 0, 1, 1, 0, 0, 0, 0]]
+    >>> boundary_band(lab, 3).astype(int).tolist()
+    [[0, 0, 1, 1, 1, 1, 1, 1, 0, 0]]
+    """
+    labels = np.asarray(labels)
+    edge = np.zeros(labels.shape, bool)
+    for axis in range(labels.ndim):
+        d = np.diff(labels, axis=axis) != 0
+        lo = [slice(None)] * labels.ndim
+        hi = [slice(None)] * labels.ndim
+        lo[axis], hi[axis] = slice(0, -1), slice(1, None)
+        edge[tuple(lo)] |= d
+        edge[tuple(hi)] |= d
+    if width <= 1:
+        return edge
+    return ndimage.binary_dilation(edge, structure=np.ones((3,) * labels.ndim, bool),
+                                   iterations=width - 1)
+
+
+def flow_errors(sim, *, width: int = 3, border: int = 5, population: str = "flow0",
+                frame: int = 0) -> dict:
+    """Mean endpoint error (px) of ``population``'s (u, v) against the scene's true flow
+    of ``frame``, in the boundary band (:func:`boundary_band`) and in the interior (the
+    rest), both ``border`` px away from the image edge.
+
+    Examples
+    --------
+    >>> sim = netsim.load("configs/combined_one_body.yaml",
+    ...                   SMALL)
+    >>> e = flow_errors(sim)  # step 0: flow 0, the error is the true speed
+    >>> e["band"] > 0 and e["interior"] >= 0, e["n_band"] > 0
+    (True, True)
+    """
+    seq = sim.stimulus
+    labels = seq.meta["labels"][frame]
+    band = boundary_band(labels, width)
+    inner = np.zeros(labels.shape, bool)
+    inner[border:labels.shape[0] - border, border:labels.shape[1] - border] = True
+    u, v = sim[population].field("u"), sim[population].field("v")
+    err = np.hypot(u - seq.flow[frame, ..., 0], v - seq.flow[frame, ..., 1])
+    b, i = band & inner, ~band & inner
+    return {"band": float(err[b].mean()), "interior": float(err[i].mean()),
+            "n_band": int(b.sum()), "n_interior": int(i.sum())}
+
+
+def deleted_links(sim, family: str = "avg0") -> int:
+    """Number of existing links of stencil ``family`` whose enabled bit is off.
+
+    Examples
+    --------
+    >>> sim = netsim.load("configs/combined_one_body.yaml",
+    ...                   SMALL)
+    >>> deleted_links(sim)
+    0
+    """
+    fam = sim.model.links[family]
+    return int((fam.exists & ~fam.enabled).sum())
+
+
+def _estimate(sim):
+    ro = {n: r.read() for n, r in sim.model.readouts.items()}
+    rec = sim.model.populations["rec0"]
+    x = np.stack([rec.state[rec.index[c]].ravel() for c in "xyz"], -1)
+    ok = rec.state[rec.index["confidence"]].ravel() > 0
+    return estimate_from_readouts(ro, ["omega_star"], ["Tx_star", "Ty_star", "Tz_star"],
+                                  rho=x[ok])
+
+
+def motion_errors(sim, body: int = 1) -> dict:
+    """The readouts' rigid estimate and its errors against body ``body`` of the scene.
+
+    ``axis_deg``: angle between the found and the true axis (sign resolved by the
+    estimate); ``magnitude_rel``: | |Omega| - |Omega_true| | / |Omega_true|; ``v_T_rel``:
+    |v_T - v_T_true| / (RMS speed of the body's true 3-d point velocities), v_T the
+    velocity at the origin ``origin0`` = (0, 0, 0) of the records of frame pair 0 (their
+    midpoint time, t = 1/2).  Missing parts of the estimate give NaN.
+
+    Examples
+    --------
+    >>> sim = netsim.load("configs/combined_one_body.yaml",
+    ...                   SMALL)
+    >>> e = motion_errors(sim)  # nothing voted yet
+    >>> e["found"], bool(np.isnan(e["axis_deg"]))
+    ('nothing', True)
+    """
+    truth = sim.stimulus.meta["bodies"][body - 1]
+    w = np.asarray(truth["omega"], float)
+    Om = np.asarray(truth["Omega"], float)
+    x_b = np.asarray(truth["x_b"], float)
+    x_mid = x_b[0] + 0.5 * (x_b[1] - x_b[0])
+    v_b = np.asarray(truth["v_T"], float)
+    v_T_true = v_b + np.cross(Om, -x_mid)
+    labels = sim.stimulus.meta["labels"][0] == body
+    rec = sim.model.populations["rec0"]
+    x = np.stack([rec.state[rec.index[c]][labels] for c in "xyz"], -1)
+    rms = float(np.sqrt(np.mean(np.sum((v_b + np.cross(Om, x - x_mid)) ** 2, axis=1)))) \
+        if len(x) else np.nan
+    est = _estimate(sim)
+    out = {"found": "nothing", "axis_deg": np.nan, "magnitude_rel": np.nan, "v_T_rel": np.nan,
+           "rotation_deg_per_frame": float(np.degrees(truth["Omega_norm"])),
+           "rms_point_speed": rms}
+    if est.omega is None:
+        return out
+    cos = abs(float(np.dot(np.asarray(est.omega_folded, float), w)))
+    out.update(found="axis", axis_deg=float(np.degrees(np.arccos(min(1.0, cos)))),
+               omega=np.asarray(est.omega, float).tolist())
+    if est.Omega is None:
+        return out
+    sign = np.sign(float(np.dot(est.omega, w))) or 1.0
+    mag = float(est.magnitude) * sign
+    out.update(found="motion", magnitude=abs(mag),
+               magnitude_rel=abs(abs(mag) - truth["Omega_norm"]) / truth["Omega_norm"],
+               v_T=np.asarray(est.v_T, float).tolist(),
+               v_T_rel=float(np.linalg.norm(np.asarray(est.v_T) - v_T_true) / rms))
+    return out
+
+
+def run_curves(config: str, steps: int, overrides: Sequence[str] = (), every: int = 10,
+               oracle: bool = False) -> dict:
+    """Run ``config`` for ``steps`` steps and record, every ``every`` steps (and at the
+    last): band and interior endpoint error, deleted links of ``avg0``, and the axis,
+    |Omega| and v_T errors (:func:`motion_errors`).  ``oracle``: the masks' marks fixed to
+    the true labels of body 1 (:func:`oracle_cut`).
+
+    Examples
+    --------
+    >>> c = run_curves("configs/combined_one_body.yaml", 4, SMALL, every=2)
+    >>> c["step"].tolist(), sorted(c)[:3]
+    ([2, 4], ['axis_deg', 'band', 'deleted'])
+    """
+    sim = netsim.load(config, list(overrides))
+    if oracle:
+        oracle_cut(sim)
+    rows = []
+    for s in range(1, steps + 1):
+        sim.step()
+        if s % every == 0 or s == steps:
+            f = flow_errors(sim)
+            m = motion_errors(sim)
+            rows.append((s, f["band"], f["interior"], deleted_links(sim), m["axis_deg"],
+                         m["magnitude_rel"], m["v_T_rel"]))
+    keys = ("step", "band", "interior", "deleted", "axis_deg", "magnitude_rel", "v_T_rel")
+    arr = np.array(rows, float)
+    out = {k: arr[:, i] for i, k in enumerate(keys)}
+    out["step"] = out["step"].astype(int)
+    out["deleted"] = out["deleted"].astype(int)
+    out["sim"] = sim
+    return out
+
+
+def oracle_cut(sim, body: int | None = None) -> None:
+    """Fix the marks the feedback masks read (the ``gate`` population) to the true labels
+    of frame 0 (``body``: that body only; None: every pixel of any body marked by its
+    label's parity, so that links between any two regions are cut) and apply the masks
+    now; the gate is never updated again.  What recursive filtering could give at best.
+
+    Examples
+    --------
+    >>> sim = netsim.load("configs/combined_one_body.yaml",
+    ...                   SMALL)
+    >>> oracle_cut(sim)
+    >>> deleted_links(sim) > 0
+    True
+    """
+    labels = sim.stimulus.meta["labels"][0]
+    gate = sim.model.populations["gate"]
+    marks = (labels == body) if body is not None else (labels > 0)
+    for f in ("output", "marks"):
+        gate.state[gate.index[f]] = marks
+        gate.next[gate.index[f]] = marks
+    gate.unit = None
+    for mask in sim.model.masks:
+        if mask.source is gate:
+            mask.apply()
+            sim._dirty.add(mask.family.target.name)
+
+
+def compare_feedback(config: str, steps: int, overrides: Sequence[str] = ()) -> dict:
+    """The same config with and without feedback at the same step count: flow errors
+    (:func:`flow_errors`), motion errors and deleted links of each, and the relative
+    changes ``band_change`` and ``interior_change`` (feedback / no feedback - 1).
+
+    Examples
+    --------
+    >>> r = compare_feedback("configs/combined_one_body.yaml", 2, SMALL)
+    >>> sorted(r)
+    ['band_change', 'feedback', 'interior_change', 'no_feedback']
+    """
+    out = {}
+    for key, extra in (("feedback", []), ("no_feedback", [FEEDBACK_OFF])):
+        sim = netsim.load(config, list(overrides) + extra)
+        sim.step(steps)
+        out[key] = dict(flow_errors(sim), deleted=deleted_links(sim), **motion_errors(sim))
+    out["band_change"] = out["feedback"]["band"] / out["no_feedback"]["band"] - 1.0
+    out["interior_change"] = out["feedback"]["interior"] / out["no_feedback"]["interior"] - 1.0
+    return out
+
+
+def size_overrides(height: int, width: int, focal_length: float) -> list[str]:
+    """``--set`` values that size ``networks/combined.yaml`` for an image of
+    ``height`` x ``width`` px and a focal length in px: one members bin per pixel, and the 3-d flow units' focal length.
+
+    Examples
+    --------
+    >>> size_overrides(32, 32, 32.0)[:2]
+    ['populations.members.axis.bins=1024', 'populations.members.axis.range=[0, 1023]']
+    """
+    n = int(height) * int(width)
+    out = [f"populations.members.axis.bins={n}", f"populations.members.axis.range=[0, {n - 1}]"]
+    out += [f"populations.rec{k}.unit.focal_length={float(focal_length)}" for k in range(3)]
+    return out
+
+
+#: A 32 x 32 one_body scene and the network sized for it (the examples).
+SMALL = ["stimulus.image_size=[32, 32]", "stimulus.focal_length=32"] + size_overrides(32, 32, 32)
