@@ -240,7 +240,8 @@ def compare_feedback(config: str, steps: int, overrides: Sequence[str] = ()) -> 
 
 def size_overrides(height: int, width: int, focal_length: float) -> list[str]:
     """``--set`` values that size ``networks/combined.yaml`` for an image of
-    ``height`` x ``width`` px and a focal length in px: one members bin per pixel, and the 3-d flow units' focal length.
+    ``height`` x ``width`` px and a focal length in px: one members bin per pixel, and
+    the 3-d flow units' focal length.
 
     Examples
     --------

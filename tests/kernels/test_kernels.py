@@ -420,6 +420,8 @@ def test_outer_rejects_inconsistent_terms():
 
 # --------------------------------------------------- shipped networks, shipped configs
 
+from netsim.paper.combined import SMALL as COMBINED_SMALL  # noqa: E402
+
 CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint link
     "foe_plane": ("configs/foe_plane.yaml", []),
     "foe_points": ("configs/foe_points.yaml", []),
@@ -436,6 +438,11 @@ CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint 
     # Horn-Schunck flow then the two Hough levels: 12 of the 205 steps (the slow case
     # below runs them all).
     "foe_motorcycle_hs_short": ("configs/foe_motorcycle_hs.yaml", ["run.steps=12"]),
+    # The combined network on a 32 x 32 scene: flow, 3-d flow, point-following, votes,
+    # members and the masks they drive, 12 steps.
+    "combined": ("configs/combined_one_body.yaml", [*COMBINED_SMALL, "run.steps=12"]),
+    "combined_velocity_pairs": ("configs/combined_one_body.yaml", [
+        *COMBINED_SMALL, "run.steps=12", "network=../networks/combined_velocity_pairs.yaml"]),
 }
 
 
