@@ -117,8 +117,8 @@ populations:
     sites: {input: {function: sum}}
   gate:
     kind: retinotopic
-    doc: "The masks' marks: output, who votes (the members, or the moving records while they are too few); marks, the members (the smoothing cut); the feedback switch."
-    fields: [output, marks]
+    doc: "The masks' marks: output, who votes (the members, or the moving records while they are too few), and closed = 1 - output; marks, the members (the smoothing cut); the feedback switch."
+    fields: [output, marks, closed]
     unit: {function: open_until_marked, prior_threshold: 0.03, min_marks: 0.5, enabled: true}
     sites: {marks: {function: sum}, prior: {function: sum}}
 links:
@@ -184,5 +184,5 @@ links:
   gate_in: {kind: one_to_one, from: members, to: gate.marks}   # bin i to pixel divmod(i, W)
   gate_prior: {kind: one_to_one, from: speed, to: gate.prior}
   cut<k>: {foreach: *k012, kind: mask, from: gate, field: marks, to: avg<k>, rule: same}
-  omega_mask: {kind: mask, from: gate, to: omega_votes}
-  T<k>_mask: {foreach: *xyz, kind: mask, from: gate, to: T<k>_votes}
+  omega_mask: {kind: mask, from: gate, field: closed, invert: true, to: omega_votes}
+  T<k>_mask: {foreach: *xyz, kind: mask, from: gate, field: closed, invert: true, to: T<k>_votes}

@@ -207,9 +207,9 @@ def oracle_cut(sim, body: int | None = None) -> None:
     labels = sim.stimulus.meta["labels"][0]
     gate = sim.model.populations["gate"]
     marks = (labels == body) if body is not None else (labels > 0)
-    for f in ("output", "marks"):
-        gate.state[gate.index[f]] = marks
-        gate.next[gate.index[f]] = marks
+    for f, value in (("output", marks), ("marks", marks), ("closed", ~marks)):
+        gate.state[gate.index[f]] = value
+        gate.next[gate.index[f]] = value
     gate.unit = None
     for mask in sim.model.masks:
         if mask.source is gate:

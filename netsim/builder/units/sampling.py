@@ -228,8 +228,10 @@ def open_until_marked(ctx):
     the prior admits (e.g. those that move: a ``norm`` of their velocity) vote until
     then.  A field named ``marks`` holds the marks themselves (1 everywhere when not
     enabled): what a stencil mask with ``rule: same`` reads to cut links between marked
-    and unmarked units, or none.  ``enabled: false`` holds the gate open everywhere (a
-    feedback switch).
+    and unmarked units, or none; a field named ``closed`` holds ``1 - output``, which is 0
+    in the initial state of the population, so a per-source mask reading it with
+    ``invert: true`` lets every source vote until the gate has run.  ``enabled: false``
+    holds the gate open everywhere (a feedback switch).
 
     Examples
     --------
@@ -274,6 +276,8 @@ def open_until_marked(ctx):
         out[...] = 1.0
     if "marks" in ctx.pop.index:  # the marks themselves, for a smoothing cut
         ctx.out[ctx.index("marks")] = marks if p["enabled"] else 1.0
+    if "closed" in ctx.pop.index:  # 1 - output: 0 in the initial state, so a mask that
+        ctx.out[ctx.index("closed")] = 1.0 - out  # reads it inverted starts all enabled
     for i, name in enumerate(ctx.pop.fields):
-        if name not in ("output", "marks"):
+        if name not in ("output", "marks", "closed"):
             ctx.out[i] = ctx.prev[i]
