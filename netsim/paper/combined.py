@@ -26,7 +26,8 @@ import netsim
 from netsim.relations.rigid import estimate_from_readouts
 
 __all__ = ["boundary_band", "compare_feedback", "deleted_links", "flow_errors", "motion_errors",
-           "oracle_cut", "run_curves", "size_overrides"]
+           "figures", "main", "measure", "oracle_cut", "run_curves",
+           "size_overrides"]
 
 FEEDBACK_OFF = "populations.gate.unit.enabled=false"
 
@@ -256,3 +257,92 @@ def size_overrides(height: int, width: int, focal_length: float) -> list[str]:
 
 #: A 32 x 32 one_body scene and the network sized for it (the examples).
 SMALL = ["stimulus.image_size=[32, 32]", "stimulus.focal_length=32"] + size_overrides(32, 32, 32)
+
+
+def measure(scenes: Sequence[str] = ("one_body", "two_bodies"), steps: int = 300,
+            overrides: Sequence[str] = ()) -> list[dict]:
+    """For each shipped ``configs/combined_<scene>.yaml``: feedback on, off, and the
+    oracle cut (:func:`oracle_cut`, body 1), ``steps`` steps each; one row per run with
+    the band and interior endpoint errors, deleted links and the motion errors.
+
+    Examples
+    --------
+    >>> rows = measure(["one_body"], 2, SMALL)
+    >>> [r["run"] for r in rows]
+    ['feedback', 'no feedback', 'oracle cut']
+    """
+    from netsim.shipped import shipped_dir
+
+    rows = []
+    for scene in scenes:
+        config = str(shipped_dir() / "configs" / f"combined_{scene}.yaml")
+        for run, extra, oracle in (("feedback", [], False), ("no feedback", [FEEDBACK_OFF], False),
+                                   ("oracle cut", [], True)):
+            sim = netsim.load(config, list(overrides) + extra)
+            if oracle:
+                oracle_cut(sim, body=1)
+            sim.step(steps)
+            rows.append(dict(scene=scene, run=run, steps=steps, **flow_errors(sim),
+                             deleted=deleted_links(sim), **motion_errors(sim)))
+    return rows
+
+
+def figures(out: str, scene: str = "one_body", steps: int = 300, every: int = 10,
+            overrides: Sequence[str] = ()) -> list:
+    """The combined network's figures (issue 10 item 8) for ``configs/combined_<scene>``:
+    ``recursive_filtering.png`` (Figure 5's counterpart after ``steps`` steps with
+    feedback: the members dark, the deleted smoothing links of ``avg0`` red) and
+    ``convergence.png`` (band and interior error, axis error and deleted links against
+    step, with and without feedback), written into folder ``out``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> [p.name for p in figures(tempfile.mkdtemp(), steps=4, every=2, overrides=SMALL)]
+    ['recursive_filtering.png', 'convergence.png']
+    """
+    from netsim.shipped import shipped_dir
+    from netsim.viz.combined import save_combined_figures
+
+    config = str(shipped_dir() / "configs" / f"combined_{scene}.yaml")
+    on = run_curves(config, steps, overrides, every)
+    off = run_curves(config, steps, list(overrides) + [FEEDBACK_OFF], every)
+    sim = on.pop("sim")
+    off.pop("sim")
+    gate = sim["gate"]
+    return save_combined_figures(out, sim.stimulus.frames[0], gate.field("marks") > 0.5,
+                                 sim.model.links["avg0"], {"feedback": on, "no feedback": off})
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """``python -m netsim.paper.combined [--steps N] [SCENE ...]``: print :func:`measure`.
+
+    Examples
+    --------
+    >>> main(["--steps", "0", "one_body", "--small"])  # doctest: +ELLIPSIS
+    scene       run          band px  interior px  deleted  axis deg  |Omega| rel  v_T rel
+    one_body    feedback ...
+    """
+    import argparse
+
+    ap = argparse.ArgumentParser(prog="python -m netsim.paper.combined",
+                                 description="The combined network with and without feedback.")
+    ap.add_argument("scenes", nargs="*", default=["one_body", "two_bodies"])
+    ap.add_argument("--steps", type=int, default=300)
+    ap.add_argument("--small", action="store_true", help="a 32 x 32 scene (a quick look)")
+    ap.add_argument("--figures", default=None, metavar="DIR",
+                    help="also write the first scene's figures into DIR (figures())")
+    args = ap.parse_args(argv)
+    if args.figures:
+        figures(args.figures, args.scenes[0], args.steps, overrides=SMALL if args.small else ())
+    rows = measure(args.scenes, args.steps, SMALL if args.small else ())
+    print(f"{'scene':<11} {'run':<12} {'band px':>7}  {'interior px':>11}  {'deleted':>7}  "
+          f"{'axis deg':>8}  {'|Omega| rel':>11}  {'v_T rel':>7}")
+    for r in rows:
+        print(f"{r['scene']:<11} {r['run']:<12} {r['band']:>7.3f}  {r['interior']:>11.3f}  "
+              f"{r['deleted']:>7d}  {r['axis_deg']:>8.1f}  {r['magnitude_rel']:>11.3f}  "
+              f"{r['v_T_rel']:>7.3f}")
+
+
+if __name__ == "__main__":
+    main()
