@@ -330,12 +330,15 @@ def main(argv: Sequence[str] | None = None) -> None:
     ap.add_argument("scenes", nargs="*", default=["one_body", "two_bodies"])
     ap.add_argument("--steps", type=int, default=300)
     ap.add_argument("--small", action="store_true", help="a 32 x 32 scene (a quick look)")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                    help="a config override for every run (as netsim run --set)")
     ap.add_argument("--figures", default=None, metavar="DIR",
                     help="also write the first scene's figures into DIR (figures())")
     args = ap.parse_args(argv)
+    overrides = (SMALL if args.small else []) + list(args.set)
     if args.figures:
-        figures(args.figures, args.scenes[0], args.steps, overrides=SMALL if args.small else ())
-    rows = measure(args.scenes, args.steps, SMALL if args.small else ())
+        figures(args.figures, args.scenes[0], args.steps, overrides=overrides)
+    rows = measure(args.scenes, args.steps, overrides)
     print(f"{'scene':<11} {'run':<12} {'band px':>7}  {'interior px':>11}  {'deleted':>7}  "
           f"{'axis deg':>8}  {'|Omega| rel':>11}  {'v_T rel':>7}")
     for r in rows:

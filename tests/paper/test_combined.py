@@ -172,9 +172,10 @@ def test_removing_the_smoothing_mask_brings_the_boundary_error_back(one_body_ora
 
 
 ACCEPTANCE_XFAIL = (
-    "measured (docs/combined.md): one_body band error +0.4 %, two_bodies +4 % with feedback "
-    "(target -30 %); the acceleration axis from Horn-Schunck flow 61 deg (one body) and 72 "
-    "deg (two bodies) off, so the members are not the body")
+    "measured (docs/combined.md, 300 steps): band error with feedback -0.9 % (one_body), "
+    "+4.0 % (two_bodies), target -30 %; the acceleration axis from Horn-Schunck flow 60 deg "
+    "and 72 deg off, |Omega| 86 % and 41 % off, v_T 2.2 and 3.5 RMS point speeds off, so the "
+    "members are not the body")
 
 
 @pytest.fixture(scope="module")
