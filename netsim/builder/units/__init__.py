@@ -5,5 +5,10 @@ a network file as ``unit: {function: my_name, ...params}``.
 """
 
 from netsim.builder.units import (  # noqa: F401
-    accumulator, basic, consistency, horn_schunck, rigid, sampling,
+    accumulator,
+    basic,
+    consistency,
+    horn_schunck,
+    rigid,
+    sampling,
 )
