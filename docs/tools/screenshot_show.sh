@@ -34,7 +34,9 @@ sleep 2
 # 1250 x 831 window TkAgg opens on Xvfb's default 96 dpi screen; the text panel then shows
 # that unit's inspection.  Override with CLICK_X / CLICK_Y for another screen.
 xdotool mousemove --window "$win" "${CLICK_X:-309}" "${CLICK_Y:-346}" click 1
-sleep 2
+# The inspection is drawn on the next idle of the Tk loop; on a busy machine that can
+# take seconds.
+sleep "${AFTER_CLICK:-6}"
 geom=$(xdotool getwindowgeometry "$win" | awk '/Geometry/ {print $2}')
 import -window root -crop "${geom}+0+0" "$out"
 echo "wrote $out ($geom)"
