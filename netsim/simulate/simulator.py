@@ -79,7 +79,11 @@ class UnitReport:
             lines.append(f"  incoming links ({len(self.links)}):")
             for link in self.links:
                 src = ", ".join(map(str, link.source_index))
-                out = ", ".join(f"{x:.6g}" for x in link.source_output)
+                if link.source_labels:
+                    out = ", ".join(f"{k}={x:.6g}" for k, x in
+                                    zip(link.source_labels, link.source_output))
+                else:
+                    out = ", ".join(f"{x:.6g}" for x in link.source_output)
                 lines.append(f"    {link.family} -> {link.site}: from {link.source}[{src}] "
                              f"weight={link.weight:.6g} enabled={int(link.enabled)} "
                              f"source=({out})")

@@ -32,6 +32,9 @@ class IncomingLink:
     #: True when ``enabled`` is the bit of the source unit (constraint, one_to_one and
     #: weights families), False when it is the bit of this one link (stencil families).
     per_source: bool = False
+    #: Names of the values in ``source_output`` (fields, or for a parameter source whose
+    #: relation reads its position, the axis names then the weight field); empty: unnamed.
+    source_labels: tuple[str, ...] = ()
 
 
 class LinkFamily:

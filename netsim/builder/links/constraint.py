@@ -564,6 +564,24 @@ class ConstraintLinks(LinkFamily):
                               f"{self.site}' must use function: sum", key=f"links.{self.name}")
         return self.votes()[None]
 
+    def _source_values(self, s_idx: tuple[int, ...]) -> tuple[tuple, tuple]:
+        """What source unit ``s_idx`` votes from, with names: the fields the relation
+        reads; for a parameter or value source whose relation reads its position (no
+        fields), its axis values; then the weight field, if the votes are weighted by one."""
+        src = self.source
+        if self._value_rows:
+            values = [float(v) for v in src.state[(self._value_rows,) + s_idx]]
+            labels = list(self.read_fields)
+        elif src.axes:
+            values = [float(c[i]) for c, i in zip(src.axis_centres(), s_idx)]
+            labels = [a["name"] for a in src.axes]
+        else:
+            values, labels = [], []
+        if self.weight_field is not None and src.fields[self.weight_field] not in labels:
+            values.append(float(src.state[(self.weight_field,) + s_idx]))
+            labels.append(src.fields[self.weight_field])
+        return tuple(values), tuple(labels)
+
     def incoming(self, index):
         """The sources whose votes reach parameter unit ``index`` (first 1000).
 
@@ -591,11 +609,10 @@ class ConstraintLinks(LinkFamily):
                 if w:
                     s_idx = tuple(int(i) for i in np.unravel_index(int(src.index[k]),
                                                                     self.source.shape))
-                    x = self.source.state[(self._value_rows,) + s_idx] \
-                        if self._value_rows else np.zeros(0)
+                    values, labels = self._source_values(s_idx)
                     out.append(IncomingLink(self.name, self.site, self.source.name, s_idx, w,
-                                            which is True, tuple(np.atleast_1d(x).tolist()),
-                                            per_source=True))
+                                            which is True, values, per_source=True,
+                                            source_labels=labels))
                     if len(out) >= 1000:
                         return out
         return out
