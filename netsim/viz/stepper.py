@@ -326,8 +326,13 @@ class Stepper:
         rp.on_clicked(lambda name: self.select(name))
         self._widgets["population"] = rp
         fields = list(self._pop.fields)
-        choices = (["(u, v) arrows"] if {"u", "v"} <= set(fields) else ["(output)"]) + fields
-        active = 0 if self.field is None else choices.index(self.field)
+        # The default view is (u, v) as arrows where there is flow, else the output field:
+        # that field's own button is the default's, so no field is listed twice.
+        arrows = {"u", "v"} <= set(fields)
+        choices = (["(u, v) arrows"] if arrows else []) + fields
+        shown = self.field if self.field is not None else (
+            "(u, v) arrows" if arrows else self._pop.output)
+        active = choices.index(shown) if shown in choices else 0
         hf = min(0.3, 0.03 * len(choices) + 0.02)
         rf = RadioButtons(fig.add_axes((0.81, 0.92 - hf, 0.16, hf)), choices, active=active)
         rf.ax.set_title("field", fontsize=8)

@@ -281,3 +281,24 @@ def test_save_frames_from_a_run_folder_starts_at_the_given_step(cli, tmp_path):
     rc, _, err = cli("show", run, "--step", 2, "--save-frames", out, "--steps", 2)
     assert rc == 0, err
     assert sorted(p.name for p in out.iterdir()) == ["step_0003.png", "step_0004.png"]
+
+
+def test_field_selector_lists_each_field_once_with_the_default_active(stepper):
+    # A parameter population (no flow): its fields, the output field's button active by
+    # default; a flow population: (u, v) arrows first and active, then every field.
+    st = stepper
+    st.select("foe")
+    st.draw()
+    rf = st._widgets["field"]
+    pop = st.sim.model.populations["foe"]
+    assert [t.get_text() for t in rf.labels] == list(pop.fields)
+    assert rf.value_selected == pop.output
+    st.select("flow")
+    st.draw()
+    rf = st._widgets["field"]
+    labels = [t.get_text() for t in rf.labels]
+    assert labels == ["(u, v) arrows", *st.sim.model.populations["flow"].fields]
+    assert rf.value_selected == "(u, v) arrows"
+    st.select("foe", "potential")
+    st.draw()
+    assert st._widgets["field"].value_selected == "potential"
