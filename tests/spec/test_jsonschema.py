@@ -577,7 +577,8 @@ def mutants(data):
     :data:`_REPLACEMENTS` (and a misspelling of each string), each key deleted, an
     unknown key added to each mapping.
 
-    Yields ``(kind of edit, description, document, path edited)``; the kind names the key
+    Yields ``(kind of edit, description, make, path edited)``, ``make()`` building the
+    document (a deep copy: built only for the edits a test keeps); the kind names the key
     path with list indices as ``*`` and the edit, so that tests can try each kind once
     across many files (their run time then grows with the number of distinct keys, not of
     files).
@@ -586,18 +587,20 @@ def mutants(data):
         pat = _pattern(path, data)
         if isinstance(value, dict):
             yield (pat, "add"), f"{path} += zz_unknown", (
-                _set(data, path, {**value, "zz_unknown": 1}) if path
-                else {**value, "zz_unknown": 1}), path + ("zz_unknown",)
+                (lambda p=path, v=value: _set(data, p, {**v, "zz_unknown": 1})) if path
+                else (lambda v=value: {**v, "zz_unknown": 1})), path + ("zz_unknown",)
         if not path:
             continue
         if isinstance(path[-1], str):
-            yield (pat, "del"), f"del {path}", _set(data, path, delete=True), path
+            yield ((pat, "del"), f"del {path}", lambda p=path: _set(data, p, delete=True),
+                   path)
         for r in _REPLACEMENTS:
             if r != value or type(r) is not type(value):
-                yield (pat, repr(r)), f"{path} = {r!r}", _set(data, path, r), path
+                yield (pat, repr(r)), f"{path} = {r!r}", lambda p=path, r=r: _set(data, p, r), \
+                    path
         if isinstance(value, str):
-            yield ((pat, "misspelt"), f"{path} = {value + 'x'!r}", _set(data, path, value + "x"),
-                   path)
+            yield ((pat, "misspelt"), f"{path} = {value + 'x'!r}",
+                   lambda p=path, v=value: _set(data, p, v + "x"), path)
 
 
 def _subschema(schema: dict, path) -> dict | None:
@@ -655,10 +658,11 @@ def _mutation_runs(kind, validators):
     for path in (p for k, p in SHIPPED if k == kind):
         data, _ = load_yaml(path)
         assert not _errors(v, data)
-        for edit, what, doc, changed in mutants(data):
+        for edit, what, make, changed in mutants(data):
             if edit in seen:
                 continue
             seen.add(edit)
+            doc = make()
             yield path, what, doc, _mutant_rejected(v, cache, doc, changed)
 
 
@@ -667,8 +671,9 @@ def test_local_validation_matches_whole_document(validators):
     data, _ = load_yaml(ROOT / "networks" / "horn_schunck.yaml")
     v = validators["network"]
     cache: dict = {}
-    for i, (_, what, doc, changed) in enumerate(mutants(data)):
+    for i, (_, what, make, changed) in enumerate(mutants(data)):
         if i % 7 == 0:
+            doc = make()
             assert _mutant_rejected(v, cache, doc, changed) == bool(_errors(v, doc)), what
 
 
