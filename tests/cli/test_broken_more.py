@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import resource
 import time
 import zipfile
 from pathlib import Path
@@ -169,9 +170,13 @@ def test_good_config_is_good(cli, tmp_path):
 
 
 def test_billion_laughs_in_a_fresh_process_is_fast(tmp_path):
-    t0 = time.perf_counter()
-    proc = run_subprocess("validate", BROKEN / "n_billion_laughs.yaml", timeout=30)
+    # The child's CPU seconds, not wall time: on a loaded machine the wall clock says
+    # nothing about whether the aliases were expanded (the timeout still catches a hang).
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    proc = run_subprocess("validate", BROKEN / "n_billion_laughs.yaml", timeout=120)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
     assert proc.returncode == 2 and "aliases expand" in proc.stderr
     assert len(proc.stderr.splitlines()) == 1
-    assert time.perf_counter() - t0 < 10  # interpreter start-up included
+    cpu = (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+    assert cpu < 10, cpu  # interpreter start-up included
     assert ROOT.is_dir()
