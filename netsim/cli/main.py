@@ -135,14 +135,24 @@ def _parser() -> argparse.ArgumentParser:
                    help="file to write; never overwritten ('-': print it; default: "
                         "networks/NAME.yaml or configs/NAME.yaml)")
 
-    fg = sub.add_parser("figures", help="reproduce the paper: Experiments 1 and 2, Figures "
-                        "6-12 as PNG, report.md and report.html")
+    fg = sub.add_parser("figures", help="reproduce the paper: Figure 4 (the FOE), Experiments "
+                        "1 and 2, Figures 6-12 as PNG, report.md and report.html")
     fg.add_argument("--out", default="out/paper", metavar="DIR",
                     help="output folder (default: out/paper)")
     fg.add_argument("--no-progress", action="store_true", help="no progress bars")
     fg.add_argument("--configs", default=None, metavar="DIR",
                     help="folder of experiment1.yaml and experiment2.yaml (default: ./configs, "
                          "else the shipped configs)")
+    fg.add_argument("--combined", action="store_true",
+                    help="also run the combined flow-and-motion network (networks/combined.yaml "
+                         "on the one_body scene, with and without feedback): its Figure 5 "
+                         "counterpart, segmentation overlay, convergence curves and the issue's "
+                         "acceptance numbers join the report (minutes, not seconds; off by "
+                         "default)")
+    fg.add_argument("--combined-size", type=int, default=None, metavar="PX",
+                    help="with --combined: the scene's image size (default: the config's 128)")
+    fg.add_argument("--combined-steps", type=int, default=None, metavar="N",
+                    help="with --combined: steps per run (default: the config's run.steps)")
     _add_list_and_graph(sub)
 
     sh = sub.add_parser("show", help="an interactive stepper window: step, run/pause, reset, "
@@ -620,12 +630,30 @@ def cmd_figures(args) -> int:
     from netsim.paper import find_configs
 
     configs = find_configs(args.configs)  # before anything is written
-    result = make_paper(out, progress=not args.no_progress, configs=configs["experiment1"].parent)
-    errs = result["errors"]
+    options = {}
+    if args.combined_size is not None:
+        options["size"] = args.combined_size
+    if args.combined_steps is not None:
+        options["steps"] = args.combined_steps
+    if options and not args.combined:
+        from netsim.errors import NetsimError
+
+        raise NetsimError("--combined-size and --combined-steps need --combined",
+                          key="--combined")
+    result = make_paper(out, progress=not args.no_progress, configs=configs["experiment1"].parent,
+                        combined=args.combined, combined_options=options)
+    errs = dict(result["errors"])
+    foe = errs.pop("foe")
+    combined = errs.pop("combined", None)
+    print(f"figure 4: FOE error {foe['error_px']:.3f} px")
     for name, e in errs.items():
         print(f"{name}: omega {e['omega_deg']:.4f} deg, |Omega| "
               f"{100 * e['magnitude_rel']:+.3f} %, v_T {100 * e['v_T_rel']:.3f} % of RMS "
               f"speed, precision/recall {e['precision']:.3f}/{e['recall']:.3f}")
+    if combined is not None:
+        from netsim.paper.combined_report import summary_line
+
+        print(summary_line(combined))
     print(f"wrote {result['report']}, {result['html'].name} and {len(result['figures'])} "
           "figures in "
           f"{result['seconds']:.1f} s")

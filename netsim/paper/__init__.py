@@ -1,10 +1,13 @@
-"""Reproduce the paper: Experiments 1 and 2, Figures 6-12 and the report.
+"""Reproduce the paper: Figure 4, Experiments 1 and 2, Figures 6-12 and the report.
 
 ``netsim figures [--out DIR]`` calls :func:`make_paper`.  Modules:
 
 - :mod:`~netsim.paper.experiments`: run a rigid-motion config through the network, frame
   by frame, and score its readouts against the ground truth;
-- :mod:`~netsim.paper.figures`: Figures 6-12 as PNG;
+- :mod:`~netsim.paper.foe`: run Figure 4's FOE network (``configs/foe_points.yaml``);
+- :mod:`~netsim.paper.figures`: Figures 4 and 6-12 as PNG;
+- :mod:`~netsim.paper.combined_report`: with ``netsim figures --combined``, the combined
+  flow-and-motion network's figures and acceptance numbers;
 - :mod:`~netsim.paper.report`: ``report.md`` and ``results.json``;
 - :mod:`~netsim.paper.html`: ``report.html``, the report as one self-contained page;
 - :mod:`~netsim.paper.noise_study`: the scenes and errors of the noise study of
@@ -57,42 +60,63 @@ def find_configs(configs: str | Path | None = None) -> dict[str, Path]:
 
 
 def make_paper(out: str | Path = "out/paper", *, progress: bool = True,
-               configs: str | Path | None = None) -> dict:
-    """Run both experiments, write Figures 6-12, ``report.md`` and ``report.html`` into
-    ``out``.
+               configs: str | Path | None = None, combined: bool = False,
+               combined_options: dict | None = None) -> dict:
+    """Run Figure 4's FOE network and both experiments, write Figures 4 and 6-12,
+    ``report.md`` and ``report.html`` into ``out``.
 
     ``configs``: the folder holding ``experiment1.yaml`` and ``experiment2.yaml`` (see
-    :func:`find_configs`).
+    :func:`find_configs`; Figure 4 runs ``foe_points.yaml`` from there, else the shipped
+    one).  ``combined``: also run the combined flow-and-motion network
+    (:mod:`netsim.paper.combined_report`: its Figure 5 counterpart, segmentation overlay and
+    convergence curves with the acceptance numbers; minutes, not seconds), with
+    ``combined_options`` passed to :func:`~netsim.paper.combined_report.run_combined`.
 
     Returns
     -------
     dict
         ``report`` (path of ``report.md``), ``html`` (``report.html``), ``figures``
-        ({number: path}), ``errors`` ({experiment: dict}), ``seconds``.
+        ({number or name: path}), ``errors`` ({experiment: dict}, ``foe``: the FOE error
+        and ``combined`` when run), ``seconds``.
 
     Examples
     --------
-    Skipped: it runs both full experiments and draws seven figures (about 4 s).
+    Skipped: it runs both full experiments and draws eight figures (about 5 s).
 
     >>> import tempfile
     >>> paper = make_paper(tempfile.mkdtemp(), progress=False)  # doctest: +SKIP
     >>> paper["report"].name, sorted(paper["figures"])  # doctest: +SKIP
-    ('report.md', [6, 7, 8, 9, 10, 11, 12])
+    ('report.md', [4, 6, 7, 8, 9, 10, 11, 12])
     >>> round(paper["errors"]["experiment1"]["omega_deg"], 3)  # doctest: +SKIP
     0.044
     """
     from netsim.paper.figures import write_figures
+    from netsim.paper.foe import find_foe_config, run_foe
     from netsim.paper.html import write_html
     from netsim.paper.report import require_truth, write_report
 
     start = time.perf_counter()
     out = Path(out)
-    runs = {name: run_rigid(cfg, progress=progress)
-            for name, cfg in find_configs(configs).items()}
+    found = find_configs(configs)
+    runs = {name: run_rigid(cfg, progress=progress) for name, cfg in found.items()}
     require_truth(runs)  # before anything is written
-    figures = write_figures(runs, out, progress=progress)
+    foe = run_foe(find_foe_config(found["experiment1"].parent))
+    combined_run = None
+    if combined:
+        from netsim.paper.combined_report import run_combined
+
+        combined_run = run_combined(progress=progress, **(combined_options or {}))
+    figures = write_figures(runs, out, progress=progress, foe=foe)
+    if combined_run is not None:
+        from netsim.paper.combined_report import write_combined_figures
+
+        figures.update(write_combined_figures(combined_run, out))
     seconds = time.perf_counter() - start
-    report = write_report(runs, figures, out, seconds)
-    page = write_html(runs, figures, out)
+    report = write_report(runs, figures, out, seconds, foe=foe, combined=combined_run)
+    page = write_html({**runs, foe.name: foe}, figures, out)
+    errors = {n: r.errors() for n, r in runs.items()}
+    errors["foe"] = {"error_px": foe.error_px()}
+    if combined_run is not None:
+        errors["combined"] = combined_run.summary()
     return {"report": report, "html": page, "figures": figures, "seconds": seconds,
-            "errors": {n: r.errors() for n, r in runs.items()}}
+            "errors": errors}

@@ -7,6 +7,8 @@
   "deliberately overexposed" (a clipped colour scale) to show the noise's singletons.
 - Figures 8 and 11: the three (|Omega|, v_Tk) spaces, (a) the third frame, (b) nine frames.
 - Figure 12: the 3-d flow with the vectors recursive filtering kept highlighted.
+- Figure 4 (Section 3, :func:`figure_foe`): the focus of expansion by two Hough levels, from
+  a run of ``configs/foe_points.yaml`` (:mod:`netsim.paper.foe`).
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from scipy import ndimage  # noqa: E402
 
 from netsim import atomic
 from netsim.paper.experiments import RigidRun  # noqa: E402
@@ -25,8 +28,8 @@ from netsim.relations.rigid import tangent_basis  # noqa: E402
 from netsim.rigid.motion import change_origin, screw_axis  # noqa: E402
 from netsim.rigid.rotation import fold_hemisphere, plane_to_omega  # noqa: E402
 
-__all__ = ["figure_flow", "figure_omega", "figure_translation", "keep_figures",
-           "write_figures"]
+__all__ = ["figure_flow", "figure_foe", "figure_omega", "figure_translation",
+           "keep_figures", "write_figures"]
 
 
 _KEPT: list | None = None  # figures kept open by keep_figures(), for tests and notebooks
@@ -55,7 +58,8 @@ class keep_figures:
 
 
 def _finish(fig, path: Path, dpi: int) -> Path:
-    atomic.save_figure(fig, path, dpi=dpi)
+    # zlib level 3, not PIL's 6: half the encoding time and no larger for these figures.
+    atomic.save_figure(fig, path, dpi=dpi, pil_kwargs={"compress_level": 3})
     if _KEPT is not None:
         _KEPT.append(fig)
     else:
@@ -129,7 +133,9 @@ def figure_flow(run: RigidRun, path: Path, *, title: str, frames=(0, 4, 8),
             sub += f": {int(member.sum())} of {len(x)} kept"
         ax.set_title(sub, fontsize=9)
     fig.suptitle(title + f" (velocities x{scale:g})")
-    fig.tight_layout()
+    # Fixed margins, not tight_layout (which draws the figure once more: about a third
+    # of netsim figures' drawing time); the labels fit these panel sizes.
+    fig.subplots_adjust(left=0.0, right=0.97, bottom=0.03, top=0.86, wspace=0.08)
     return _finish(fig, path, 110)
 
 
@@ -239,7 +245,7 @@ def figure_omega(run: RigidRun, path: Path, *, title: str, overexpose: bool = Fa
     else:
         axs[2].set_axis_off()
     fig.suptitle(title)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.06, right=0.965, bottom=0.11, top=0.87, wspace=0.4)
     return _finish(fig, path, 110)
 
 
@@ -327,12 +333,184 @@ def figure_translation(run: RigidRun, path: Path, *, title: str, frame: int = 2)
             ax.legend(loc="upper right", fontsize=7)
             ax.set_title(f"{label}: (|Omega|, v_T{k})", fontsize=9)
     fig.suptitle(title)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.06, right=0.955, bottom=0.07, top=0.92, wspace=0.42,
+                        hspace=0.3)
     return _finish(fig, path, 100)
 
 
-def write_figures(runs: dict[str, RigidRun], out: Path, progress: bool = False) -> dict:
-    """Figures 6-12 as PNG in ``out``; returns {figure number: path}.
+def _image_extent(axes) -> tuple[float, float, float, float]:
+    """imshow extent (left, right, bottom, top) of a space whose first axis is drawn
+    horizontally, its second vertically downwards (image orientation)."""
+    e0, e1 = _edges(_centres(axes[0])), _edges(_centres(axes[1]))
+    return float(e0[0]), float(e0[-1]), float(e1[-1]), float(e1[0])
+
+
+def figure_foe(run, path: Path, *, title: str = "Figure 4: the focus of expansion by two "
+               "Hough levels", n_lines: int = 40) -> Path:
+    """Figure 4 from an FOE run (:func:`netsim.paper.foe.run_foe`, ``networks/foe.yaml``).
+
+    (a) The flow field with the lines of ``n_lines`` of its vectors (each vector's line,
+    which is what level 1 votes for; for pure translation they all pass through the FOE),
+    the true FOE and the network's (readout ``foe_star``).  (b) The level-1 maxima (the
+    winner-take-all units of ``line_peaks``) drawn at their normal feet
+    ``origin + r (cos theta, sin theta)``: a circle through the origin with the FOE at the
+    other end of its diameter.  (c) Level 1, C(r, theta), its maxima marked and the curve
+    ``r = (F - origin) . (cos theta, sin theta)`` of the lines through the true FOE F.
+    (d) Level 2, C(foe_x, foe_y) (``r/2 = a cos theta + b sin theta``, FOE = origin + (2a,
+    2b)), the coarse winner and the truth.  (e) The finer space re-centred on the coarse
+    winner (every vector's line again), drawn at its own foe_x, foe_y; its winner is the
+    readout.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from netsim.paper.foe import run_foe
+    >>> run = run_foe("configs/foe_points.yaml")
+    >>> path = figure_foe(run, Path(tempfile.mkdtemp()) / "figure4.png")
+    >>> plt.imread(path).shape  # 14 x 9 inches at 80 dpi
+    (720, 1120, 4)
+    """
+    from matplotlib.collections import LineCollection
+    from matplotlib.patches import Circle, Rectangle
+
+    sim = run.sim
+    pops = sim.model.populations
+    truth, found, coarse = run.truth, run.estimate, run.coarse
+    origin = np.asarray(sim.model.links["line_votes"].params["origin"], float)
+    fl = pops["flow"]
+    u, v = fl.state[fl.index["u"]], fl.state[fl.index["v"]]
+    h, w = u.shape
+    fig = plt.figure(figsize=(14, 9))
+    grid = fig.add_gridspec(2, 6, left=0.05, right=0.955, bottom=0.07, top=0.9,
+                            wspace=0.9, hspace=0.32)
+    ax_a, ax_b = fig.add_subplot(grid[0, 0:3]), fig.add_subplot(grid[0, 3:6])
+    ax_c, ax_d, ax_e = (fig.add_subplot(grid[1, 2 * i:2 * i + 2]) for i in range(3))
+
+    def marks(ax, winner, label_truth=True):
+        if truth is not None and label_truth:
+            _mark(ax, truth[0], truth[1], "truth")
+        if winner is not None:
+            _mark(ax, winner[0], winner[1], "winner")
+
+    # (a) the flow field and its lines
+    speed = np.hypot(u, v)
+    min_speed = float(sim.model.links["line_votes"].params["min_speed"])
+    rows, cols = np.nonzero(speed > min_speed)
+    keep = np.linspace(0, len(rows) - 1, min(len(rows), 400)).astype(int) if len(rows) else []
+    r_, c_ = rows[keep], cols[keep]
+    ax_a.quiver(c_, r_, u[r_, c_], v[r_, c_], angles="xy", scale_units="xy", scale=0.25,
+                color="tab:blue", width=0.002, label=f"flow vectors (x4; {len(keep)} of "
+                f"{len(rows)} shown)")
+    if len(rows):
+        pick = np.linspace(0, len(rows) - 1, min(len(rows), n_lines)).astype(int)
+        y0, x0 = rows[pick].astype(float), cols[pick].astype(float)
+        d = np.stack([u[rows[pick], cols[pick]], v[rows[pick], cols[pick]]], -1)
+        d /= np.linalg.norm(d, axis=1, keepdims=True)
+        far = 2.0 * np.hypot(h, w)
+        segs = np.stack([np.stack([x0 - far * d[:, 0], y0 - far * d[:, 1]], -1),
+                         np.stack([x0 + far * d[:, 0], y0 + far * d[:, 1]], -1)], 1)
+        ax_a.add_collection(LineCollection(segs, colors="0.4", linewidths=0.5,
+                                           label=f"the lines of {len(pick)} vectors"))
+    marks(ax_a, found)
+    ax_a.set_xlim(-0.5, w - 0.5)
+    ax_a.set_ylim(h - 0.5, -0.5)
+    ax_a.set_aspect("equal")
+    ax_a.set_xlabel("x (px, image column)")
+    ax_a.set_ylabel("y (px, image row, down)")
+    ax_a.legend(loc="upper right", fontsize=7, framealpha=0.9)
+    ax_a.set_title(f"(a) level 0: {len(rows)} flow vectors and their lines", fontsize=9)
+
+    # (b) the level-1 maxima as normal feet: the circle on the origin and the FOE
+    peaks = pops["line_peaks"]
+    hp = peaks.state[peaks.index["output"]]
+    rc, tc = _centres(peaks.axes[0]), _centres(peaks.axes[1])
+    i, j = np.nonzero(hp > 0)
+    feet = origin + rc[i, None] * np.stack([np.cos(tc[j]), np.sin(tc[j])], -1)
+    sc = ax_b.scatter(feet[:, 0], feet[:, 1], s=8, c=hp[i, j], cmap="viridis",
+                      label=f"{len(i)} level-1 maxima at origin + r (cos, sin)")
+    fig.colorbar(sc, ax=ax_b, label="C(r, theta) at the maximum (fraction of the votes)",
+                 shrink=0.85)
+    if truth is not None:
+        centre, radius = (origin + truth) / 2, float(np.hypot(*(truth - origin))) / 2
+        ax_b.add_patch(Circle(tuple(centre), radius, fill=False, color="tab:cyan", ls="--",
+                              lw=0.8, label="circle on the origin and the true FOE"))
+    ax_b.plot(*origin, "ks", ms=5, label="origin of r")
+    marks(ax_b, found)
+    ax_b.add_patch(Rectangle((-0.5, -0.5), w, h, fill=False, color="0.6", lw=0.6,
+                             label="the image"))
+    ax_b.set_aspect("equal")
+    ax_b.autoscale_view()
+    ax_b.invert_yaxis()
+    ax_b.set_xlabel("x (px, image column)")
+    ax_b.set_ylabel("y (px, image row, down)")
+    ax_b.legend(loc="lower right", fontsize=7, framealpha=0.9)
+    ax_b.set_title("(b) level 1 maxima: a circle through the origin, diameter to the FOE",
+                   fontsize=9)
+
+    # (c) level 1: C(r, theta), theta horizontal
+    lines = pops["lines"]
+    hl = lines.state[lines.index["output"]]
+    size = max(1, int(np.ceil(max(hl.shape) / 250)))  # a one-bin curve stays visible
+    shown = ndimage.maximum_filter(np.sqrt(np.clip(hl, 0, None)), size=size)
+    er, et = _edges(rc), _edges(tc)
+    im = ax_c.imshow(shown, origin="lower", aspect="auto", cmap="magma",
+                     interpolation="nearest", extent=(et[0], et[-1], er[0], er[-1]))
+    fig.colorbar(im, ax=ax_c, label="sqrt C (fraction of the votes)", shrink=0.85)
+    ax_c.plot(tc[j], rc[i], ".", color="tab:red", ms=2.5, label="winner: level-1 maxima")
+    if truth is not None:
+        t = np.linspace(et[0], et[-1], 300)
+        ax_c.plot(t, (truth[0] - origin[0]) * np.cos(t) + (truth[1] - origin[1]) * np.sin(t),
+                  "--", color="tab:cyan", lw=0.7, label="truth: lines through the FOE")
+    ax_c.set_xlabel("theta (rad)")
+    ax_c.set_ylabel("r (px)")
+    ax_c.legend(loc="upper right", fontsize=7, framealpha=0.9)
+    ax_c.set_title(f"(c) level 1: C(r, theta), {hl.shape[0]} x {hl.shape[1]} bins",
+                   fontsize=9)
+
+    # (d) level 2: C(foe_x, foe_y), image orientation
+    f = pops["foe"]
+    hf = f.state[f.index["output"]]
+    im = ax_d.imshow(np.sqrt(np.clip(hf, 0, None)).T, origin="upper", cmap="magma",
+                     interpolation="nearest", extent=_image_extent(f.axes))
+    fig.colorbar(im, ax=ax_d, label="sqrt C (fraction of the votes)", shrink=0.85)
+    ax_d.add_patch(Rectangle((-0.5, -0.5), w, h, fill=False, color="0.8", lw=0.6,
+                             ls=":", label="the image"))
+    marks(ax_d, coarse)
+    step = float(_centres(f.axes[0])[1] - _centres(f.axes[0])[0])
+    ax_d.set_xlabel("foe_x (px)")
+    ax_d.set_ylabel("foe_y (px, down)")
+    ax_d.legend(loc="upper right", fontsize=7, framealpha=0.9)
+    ax_d.set_title(f"(d) level 2: C(foe_x, foe_y), {step:.2f} px bins", fontsize=9)
+
+    # (e) the finer space around the coarse winner, at its own foe_x, foe_y
+    ff = pops["foe_fine"]
+    hff = ff.state[ff.index["output"]]
+    centre = coarse if coarse is not None else np.zeros(2)
+    left, right, bottom, top = _image_extent(ff.axes)
+    im = ax_e.imshow(hff.T, origin="upper", cmap="magma", interpolation="nearest",
+                     extent=(centre[0] + left, centre[0] + right, centre[1] + bottom,
+                             centre[1] + top))
+    fig.colorbar(im, ax=ax_e, label="C (fraction of the votes)", shrink=0.85)
+    marks(ax_e, found)
+    fine = float(_centres(ff.axes[0])[1] - _centres(ff.axes[0])[0])
+    err = run.error_px()
+    ax_e.set_xlabel("foe_x (px)")
+    ax_e.set_ylabel("foe_y (px, down)")
+    ax_e.legend(loc="upper right", fontsize=7, framealpha=0.9)
+    ax_e.set_title(f"(e) rescaled around the coarse winner, {fine:.3f} px bins: error "
+                   f"{err:.3f} px", fontsize=9)
+    fig.suptitle(title + f" ({run.name}: FOE {_xy(truth)}, found {_xy(found)})")
+    return _finish(fig, path, 80)
+
+
+def _xy(p) -> str:
+    return "none" if p is None else f"({p[0]:.2f}, {p[1]:.2f}) px"
+
+
+def write_figures(runs: dict[str, RigidRun], out: Path, progress: bool = False,
+                  foe=None) -> dict:
+    """Figures 6-12 as PNG in ``out`` (and Figure 4 from ``foe``, a
+    :class:`~netsim.paper.foe.FoeRun`, when given); returns {figure number: path}.
 
     ``runs`` holds ``experiment1`` and ``experiment2`` (:func:`~netsim.paper.run_rigid`).
 
@@ -353,7 +531,8 @@ def write_figures(runs: dict[str, RigidRun], out: Path, progress: bool = False) 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     e1, e2 = runs["experiment1"], runs["experiment2"]
-    jobs = [
+    jobs = [] if foe is None else [(4, lambda p: figure_foe(foe, p))]
+    jobs += [
         (6, lambda p: figure_flow(e1, p, title="Figure 6: Experiment 1, 3-d flow vectors")),
         (7, lambda p: figure_omega(e1, p, title="Figure 7: Experiment 1, H(omega_y, omega_z)")),
         (8, lambda p: figure_translation(e1, p, title="Figure 8: Experiment 1, "

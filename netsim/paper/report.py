@@ -16,13 +16,18 @@ from netsim.paper.experiments import RigidRun
 __all__ = ["ACCEPTANCE", "CAPTIONS", "summary_rows", "write_report"]
 
 # The issue's targets (docs/rigid-body.md): omega within 0.1 deg, |Omega| within 0.5 %,
-# v_T within 0.5 % of the RMS point speed, recursive filtering P, R >= 0.99.
+# v_T within 0.5 % of the RMS point speed, recursive filtering P, R >= 0.99; the FOE
+# from exact flow within 0.5 px (docs/constraint-transforms.md).
 ACCEPTANCE = {"omega_deg": 0.1, "magnitude_rel": 0.005, "v_T_rel": 0.005,
-              "precision": 0.99, "recall": 0.99}
+              "precision": 0.99, "recall": 0.99, "foe_px": 0.5}
 
 
 #: The caption of each figure (its alt text in report.md, its caption in report.html).
 CAPTIONS = {
+    4: "Figure 4: the focus of expansion by two Hough levels: (a) the flow vectors and their "
+       "lines, (b) the level-1 maxima on the circle through the origin and the FOE, (c) the "
+       "(r, theta) space, (d) the FOE space, (e) the FOE space rescaled; winner and truth "
+       "marked",
     6: "Figure 6: Experiment 1, the body's 3-d flow vectors at TIME = 1, 5 and 9",
     7: "Figure 7: Experiment 1, H(omega_y, omega_z) after three frames (a) and after nine frames "
         "in the space rescaled around the maximum (b); winner and truth marked",
@@ -145,11 +150,14 @@ def _choices(run: RigidRun) -> str:
 
 
 def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
-                 seconds: float | None = None) -> Path:
+                 seconds: float | None = None, *, foe=None, combined=None) -> Path:
     """Write ``out/report.md`` (figures inline) and ``out/results.json``.
 
-    ``figures`` maps figure numbers 6-12 to their files (only the names are written, as
-    links beside the report).
+    ``figures`` maps figure numbers 6-12 (and 4 with ``foe``, a
+    :class:`~netsim.paper.foe.FoeRun`) to their files (only the names are written, as
+    links beside the report).  ``combined``: a
+    :class:`~netsim.paper.combined_report.CombinedRun`, whose section
+    (:func:`~netsim.paper.combined_report.report_lines`) ends the report.
 
     Examples
     --------
@@ -218,6 +226,7 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
         "",
         "## Figure by figure",
         "",
+        *(_foe_section(foe, figures) if foe is not None else []),
         "### Figure 6: the 3-d flow of Experiment 1",
         "",
         "Paper: 3-d flow vectors generated from a rigid body whose parameters were fixed a "
@@ -277,10 +286,56 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
         _image(figures, 12),
         "",
     ]
+    results = dict(errs)
+    if foe is not None:
+        results["figure4"] = {"config": foe.config, "error_px": foe.error_px(),
+                              "truth": foe.truth, "estimate": foe.estimate}
+    if combined is not None:
+        from netsim.paper.combined_report import report_lines
+
+        text += report_lines(combined, figures)
+        results["combined"] = combined.summary()
     path = out / "report.md"
     atomic.write_text(path, "\n".join(text))
-    atomic.write_text(out / "results.json", json.dumps(_plain(errs), indent=2) + "\n")
+    atomic.write_text(out / "results.json", json.dumps(_plain(results), indent=2) + "\n")
     return path
+
+
+def _foe_section(foe, figures: dict) -> list[str]:
+    """Figure 4's section: the paper's claim beside what the FOE network measured."""
+    st = foe.sim.stimulus.meta
+    lines = foe.sim.model.populations["lines"].axes
+    space = foe.sim.model.populations["foe"].axes
+    fine = foe.sim.model.populations["foe_fine"].axes
+    err = foe.error_px()
+    t, e = foe.truth, foe.estimate
+    found = "not found" if e is None else f"({e[0]:.3f}, {e[1]:.3f}) px"
+    return [
+        "### Figure 4: the focus of expansion (Section 3)",
+        "",
+        "Paper: under pure translation the flow is radially outward from the focus of "
+        "expansion; two levels of constraint transform find it: each flow vector maps to "
+        "one point (r, theta) of line space, radial flow forms a circle of local maxima "
+        "through the origin there, and each maximum votes in (a, b) along r/2 = a cos(theta) "
+        "+ b sin(theta), the FOE at (2a, 2b); no numbers are given.  Measured: "
+        f"`{Path(foe.config).name}` through `networks/foe.yaml` ({foe.sim.n_steps} steps, "
+        f"{foe.seconds:.2f} s): {foe.n_vectors()} flow vectors ({st.get('n_points', '')} "
+        f"points at depths {st.get('depth_range', '')}, exact flow) leave "
+        f"{foe.n_line_peaks()} level-1 maxima; the true FOE ({t[0]:.2f}, {t[1]:.2f}) px, "
+        f"found {found}: error {err:.3f} px [{_ok(err, 'foe_px')}: target "
+        f"{ACCEPTANCE['foe_px']:g} px].  Choices: the angle convention tan(theta) = -u/v (the paper's u/v measures "
+        f"theta from the line, not its normal); r over {_axis(lines[0])}, theta over "
+        f"{_axis(lines[1])}; the FOE space {_axis(space[0])} each way, then "
+        f"{_axis(fine[0])} around its maximum (every vector's line again).",
+        "",
+        _image(figures, 4),
+        "",
+    ]
+
+
+def _axis(a: dict) -> str:
+    lo, hi, n = float(a["range"][0]), float(a["range"][1]), int(a["bins"])
+    return f"[{lo:.4g}, {hi:.4g}] {a.get('units', '')} in {n} bins ({(hi - lo) / (n - 1):.3g})"
 
 
 def require_truth(runs: dict[str, RigidRun]) -> None:
@@ -316,6 +371,8 @@ def _plain(x):
         return [_plain(v) for v in x]
     if isinstance(x, (np.floating, float)):
         return None if not np.isfinite(x) else float(x)
+    if isinstance(x, np.ndarray):
+        return _plain(x.tolist())
     if isinstance(x, np.bool_):
         return bool(x)
     return x

@@ -98,7 +98,7 @@ def test_netsim_figures_writes_everything(tmp_path):
     start = time.perf_counter()
     assert main(["figures", "--out", str(tmp_path), "--no-progress"]) == 0
     assert time.perf_counter() - start < 120
-    for n in range(6, 13):
+    for n in (4, *range(6, 13)):
         assert (tmp_path / f"figure{n}.png").stat().st_size > 10_000
     report = (tmp_path / "report.md").read_text()
     assert report.count("| parameter | truth | estimate | error |") == 2

@@ -49,6 +49,9 @@ window.addEventListener("load", function () {
 </script>"""
 
 
+NUMBERS = (4, 6, 7, 8, 9, 10, 11, 12)  # the figures of report.md, in order
+
+
 def chromium() -> str:
     """The chromium binary; a failure (not a skip) when there is none."""
     if os.environ.get("NETSIM_SKIP_BROWSER") == "1":
@@ -112,28 +115,30 @@ def screenshot(page: Path, tmp: Path) -> np.ndarray:
 @pytest.fixture(scope="module")
 def report(tmp_path_factory) -> Path:
     """``report.html`` of a short reproduction (three frames each): the same page as the
-    full one, with the same seven figures."""
+    full one, with the same eight figures (Figure 4 from the FOE network)."""
     from netsim.paper import run_rigid
     from netsim.paper.figures import write_figures
+    from netsim.paper.foe import run_foe
     from netsim.paper.html import write_html
     from netsim.paper.report import write_report
 
     out = tmp_path_factory.mktemp("report")
     runs = {n: run_rigid(f"configs/{n}.yaml", ["stimulus.n_frames=3"])
             for n in ("experiment1", "experiment2")}
-    figures = write_figures(runs, out)
-    write_report(runs, figures, out)
-    return write_html(runs, figures, out)
+    foe = run_foe("configs/foe_points.yaml")
+    figures = write_figures(runs, out, foe=foe)
+    write_report(runs, figures, out, foe=foe)
+    return write_html({**runs, foe.name: foe}, figures, out)
 
 
 def test_the_report_loads_with_every_image_rendered(report, tmp_path):
     state = browse(report, tmp_path)
     assert problems(state) == []
-    assert len(state["images"]) == 7
+    assert len(state["images"]) == 8
     # Each image is drawn at its PNG's own size: the figures as written.
     import matplotlib.image
 
-    for img, n in zip(state["images"], range(6, 13)):
+    for img, n in zip(state["images"], NUMBERS):
         h, w = matplotlib.image.imread(report.parent / f"figure{n}.png").shape[:2]
         assert (img["width"], img["height"]) == (w, h), n
 
@@ -153,7 +158,7 @@ def test_a_corrupt_image_is_detected(report, tmp_path):
     bad = tmp_path / "corrupt.html"
     bad.write_text(text[:start] + "AAAA" + text[start + 4:], encoding="utf-8")  # not a PNG
     found = problems(browse(bad, tmp_path))
-    assert any(p.startswith("image not rendered: Figure 6:") for p in found), found
+    assert any(p.startswith("image not rendered: Figure 4:") for p in found), found
     assert sum(p.startswith("image not rendered") for p in found) == 1, found
 
 
@@ -180,18 +185,19 @@ def test_the_page_is_self_contained_and_ordered(report):
     assert text.index("<table>") < text.index("<figure>")
     assert text.count("<table>") == 2
     captions = re.findall(r"<figcaption>(.*?)</figcaption>", text)
-    assert captions == [html.escape(CAPTIONS[n], quote=False) for n in range(6, 13)]
+    assert captions == [html.escape(CAPTIONS[n], quote=False) for n in NUMBERS]
     figures = re.findall(r"<figure>.*?</figure>", text, re.S)
-    for n, fig in zip(range(6, 13), figures):
-        name = "experiment1" if n <= 8 else "experiment2"
+    for n, fig in zip(NUMBERS, figures):
+        name = "foe_points" if n == 4 else "experiment1" if n <= 8 else "experiment2"
         config = re.search(r"<details>.*?<pre>(.*?)</pre></details>", fig, re.S)
         assert config, n
         resolved = html.unescape(config.group(1))
-        assert resolved.startswith(f"name: {name}\n") and "n_frames: 3" in resolved, n
+        assert resolved.startswith(f"name: {name}\n"), n
+        assert ("n_frames: 3" if n > 4 else "n_points: 2000") in resolved, n
     # The paper's claim beside each measurement: one pair per summary and figure section,
     # before the section's table or figures.
     sections = text.count("<h3>Figure") + text.count("<h2>Summary")
-    assert sections == 5 + 2
+    assert sections == 6 + 2
     assert text.count('<div class="claim">') == sections
     assert text.count('<div class="measured">') == sections
     for part in text.split("<h2>Summary")[1:3]:
@@ -207,7 +213,8 @@ def test_the_config_of_a_figure_runs(report, tmp_path):
     from netsim.spec.config import load_config
 
     text = report.read_text(encoding="utf-8")
-    pre = re.search(r"<details>.*?<pre>(.*?)</pre>", text, re.S).group(1)
+    pre = next(p for p in re.findall(r"<details>.*?<pre>(.*?)</pre>", text, re.S)
+               if p.startswith("name: experiment1\n"))  # Figure 6's (Figure 4's is first)
     path = tmp_path / "experiment1.resolved.yaml"
     path.write_text(html.unescape(pre), encoding="utf-8")
     exp = load_config(path)
