@@ -113,7 +113,10 @@ def make_paper(out: str | Path = "out/paper", *, progress: bool = True,
         figures.update(write_combined_figures(combined_run, out))
     seconds = time.perf_counter() - start
     report = write_report(runs, figures, out, seconds, foe=foe, combined=combined_run)
-    page = write_html({**runs, foe.name: foe}, figures, out)
+    made = {**runs, foe.name: foe}
+    if combined_run is not None:
+        made[f"combined_{combined_run.scene}"] = combined_run
+    page = write_html(made, figures, out)
     errors = {n: r.errors() for n, r in runs.items()}
     errors["foe"] = {"error_px": foe.error_px()}
     if combined_run is not None:

@@ -25,9 +25,9 @@ from scipy import ndimage
 import netsim
 from netsim.relations.rigid import estimate_from_readouts
 
-__all__ = ["boundary_band", "compare_feedback", "deleted_links", "flow_errors", "motion_errors",
-           "figures", "main", "measure", "oracle_cut", "run_curves",
-           "size_overrides"]
+__all__ = ["boundary_band", "compare_feedback", "deleted_links", "exact_flow", "flow_errors",
+           "figures", "main", "measure", "motion_errors", "oracle_cut", "run_curves",
+           "segmentation_iou", "size_overrides"]
 
 FEEDBACK_OFF = "populations.gate.unit.enabled=false"
 
@@ -216,6 +216,52 @@ def oracle_cut(sim, body: int | None = None) -> None:
         if mask.source is gate:
             mask.apply()
             sim._dirty.add(mask.family.target.name)
+
+
+def exact_flow(sim) -> None:
+    """Write the scene's exact flow of frame pair ``k`` into ``flow<k>`` (k = 0, 1, 2) and
+    remove their Horn-Schunck units, so that they hold it: what the rest of the network
+    (3-d flow, point-following, the omega and (|Omega|, v_Tk) spaces, membership, the
+    masks) does with perfect optic flow, the upper bound for any flow estimate.  Call it at
+    step 0, before stepping.
+
+    Examples
+    --------
+    >>> sim = netsim.load("configs/combined_one_body.yaml", SMALL)
+    >>> exact_flow(sim)
+    >>> sim.step(3)
+    >>> bool(np.allclose(sim["flow0"].field("u"), sim.stimulus.flow[0, ..., 0]))
+    True
+    >>> flow_errors(sim)["band"]
+    0.0
+    """
+    flow = sim.stimulus.flow
+    for k in range(flow.shape[0]):
+        pop = sim.model.populations.get(f"flow{k}")
+        if pop is None:
+            continue
+        for i, f in enumerate(("u", "v")):
+            pop.state[pop.index[f]] = flow[k, ..., i]
+            pop.next[pop.index[f]] = flow[k, ..., i]
+        pop.unit = None
+
+
+def segmentation_iou(sim, body: int = 1, frame: int = 0) -> float:
+    """Intersection over union of the network's segmentation (the ``members`` population:
+    the records of ``rec0``, one bin per pixel in C order, that satisfy (4.6) for the
+    readouts' parameters) with the scene's pixels of ``body`` at ``frame``.
+
+    Examples
+    --------
+    >>> sim = netsim.load("configs/combined_one_body.yaml", SMALL)
+    >>> segmentation_iou(sim)  # nothing is a member at step 0
+    0.0
+    """
+    labels = sim.stimulus.meta["labels"][frame] == body
+    mem = sim.model.populations["members"]
+    marks = (mem.state[mem.index["output"]] > 0.5).reshape(labels.shape)
+    union = int((marks | labels).sum())
+    return float((marks & labels).sum() / union) if union else float("nan")
 
 
 def compare_feedback(config: str, steps: int, overrides: Sequence[str] = ()) -> dict:

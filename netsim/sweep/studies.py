@@ -3,7 +3,10 @@
 - ``rigid_noise`` (``configs/sweeps/noise_ratio*.yaml``, ``velocity_noise*.yaml``): one
   method of the noise study of ``docs/rigid-body.md`` on one set of noisy tracks;
 - ``foe_outliers`` (``configs/sweeps/foe_outliers*.yaml``): one method of the FOE outlier
-  study of ``docs/constraint-transforms.md`` on one corrupted flow field.
+  study of ``docs/constraint-transforms.md`` on one corrupted flow field;
+- ``combined_motion`` (``configs/sweeps/combined_rotation*.yaml``): the combined
+  flow-and-motion network at one rotation per frame, with its own Horn-Schunck flow or the
+  scene's exact flow (``docs/combined.md``).
 
 The baselines are a ``method`` parameter, swept like any other key (``point.method``), so
 the network and the baselines of one condition see the same data (the same seed).
@@ -144,3 +147,76 @@ def foe_outliers(exp, out: Path, params: Mapping[str, Any], seed: int | None) ->
         est = foe_least_squares(lines) if method == "least_squares" else \
             foe_ransac(lines, seed=seed)
     return {"error_px": float(np.hypot(*(np.asarray(est) - truth)))}
+
+
+@point_function("combined_motion", params={
+    "flow": Scalar("str", default="horn_schunck", choices=("horn_schunck", "exact"),
+                   doc="horn_schunck: the network's own flow from the frames; exact: the "
+                       "scene's exact flow written into flow0..2, whose Horn-Schunck units are "
+                       "removed (netsim.paper.combined.exact_flow): the upper bound."),
+    "rotation_deg": Scalar("float", default=None, nullable=True, exclusive_minimum=0,
+                           doc="Rotation per frame in degrees: the stimulus's "
+                               "angular_velocity scaled to this norm (its axis kept); null: "
+                               "the config's."),
+    "steps": Scalar("int", default=None, nullable=True, minimum=1,
+                    doc="Steps to run; null: the config's run.steps."),
+})
+def combined_motion(exp, out: Path, params: Mapping[str, Any], seed: int | None) -> dict:
+    """The combined flow-and-motion network (``networks/combined*.yaml``) on a scene with
+    truth at one rotation per frame; its errors after the run
+    (:mod:`netsim.paper.combined`): ``axis_deg``, ``magnitude_rel`` (|Omega|, relative),
+    ``v_T_rel`` (v_T at the origin, relative to the body's RMS point speed), ``iou`` (the
+    ``members`` segmentation against body 1), ``band`` and ``interior`` (flow0's endpoint
+    error, px), ``deleted`` (smoothing links of avg0 the masks cut), ``found``, and the
+    scene's ``rotation_deg_per_frame``.  NaN where the network found nothing.
+
+    Examples
+    --------
+    >>> from netsim.paper.combined import SMALL
+    >>> from netsim.spec.config import load_config
+    >>> exp = load_config("configs/combined_one_body.yaml", SMALL)
+    >>> m = combined_motion(exp, Path("."), {"flow": "exact", "rotation_deg": 8.0,
+    ...                                      "steps": 12}, 0)
+    >>> round(m["rotation_deg_per_frame"], 6), m["found"], m["band"]
+    (8.0, 'motion', 0.0)
+    """
+    import dataclasses
+
+    from netsim.experiment import simulator_for
+    from netsim.paper.combined import (
+        deleted_links,
+        exact_flow,
+        flow_errors,
+        motion_errors,
+        segmentation_iou,
+    )
+
+    if params.get("rotation_deg") is not None:
+        cfg = _plain_dict(exp.config)
+        stim = cfg["stimulus"]
+        if "angular_velocity" not in stim:
+            raise exp.error(("stimulus",), "rotation_deg scales the stimulus's "
+                            "angular_velocity, which this stimulus has not")
+        w = np.asarray(stim["angular_velocity"], float)
+        stim["angular_velocity"] = (w / np.linalg.norm(w)
+                                    * np.radians(float(params["rotation_deg"]))).tolist()
+        exp = dataclasses.replace(exp, config=cfg)
+    sim = simulator_for(exp)
+    if params["flow"] == "exact":
+        exact_flow(sim)
+    sim.step(int(params.get("steps") or exp.config["run"]["steps"]))
+    m = motion_errors(sim)
+    f = flow_errors(sim)
+    return {"axis_deg": m["axis_deg"], "magnitude_rel": m["magnitude_rel"],
+            "v_T_rel": m["v_T_rel"], "iou": segmentation_iou(sim), "band": f["band"],
+            "interior": f["interior"], "deleted": deleted_links(sim), "found": m["found"],
+            "rotation_deg_per_frame": m["rotation_deg_per_frame"]}
+
+
+def _plain_dict(x):
+    """A config's read-only mappings and tuples as plain dicts and lists (to edit a copy)."""
+    if isinstance(x, Mapping):
+        return {k: _plain_dict(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_plain_dict(v) for v in x]
+    return x

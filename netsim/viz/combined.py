@@ -4,6 +4,8 @@
   have flow measurements which have the same rigid body parameters"): the records a mask
   marks drawn dark over the frame, and every smoothing link it deleted drawn as a red
   segment between the two unit centres.
+- :func:`plot_segmentation`: the network's segmentation (members) over the frame with each
+  body's true outline.
 - :func:`plot_convergence`: parameter error, boundary and interior flow error and deleted
   links against step, with and without feedback, on one figure.
 
@@ -48,10 +50,11 @@ def deleted_segments(family) -> np.ndarray:
 
 
 def plot_recursive_filtering(frame: np.ndarray, marks: np.ndarray, family, *, ax=None,
-                             title: str | None = None):
+                             title: str | None = None, axes_in_px: bool = False):
     """Figure 5's counterpart: ``frame`` in grey, the marked records (``marks``, e.g. the
     ``gate`` population's ``marks``) darkened, the links of stencil ``family`` a mask
-    deleted drawn red.  Returns the axes.
+    deleted drawn red.  ``axes_in_px``: keep the axes, labelled in pixels (else they are
+    hidden).  Returns the axes.
 
     Examples
     --------
@@ -73,22 +76,72 @@ def plot_recursive_filtering(frame: np.ndarray, marks: np.ndarray, family, *, ax
     shown = np.where(np.asarray(marks, bool), 0.15 * grey, 0.45 + 0.55 * grey)
     ax.imshow(shown, cmap="gray", vmin=0.0, vmax=1.0, interpolation="nearest")
     segs = deleted_segments(family)
-    ax.add_collection(LineCollection(segs, colors="red", linewidths=0.6))
+    ax.add_collection(LineCollection(segs, colors="red", linewidths=0.6,
+                                     label="deleted smoothing links"))
     ax.set_title(title or f"records consistent with the motion (dark), {len(segs)} "
                  f"smoothing links deleted")
-    ax.set_axis_off()
+    if axes_in_px:
+        ax.set_xlabel("x (px, image column)")
+        ax.set_ylabel("y (px, image row)")
+        ax.legend(loc="lower right", fontsize=7)
+    else:
+        ax.set_axis_off()
+    return ax
+
+
+def plot_segmentation(frame: np.ndarray, members: np.ndarray, labels: np.ndarray, *,
+                      ax=None, title: str = "segmentation"):
+    """Per-body segmentation overlay: ``frame`` in grey, the network's ``members`` (a
+    boolean image) filled in colour, and the true outline of each body of ``labels``
+    (label 0 the background) as a contour of its own colour.  Returns the axes.
+
+    Examples
+    --------
+    >>> lab = np.zeros((8, 8), int)
+    >>> lab[2:6, 2:6] = 1
+    >>> ax = plot_segmentation(np.ones((8, 8)), lab == 1, lab)
+    >>> ax.get_xlabel(), [t.get_text() for t in ax.get_legend().get_texts()]
+    ('x (px, image column)', ['members (the network)', 'body 1 (truth)'])
+    >>> plt.close(ax.figure)
+    """
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    if ax is None:
+        _, ax = plt.subplots(figsize=(5, 5))
+    f = np.asarray(frame, float)
+    lo, hi = float(np.min(f)), float(np.max(f))
+    grey = (f - lo) / (hi - lo) if hi > lo else np.full_like(f, 0.5)
+    ax.imshow(grey, cmap="gray", vmin=0.0, vmax=1.0, interpolation="nearest")
+    overlay = np.zeros(f.shape + (4,))
+    overlay[np.asarray(members, bool)] = (1.0, 0.55, 0.0, 0.55)
+    ax.imshow(overlay, interpolation="nearest")
+    handles = [Patch(color=(1.0, 0.55, 0.0, 0.55), label="members (the network)")]
+    colours = plt.get_cmap("tab10")
+    for k, body in enumerate(b for b in np.unique(labels) if b != 0):
+        colour = colours((k + 2) % 10)
+        ax.contour(np.asarray(labels) == body, levels=[0.5], colors=[colour],
+                   linewidths=1.0)
+        handles.append(Line2D([], [], color=colour, label=f"body {body} (truth)"))
+    ax.legend(handles=handles, loc="lower right", fontsize=7)
+    ax.set_xlabel("x (px, image column)")
+    ax.set_ylabel("y (px, image row)")
+    ax.set_title(title, fontsize=9)
     return ax
 
 
 CURVES = (("band", "boundary band EPE (px)"), ("interior", "interior EPE (px)"),
-          ("axis_deg", "axis error (deg)"), ("deleted", "deleted smoothing links"))
+          ("axis_deg", "axis error (deg)"), ("deleted", "deleted smoothing links (count)"))
 
 
-def plot_convergence(curves: Mapping[str, Mapping[str, np.ndarray]], *, fig=None):
+def plot_convergence(curves: Mapping[str, Mapping[str, np.ndarray]], *, fig=None,
+                     targets: bool = False):
     """Four panels against step (:data:`CURVES`): boundary and interior endpoint error,
     the axis error of the estimate, deleted links; one line per entry of ``curves``
     (e.g. ``{"feedback": ..., "no feedback": ...}``, each with ``step`` and the keys of
-    :data:`CURVES`, as ``netsim.paper.combined.run_curves`` returns).  Returns the figure.
+    :data:`CURVES`, as ``netsim.paper.combined.run_curves`` returns).  ``targets``: also
+    draw issue 10's targets, dashed: the band error 30 % below the ``"no feedback"``
+    curve, the interior 2 % above it, the axis error at 2 deg.  Returns the figure.
 
     Examples
     --------
@@ -105,7 +158,16 @@ def plot_convergence(curves: Mapping[str, Mapping[str, np.ndarray]], *, fig=None
     for ax, (key, label) in zip(axes, CURVES):
         for name, c in curves.items():
             ax.plot(c["step"], c[key], label=name)
-        ax.set_xlabel("step")
+        off = curves.get("no feedback")
+        if targets and off is not None and key in ("band", "interior"):
+            factor = 0.7 if key == "band" else 1.02
+            ax.plot(off["step"], factor * np.asarray(off[key], float), "k--", lw=0.8,
+                    label=f"target: {'-30' if key == 'band' else '+2'} % of no feedback")
+            ax.legend(fontsize=7)
+        if targets and key == "axis_deg":
+            ax.axhline(2.0, color="k", ls="--", lw=0.8, label="target: 2 deg")
+            ax.legend(fontsize=7)
+        ax.set_xlabel("step (synchronous network steps)")
         ax.set_ylabel(label)
     axes[0].legend()
     fig.tight_layout()
