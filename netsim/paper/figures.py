@@ -487,10 +487,11 @@ def figure_foe(run, path: Path, *, title: str = "Figure 4: the focus of expansio
     hff = ff.state[ff.index["output"]]
     centre = coarse if coarse is not None else np.zeros(2)
     left, right, bottom, top = _image_extent(ff.axes)
-    im = ax_e.imshow(hff.T, origin="upper", cmap="magma", interpolation="nearest",
+    im = ax_e.imshow(np.sqrt(np.clip(hff, 0, None)).T, origin="upper", cmap="magma",
+                     interpolation="nearest",
                      extent=(centre[0] + left, centre[0] + right, centre[1] + bottom,
                              centre[1] + top))
-    fig.colorbar(im, ax=ax_e, label="C (fraction of the votes)", shrink=0.85)
+    fig.colorbar(im, ax=ax_e, label="sqrt C (fraction of the votes)", shrink=0.85)
     marks(ax_e, found)
     fine = float(_centres(ff.axes[0])[1] - _centres(ff.axes[0])[0])
     err = run.error_px()

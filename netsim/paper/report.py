@@ -319,8 +319,7 @@ def _foe_section(foe, figures: dict) -> list[str]:
         "through the origin there, and each maximum votes in (a, b) along r/2 = a cos(theta) "
         "+ b sin(theta), the FOE at (2a, 2b); no numbers are given.  Measured: "
         f"`{Path(foe.config).name}` through `networks/foe.yaml` ({foe.sim.n_steps} steps, "
-        f"{foe.seconds:.2f} s): {foe.n_vectors()} flow vectors ({st.get('n_points', '')} "
-        f"points at depths {st.get('depth_range', '')}, exact flow) leave "
+        f"{foe.seconds:.2f} s): {foe.n_vectors()} flow vectors ({_scene(st)}, exact flow) leave "
         f"{foe.n_line_peaks()} level-1 maxima; the true FOE ({t[0]:.2f}, {t[1]:.2f}) px, "
         f"found {found}: error {err:.3f} px [{_ok(err, 'foe_px')}: target "
         f"{ACCEPTANCE['foe_px']:g} px].  Choices: the angle convention tan(theta) = -u/v (the paper's u/v measures "
@@ -331,6 +330,15 @@ def _foe_section(foe, figures: dict) -> list[str]:
         _image(figures, 4),
         "",
     ]
+
+
+def _scene(meta: dict) -> str:
+    """The FOE stimulus in words (random points or a plane approach)."""
+    if "depth_range" in meta:
+        lo, hi = meta["depth_range"]
+        return f"{meta.get('n_points')} points at random depths {lo:g}-{hi:g}"
+    return f"an approach to a plane at depth {meta['depth']:g}" if "depth" in meta else \
+        "the config's stimulus"
 
 
 def _axis(a: dict) -> str:
