@@ -305,7 +305,9 @@ def summary_line(summary: dict) -> str:
     >>> summary_line({"scene": "one_body", "band_change": -0.01, "interior_change": 0.02,
     ...               "feedback": {"axis_deg": 60.0, "iou": 0.1},
     ...               "met": {"band_change": False, "iou": False}})
-    'combined one_body: band EPE -1.0 %, interior +2.0 %, axis 60.00 deg, IoU 0.100; 0 of 2 targets met'
+    ... # doctest: +NORMALIZE_WHITESPACE
+    'combined one_body: band EPE -1.0 %, interior +2.0 %, axis 60.00 deg,
+     IoU 0.100; 0 of 2 targets met'
     """
     met = summary["met"]
     return (f"combined {summary['scene']}: band EPE {_pct(summary['band_change'])}, "

@@ -322,7 +322,8 @@ def _foe_section(foe, figures: dict) -> list[str]:
         f"{foe.seconds:.2f} s): {foe.n_vectors()} flow vectors ({_scene(st)}, exact flow) leave "
         f"{foe.n_line_peaks()} level-1 maxima; the true FOE ({t[0]:.2f}, {t[1]:.2f}) px, "
         f"found {found}: error {err:.3f} px [{_ok(err, 'foe_px')}: target "
-        f"{ACCEPTANCE['foe_px']:g} px].  Choices: the angle convention tan(theta) = -u/v (the paper's u/v measures "
+        f"{ACCEPTANCE['foe_px']:g} px].  Choices: the angle convention tan(theta) = -u/v "
+        "(the paper's u/v measures "
         f"theta from the line, not its normal); r over {_axis(lines[0])}, theta over "
         f"{_axis(lines[1])}; the FOE space {_axis(space[0])} each way, then "
         f"{_axis(fine[0])} around its maximum (every vector's line again).",

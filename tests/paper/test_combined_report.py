@@ -15,7 +15,6 @@ from __future__ import annotations
 from pathlib import Path
 
 import matplotlib
-import numpy as np
 import pytest
 
 matplotlib.use("Agg")
@@ -111,11 +110,11 @@ def test_netsim_figures_combined_needs_the_flag_for_its_options(tmp_path):
 @pytest.mark.slow
 def test_the_rotation_sweep_trend():
     """docs/combined.md's sweep, at three of its points each way (64 x 64, 300 steps)."""
+    import json
+
     from netsim.spec.config import load_config
     from netsim.sweep.spec import load_sweep
     from netsim.sweep.studies import combined_motion
-
-    import json
 
     sweep = load_sweep("configs/sweeps/combined_rotation.yaml")
     sets = [f"{k}={json.dumps(v)}" for k, v in sweep.data["set"].items()]

@@ -16,7 +16,6 @@ matplotlib.use("Agg")
 def figures(tmp_path_factory):
     from netsim.paper import run_rigid
     from netsim.paper.figures import keep_figures, write_figures
-
     from netsim.paper.foe import run_foe
 
     runs = {n: run_rigid(f"configs/{n}.yaml", ["stimulus.n_frames=3"])
