@@ -6,6 +6,7 @@
 # item 4).  Feedback off: --set populations.gate.unit.enabled=false
 network: ../networks/combined.yaml
 description: The combined network on two overlapping rigid bodies (feedback on).
+paper_figure: Figure 5 (its counterpart, netsim figures --combined)
 seed: 0
 stimulus: {kind: two_bodies, n_frames: 4}
 input: {population: image, fields: [f0, f1, f2, f3], depth_fields: [z0, z1, z2, z3]}

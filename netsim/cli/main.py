@@ -149,6 +149,10 @@ def _parser() -> argparse.ArgumentParser:
                          "counterpart, segmentation overlay, convergence curves and the issue's "
                          "acceptance numbers join the report (minutes, not seconds; off by "
                          "default)")
+    fg.add_argument("--combined-scene", default=None,
+                    choices=("one_body", "two_bodies", "three_bodies"),
+                    help="with --combined: the scene, configs/combined_<scene>.yaml (default: "
+                         "one_body); the motion errors and IoU are body 1's")
     fg.add_argument("--combined-size", type=int, default=None, metavar="PX",
                     help="with --combined: the scene's image size (default: the config's 128)")
     fg.add_argument("--combined-steps", type=int, default=None, metavar="N",
@@ -631,6 +635,8 @@ def cmd_figures(args) -> int:
 
     configs = find_configs(args.configs)  # before anything is written
     options = {}
+    if args.combined_scene is not None:
+        options["scene"] = args.combined_scene
     if args.combined_size is not None:
         options["size"] = args.combined_size
     if args.combined_steps is not None:
@@ -638,7 +644,8 @@ def cmd_figures(args) -> int:
     if options and not args.combined:
         from netsim.errors import NetsimError
 
-        raise NetsimError("--combined-size and --combined-steps need --combined",
+        raise NetsimError("--combined-scene, --combined-size and --combined-steps need "
+                          "--combined",
                           key="--combined")
     result = make_paper(out, progress=not args.no_progress, configs=configs["experiment1"].parent,
                         combined=args.combined, combined_options=options)

@@ -138,3 +138,31 @@ def test_the_rotation_sweep_trend():
     # default 3.5 deg per frame.
     hs = point("combined", "horn_schunck", 3.5)
     assert hs["axis_deg"] > 10.0 and hs["iou"] < 0.5
+
+
+@pytest.mark.slow
+def test_netsim_figures_combined_writes_the_section(tmp_path, capsys):
+    """The whole command with --combined (a 32 x 32 scene, 4 steps): report.md gains the
+    section and its three figures, report.html embeds them with the combined config under
+    Figure 5, results.json holds the numbers."""
+    import json
+    import re
+
+    from netsim.cli.main import main
+
+    assert main(["figures", "--out", str(tmp_path), "--no-progress", "--combined",
+                 "--combined-size", "32", "--combined-steps", "4"]) == 0
+    assert "combined one_body: band EPE" in capsys.readouterr().out
+    report = (tmp_path / "report.md").read_text(encoding="utf-8")
+    assert report.index("### Figure 4") < report.index("### Figure 6") \
+        < report.index("## The combined flow-and-motion network")
+    for name in ("figure4.png", "figure5.png", "combined_segmentation.png",
+                 "combined_convergence.png"):
+        assert (tmp_path / name).stat().st_size > 10_000, name
+    page = (tmp_path / "report.html").read_text(encoding="utf-8")
+    figures = re.findall(r"<figure>.*?</figure>", page, re.S)
+    assert len(figures) == 11
+    fig5 = next(f for f in figures if "Figure 5 counterpart" in f)
+    assert "name: combined_one_body" in fig5 and "image_size: [32, 32]" in fig5
+    results = json.loads((tmp_path / "results.json").read_text())
+    assert results["combined"]["steps"] == 4 and results["figure4"]["error_px"] < 0.5
