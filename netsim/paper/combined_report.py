@@ -140,10 +140,13 @@ def write_combined_figures(run: CombinedRun, out: Path) -> dict:
 
     Examples
     --------
+    Skipped: two runs of the combined network and three figures (about 10 s;
+    ``tests/paper/test_combined_report.py`` runs it).
+
     >>> import tempfile
-    >>> run = run_combined(size=32, steps=4, every=2)
-    >>> paths = write_combined_figures(run, Path(tempfile.mkdtemp()))
-    >>> {k: p.name for k, p in paths.items()}  # doctest: +NORMALIZE_WHITESPACE
+    >>> run = run_combined(size=32, steps=4, every=2)  # doctest: +SKIP
+    >>> paths = write_combined_figures(run, Path(tempfile.mkdtemp()))  # doctest: +SKIP
+    >>> {k: p.name for k, p in paths.items()}  # doctest: +SKIP
     {5: 'figure5.png', 'segmentation': 'combined_segmentation.png',
      'convergence': 'combined_convergence.png'}
     """
@@ -205,11 +208,13 @@ def report_lines(run: CombinedRun, figures: dict) -> list[str]:
 
     Examples
     --------
+    Skipped as :func:`write_combined_figures`' example (about 10 s).
+
     >>> import tempfile
-    >>> run = run_combined(size=32, steps=4, every=2)
+    >>> run = run_combined(size=32, steps=4, every=2)  # doctest: +SKIP
     >>> out = Path(tempfile.mkdtemp())
-    >>> text = "\\n".join(report_lines(run, write_combined_figures(run, out)))
-    >>> text.count("| target |"), "figure5.png" in text
+    >>> text = "\\n".join(report_lines(run, write_combined_figures(run, out)))  # doctest: +SKIP
+    >>> text.count("| target |"), "figure5.png" in text  # doctest: +SKIP
     (1, True)
     """
     s = run.summary()
