@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import os
+import subprocess
 import sys
 
 import pytest
@@ -45,6 +47,20 @@ def test_version_is_the_packages(cli):
     assert rc == 0 and out == f"netsim {version}\n"
     proc = run_subprocess("--version")
     assert proc.returncode == 0 and proc.stdout == f"netsim {version}\n"
+
+
+def test_python_dash_m_netsim_is_the_command(tmp_path):
+    # ``python -m netsim`` (a checkout's or a given interpreter's netsim): same output, and a
+    # user mistake is the same one line with exit code 2.
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "PYTHONWARNINGS": "ignore"}
+    run = [sys.executable, "-m", "netsim"]
+    proc = subprocess.run([*run, "--version"], capture_output=True, text=True, env=env,
+                          cwd=tmp_path, timeout=120)
+    assert proc.returncode == 0 and proc.stdout == run_subprocess("--version").stdout
+    proc = subprocess.run([*run, "validate", "no_such.yaml"], capture_output=True, text=True,
+                          env=env, cwd=tmp_path, timeout=120)
+    assert proc.returncode == 2 and len(proc.stderr.splitlines()) == 1
+    assert "no_such.yaml" in proc.stderr and not (tmp_path / "no_such.yaml").exists()
 
 
 def _subcommands() -> dict[str, argparse.ArgumentParser]:
