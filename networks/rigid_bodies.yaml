@@ -108,7 +108,7 @@ populations:
     kind: value
     doc: Body <b>'s estimate (found, omega, Omega, v_T, x_b, v_b, t), held as network state.
     axis: {name: estimate, range: [0, 1], bins: 1}
-    fields: &estimate [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y, xb_z, vb_x, vb_y, vb_z, t]
+    fields: &estimate [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y, xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x, mag_y, mag_z]
     unit: {function: delay}
     sites: {input: {function: sum}}
 links:

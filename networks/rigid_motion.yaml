@@ -9,6 +9,9 @@
 #   T<k>_fine    the same lines in offsets around each T<k> maximum (r around 1)
 #   T<k>_frames  the nine-frame sums (Figure 8b), about the screw axis point
 #   members      recursive filtering: the records that satisfy (4.6) (Figure 12)
+#   motion       the estimate as network state (a rigid_estimate link: omega, |Omega| = M*,
+#                v_T carried from the centroid to the viewer's origin, x_b(t) by (4.2))
+#   motion_frames  the nine-frame sums' estimate (their |Omega| and v_T at the screw point)
 # The records are the 3-d flow vectors (x, y, z, vx, vy, vz) and the frame time t: one unit
 # per track, a retina of (1, N) for a Tracks stimulus.  Every space is sized from the data
 # (issue 11): v_Tk within +-speed_max (the velocity at the records' centroid is a mean of
@@ -19,7 +22,8 @@
 # Schedule (input.every = 7 steps per frame; the clocks below must match it):
 #   phase 0 accelerations, 1 omega votes (and the delayed accelerations), 2 omega_fine votes,
 #   3 spin with the settled omega*, 4 T<k> around M*, 5 T<k>_fine; 6 the nine-frame sums
-#   T<k>_frames and the members take the settled readouts (a clock, frame_accumulator).
+#   T<k>_frames and the members take the settled readouts (a clock, frame_accumulator),
+#   and motion holds the estimate of the settled readouts (a delay: one step behind them).
 # Votes may carry a declared velocity noise (params.velocity_noise of spin_votes and
 # member_votes; 0, the paper's exact votes, by default): docs/rigid-body.md.
 # Variants: rigid_motion_great_circle.yaml and rigid_motion_velocity_pairs.yaml extend this
@@ -100,6 +104,20 @@ populations:
     axis: {name: record, range: [0, 'max(n_records - 1, 1)'], bins: n_records}   # one bin per record
     unit: {<<: *frame_clock, mode: replace, normalise: false}
     sites: *votes
+  motion:
+    kind: value
+    doc: The estimate (found, omega, Omega, v_T at the viewer's origin, x_b(t) and v_b by (4.2), t, the voted origin and its velocity, the spaces' |Omega|), held as network state.
+    axis: {name: estimate, range: [0, 1], bins: 1}
+    fields: &estimate [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y, xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x, mag_y, mag_z]
+    unit: {function: delay}
+    sites: {input: {function: sum}}
+  motion_frames:
+    kind: value
+    doc: The nine-frame sums' estimate (Figure 8b) in the same fields, voted about the screw axis point (v_T there in vorigin, the spaces' |Omega| in mag; x_b, v_b NaN).
+    axis: {name: estimate, range: [0, 1], bins: 1}
+    fields: *estimate
+    unit: {function: delay}
+    sites: {input: {function: sum}}
 links:
   accel_in: {kind: one_to_one, from: records, fields: [vx, vy, vz, t], to: accel.input}
   omega_votes: &omega_votes
@@ -181,3 +199,24 @@ links:
     readouts: *solution
     delta: 0.5
     params: {omega: *omega, translation: *translation, translation_fine: *translation_fine, translation_origin: centroid, magnitude: *magnitude, origin0: *origin0, tolerance: 0.02, speed_floor: 0.002}
+  motion_hold:
+    kind: rigid_estimate
+    from: records
+    to: motion.input
+    readouts: *solution
+    omega: *omega
+    translation: *translation
+    translation_fine: *translation_fine
+    magnitude: *magnitude
+    origin: centroid
+    origin0: *origin0
+  motion_frames_hold:
+    kind: rigid_estimate
+    from: records
+    to: motion_frames.input
+    readouts: [omega_star, omega_fine_star, spin_star, Tx_frames_star, Ty_frames_star, Tz_frames_star]
+    omega: *omega
+    translation: [Tx_frames_star, Ty_frames_star, Tz_frames_star]
+    magnitude: *magnitude
+    origin: screw
+    origin0: *origin0

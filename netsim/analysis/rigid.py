@@ -1,12 +1,20 @@
 """The rigid-body estimate of a running network, in physical units, and its errors.
 
-The rigid-motion networks (``networks/rigid_motion*.yaml``) hold the answer in their
-readouts: the axis omega (coarse + rescaled space), the (|Omega|, v_Tk) maxima and their
-finer offsets, the members of recursive filtering.  :func:`snapshot` reads them at the end
-of an input frame into a :class:`Frame` (the sign of the folded axis resolved by the
-magnitude stage, |Omega| agreed by the three spaces, the translation at the origin
-advanced by (4.2), x_b(t) = x_b(0) + t v_b); :func:`estimate_dict` says it in physical
-units, :func:`motion_errors` against the truth of a stimulus that has one.
+The shipped rigid-motion networks (``networks/rigid_motion*.yaml``) hold the answer as
+network state: the population ``motion`` (:data:`ESTIMATE`), fed by a ``rigid_estimate``
+link that combines the decomposition's readouts (the sign of the folded axis resolved by
+the magnitude stage, |Omega| the spin stage's M*, the spaces' v_T carried from the
+records' centroid to the viewer's origin, x_b(t) = x_b(0) + t v_b by (4.2)), ``motion_frames``
+the nine-frame sums' (Figure 8b), and ``members`` recursive filtering's records.
+:func:`snapshot` reads them at the end of an input frame into a :class:`Frame`;
+:func:`estimate_dict` says it in physical units, :func:`motion_errors` against the truth
+of a stimulus that has one.
+
+Fallback: a network without a ``motion`` population fed by a ``rigid_estimate`` link (a
+user's network written before it, or one whose link was removed) still has its readouts;
+:func:`snapshot` then combines them here, after the run, exactly as the link would
+(:func:`_estimate`), marks the frame ``source = "python"`` and says why
+(:func:`estimate_source`); ``netsim run`` turns that into a warning.
 """
 
 from __future__ import annotations
@@ -23,8 +31,10 @@ from netsim.relations.rigid import (
 )
 from netsim.rigid.filtering import precision_recall
 from netsim.rigid.motion import ScrewAxis, change_origin, screw_axis
-from netsim.rigid.rotation import axis_angle, directed_axis_angle
+from netsim.rigid.rotation import axis_angle, directed_axis_angle, fold_hemisphere
 
+#: The population holding the per-frame estimate, and the one holding the nine-frame sums'.
+ESTIMATE, ESTIMATE_FRAMES = "motion", "motion_frames"
 OMEGA = ("omega_star", "omega_fine_star")
 TRANS = ("Tx_star", "Ty_star", "Tz_star")
 TRANS_FINE = ("Tx_fine_star", "Ty_fine_star", "Tz_fine_star")
@@ -45,6 +55,9 @@ class Frame:
     v_b_frames: np.ndarray | None  # the nine-frame spaces' v_T (Figure 8b)
     magnitude_frames: np.ndarray | None
     frames_origin: str = "advanced"  # the nine-frame spaces' origin: advanced or screw
+    #: Where the estimate came from: ``network:motion`` (the population) or ``python``
+    #: (the fallback, :func:`_estimate` after the run).
+    source: str = "python"
 
 
 def is_rigid(model) -> bool:
@@ -105,8 +118,76 @@ def origin_of(model) -> tuple[np.ndarray, float]:
     return np.asarray(params["origin0"], float), float(params["reference_time"])
 
 
+def estimate_link(model, population: str = ESTIMATE):
+    """The ``rigid_estimate`` link family that feeds ``population``, or None.
+
+    Examples
+    --------
+    >>> import netsim
+    >>> estimate_link(netsim.load("configs/experiment1.yaml").model).name
+    'motion_hold'
+    """
+    if population not in model.populations:
+        return None
+    return next((f for f in model.links.values() if f.spec.kind == "rigid_estimate"
+                 and f.target.name == population), None)
+
+
+def estimate_source(model) -> tuple[str, str]:
+    """``(source, why)``: ``network:motion`` when the network holds its estimate in a
+    ``motion`` population fed by a ``rigid_estimate`` link, else ``python`` and the reason.
+
+    Examples
+    --------
+    >>> import netsim
+    >>> estimate_source(netsim.load("configs/experiment1.yaml").model)
+    ('network:motion', '')
+    >>> estimate_source(netsim.load("configs/experiment1.yaml",
+    ...                             ["links.motion_hold=null"]).model)[1][:46]
+    "population 'motion' is fed by no rigid_estimate"
+    """
+    if estimate_link(model) is not None:
+        return f"network:{ESTIMATE}", ""
+    if ESTIMATE in model.populations:
+        return "python", (f"population '{ESTIMATE}' is fed by no rigid_estimate link, so it "
+                          f"holds no estimate")
+    return "python", f"the network has no population '{ESTIMATE}'"
+
+
+def _held(values: np.ndarray, link) -> tuple[RigidEstimate, np.ndarray | None,
+                                              np.ndarray | None]:
+    """``(estimate, v_b, x_b)`` from the 26 numbers a ``rigid_estimate`` link delivers
+    (:data:`netsim.builder.links.estimate.ESTIMATE_FIELDS`; only units change here)."""
+    found = float(values[0])
+    if not found >= 1.0:
+        return RigidEstimate(None, None, None, None, None), None, None
+    w = np.asarray(values[1:4], float)
+    if found < 2.0:
+        return RigidEstimate(w, w, None, None, None), None, None
+    folded = fold_hemisphere(w)[0] + 0.0
+    Omega = np.asarray(values[4:7], float)
+    mag = float(np.linalg.norm(Omega))
+    origin = v_origin = None
+    if link.origin != "fixed":
+        origin, v_origin = np.asarray(values[17:20], float), np.asarray(values[20:23], float)
+    est = RigidEstimate(folded, w, np.asarray(values[23:26], float), mag,
+                        np.asarray(values[7:10], float), origin, v_origin)
+    return est, np.asarray(values[13:16], float), np.asarray(values[10:13], float)
+
+
+def _unit_values(model, population: str) -> np.ndarray:
+    pop = model.populations[population]
+    return pop.state.reshape(len(pop.fields), -1)[:, 0].astype(float)
+
+
 def snapshot(sim, k: int) -> Frame:
     """The network's estimate at the end of input frame ``k`` (the state now).
+
+    Read from the ``motion`` population when the network has one fed by a
+    ``rigid_estimate`` link (``Frame.source`` ``network:motion``); the nine-frame sums'
+    from what ``motion_frames``'s link delivers now (the sums integrate on the frame's
+    last step, so the population itself holds them one step later).  Otherwise (the
+    fallback) from the readouts, combined here by :func:`_estimate`.
 
     Examples
     --------
@@ -114,17 +195,27 @@ def snapshot(sim, k: int) -> Frame:
     >>> sim = netsim.load("configs/experiment1.yaml", ["stimulus.n_frames=3"])
     >>> sim.step(21)
     >>> f = snapshot(sim, 2)
-    >>> f.index, f.estimate.omega is not None, round(float(np.linalg.norm(f.x_b)), 3) > 0
-    (2, True, True)
+    >>> f.index, f.source, f.estimate.omega is not None, round(float(np.linalg.norm(f.x_b)), 3) > 0
+    (2, 'network:motion', True, True)
     """
     origin0, t0 = origin_of(sim.model)
     readouts = {n: r.read() for n, r in sim.model.readouts.items()}
     t = float(sim.stimulus.meta.get("dt", 1.0)) * k
-    x = sim.stimulus.positions[k]
-    est, v_b, x_b = _estimate(readouts, x, t, origin0, t0, *voting(sim.model))
+    link = estimate_link(sim.model)
+    source = estimate_source(sim.model)[0]
+    if link is not None:
+        est, v_b, x_b = _held(_unit_values(sim.model, ESTIMATE), link)
+    else:
+        x = sim.stimulus.positions[k]
+        est, v_b, x_b = _estimate(readouts, x, t, origin0, t0, *voting(sim.model))
     vf = mf = None
-    if all(readouts.get(f"T{c}_frames_star") is not None
-           and readouts[f"T{c}_frames_star"].found for c in "xyz"):
+    frames_link = estimate_link(sim.model, ESTIMATE_FRAMES)
+    if link is not None and frames_link is not None:
+        values = frames_link.value()  # what motion_frames holds after the next step
+        if values[0] >= 2.0:
+            vf, mf = np.asarray(values[20:23], float), np.asarray(values[23:26], float)
+    elif all(readouts.get(f"T{c}_frames_star") is not None
+             and readouts[f"T{c}_frames_star"].found for c in "xyz"):
         vals = np.array([readouts[f"T{c}_frames_star"].best for c in "xyz"])
         mf, vf = vals[:, 0], vals[:, 1]
         spin = magnitude_from_readouts(readouts, voting(sim.model)[1])
@@ -136,7 +227,7 @@ def snapshot(sim, k: int) -> Frame:
     spaces = {s: pops[s].state[pops[s].index["output"]].copy() for s in SPACES if s in pops}
     frames_origin = str(sim.model.links["Tx_frames_votes"].params.get("origin", "advanced")) \
         if "Tx_frames_votes" in sim.model.links else "advanced"
-    return Frame(k, t, spaces, members, est, v_b, x_b, vf, mf, frames_origin)
+    return Frame(k, t, spaces, members, est, v_b, x_b, vf, mf, frames_origin, source)
 
 
 def estimate_dict(frame: Frame) -> dict:

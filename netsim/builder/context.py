@@ -49,10 +49,13 @@ class UnitContext:
         return self.pop.index[field]
 
     def site(self, name: str) -> np.ndarray:
-        """Value of site ``name``: ``(n_fields_read, *shape)``, from the previous state."""
+        """Value of site ``name``: ``(n_fields_read, *shape)``, from the previous state
+        (zeros when no link arrives there: e.g. a variant network that removed it)."""
         value = self._sites.get(name)
         if value is None:
-            value = self._sites[name] = self.pop.sites[name].evaluate()
+            site = self.pop.sites[name]
+            value = self._sites[name] = site.evaluate() if site.links else np.zeros(
+                (site.n_fields or 1,) + self.pop.shape, self.pop.dtype)
         return value
 
     def site_changed(self, name: str) -> bool:

@@ -33,9 +33,15 @@ from netsim.spec.schema import List, Scalar
 #: magnitude is found); ``Omega_*``: |Omega| omega (0 until found); ``vT_*``: the velocity
 #: of the body point at ``origin0`` in the frame (the per-frame spaces' v_T); ``xb_*``:
 #: the origin advanced by (4.2), x_b(t) = x_b(t0) + (t - t0) v_b; ``vb_*``: v_b there;
-#: ``t``: the frame's time.
+#: ``t``: the frame's time; ``origin_*``: the point the (|Omega|, v_Tk) spaces voted about
+#: (``origin``: origin0, the records' centroid, x_b(t); NaN for the screw point) and
+#: ``vorigin_*`` the velocity they found there (their v_T as voted); ``mag_*``: the three
+#: spaces' signed |Omega| (with ``magnitude``, M* times their relative axis).  Where a
+#: field cannot be known (``origin: screw``: v_T at origin0, x_b, v_b) it is NaN.
 ESTIMATE_FIELDS = ("found", "omega_x", "omega_y", "omega_z", "Omega_x", "Omega_y", "Omega_z",
-                   "vT_x", "vT_y", "vT_z", "xb_x", "xb_y", "xb_z", "vb_x", "vb_y", "vb_z", "t")
+                   "vT_x", "vT_y", "vT_z", "xb_x", "xb_y", "xb_z", "vb_x", "vb_y", "vb_z", "t",
+                   "origin_x", "origin_y", "origin_z", "vorigin_x", "vorigin_y", "vorigin_z",
+                   "mag_x", "mag_y", "mag_z")
 
 _NAMES = List(Scalar("str"), default=[], doc="Readout families (see the roles below).")
 PARAMS = {
@@ -52,6 +58,25 @@ PARAMS = {
                     doc="The fixed point the per-frame spaces' v_T is the velocity of, and "
                         "x_b at the reference time (the paper: the viewer's origin)."),
     "reference_time": Scalar("float", default=0.0, doc="Time of origin0 (records' t)."),
+    "magnitude": List(Scalar("str"), default=[], max_items=1,
+                      doc="The spin space's readout (rigid_magnitude_from_velocity_"
+                          "differences), as the translation links' magnitude: the spaces' "
+                          "first axis is relative, |Omega| = M* r (fine: M* (1 + dr)), and "
+                          "|Omega| is M* itself (combine is then unused)."),
+    "origin": Scalar("str", default="fixed",
+                     choices=("fixed", "centroid", "advanced", "screw"),
+                     doc="The point the translation spaces voted about, as their links' "
+                         "origin: fixed (origin0), centroid (the enabled records' "
+                         "centroid; v_T carried to origin0 by (2.5), v_T + Omega x "
+                         "(origin0 - c)), advanced (x_b(t) by (4.2): their v_T is v_b), "
+                         "screw (the screw axis point: their v_T is the slide along it; "
+                         "v_T at origin0, x_b, v_b are NaN)."),
+    "combine": Scalar("str", default="ridge", choices=("ridge", "slope_spread"),
+                      doc="Without magnitude, how the three spaces' |Omega| are agreed: "
+                          "ridge (reconcile: weights var(s_k) / (mean(s_k)^2 + a_k^2) about "
+                          "the voted point, each v_Tk slid along its ridge) or slope_spread "
+                          "(weights var(s_k) about origin0, v_T as read: "
+                          "netsim.relations.rigid.estimate_from_readouts)."),
 }
 _RECORD = ("x", "y", "z", "t")
 
@@ -128,7 +153,7 @@ class RigidEstimateLinks(LinkFamily):
             if spec.links[name].kind != "readout":
                 raise error(("readouts", i), f"link family '{name}' is a "
                             f"{spec.links[name].kind} family; expected a readout family")
-        for role in ("omega", "translation", "translation_fine"):
+        for role in ("omega", "translation", "translation_fine", "magnitude"):
             for i, name in enumerate(p.get(role) or ()):
                 if name not in names:
                     raise error((role, i), f"'{name}' is not among this link's readouts; "
@@ -138,6 +163,11 @@ class RigidEstimateLinks(LinkFamily):
             raise error(("translation",), "expected three readouts (x, y, z) or none")
         if len(p.get("translation_fine") or ()) not in (0, 3):
             raise error(("translation_fine",), "expected three readouts (x, y, z) or none")
+        if p.get("origin", "fixed") in ("advanced", "screw") and not p.get("magnitude") \
+                and p.get("combine", "ridge") == "ridge":
+            raise error(("origin",), f"origin '{p['origin']}' moves with the body, so the "
+                        f"ridge has no fixed point to weigh slopes about; give magnitude "
+                        f"(the spin readout) or combine: slope_spread")
 
     def __init__(self, spec, source, target, readouts=None):
         super().__init__(spec, source, target)
@@ -153,6 +183,9 @@ class RigidEstimateLinks(LinkFamily):
         self.translation_fine = tuple(p.get("translation_fine") or ())
         self.origin0 = np.asarray(p.get("origin0", (0.0, 0.0, 0.0)), float)
         self.t0 = float(p.get("reference_time", 0.0))
+        self.magnitude = tuple(p.get("magnitude") or ())
+        self.origin = str(p.get("origin", "fixed"))
+        self.combine = str(p.get("combine", "ridge"))
 
     @property
     def upstream(self) -> set[str]:
@@ -164,13 +197,8 @@ class RigidEstimateLinks(LinkFamily):
         return self.target.size
 
     def value(self) -> np.ndarray:
-        """The estimate from the current (previous-step) state, shape ``(17,)``."""
-        from netsim.relations.rigid import (
-            advanced_translation,
-            omega_from_readouts,
-            translation_from_readouts,
-        )
-        from netsim.rigid.translation import resolve_sign
+        """The estimate from the current (previous-step) state, shape ``(26,)``."""
+        from netsim.relations.rigid import omega_from_readouts, translation_from_readouts
 
         out = np.zeros(len(ESTIMATE_FIELDS))
         values = {n: ro.read() for n, ro in self.readouts.items()}
@@ -180,12 +208,23 @@ class RigidEstimateLinks(LinkFamily):
             return out
         out[0] = 1.0
         out[1:4] = w
-        t = float(np.max(rec[3])) if rec.shape[1] and len(rec) > 3 else self.t0
+        times = rec[3][np.isfinite(rec[3])] if len(rec) > 3 else np.zeros(0)
+        t = float(np.max(times)) if times.size else self.t0
         out[16] = t
+        if self.magnitude or self.combine == "slope_spread" or self.origin != "fixed":
+            return self._estimate(values, rec[:3].T, w, t, out)
         tr = translation_from_readouts(values, self.translation, self.translation_fine)
         if tr is None or not rec.shape[1]:
             return out
         magnitude, v_T = reconcile(w, rec[:3].T - self.origin0, *tr, self._aspect())
+        return self._motion(out, w, magnitude, v_T, tr[0], t)
+
+    def _motion(self, out: np.ndarray, w: np.ndarray, magnitude: float, v_T: np.ndarray,
+                mags: np.ndarray, t: float) -> np.ndarray:
+        """The fixed-origin answer (``reconcile``'s): v_T at origin0, (4.2) advanced."""
+        from netsim.relations.rigid import advanced_translation
+        from netsim.rigid.translation import resolve_sign
+
         omega, m = resolve_sign(w, magnitude)
         Omega = m * omega
         v_b = advanced_translation(v_T, Omega, t, self.t0)
@@ -195,6 +234,68 @@ class RigidEstimateLinks(LinkFamily):
         out[7:10] = v_T
         out[10:13] = self.origin0 + (t - self.t0) * v_b
         out[13:16] = v_b
+        out[17:20] = self.origin0
+        out[20:23] = v_T
+        out[23:26] = mags
+        return out
+
+    def _estimate(self, values: dict, x: np.ndarray, w: np.ndarray, t: float,
+                  out: np.ndarray) -> np.ndarray:
+        """The one-body answer, as :func:`netsim.analysis.rigid._estimate` computed it after
+        the run: :func:`~netsim.relations.rigid.estimate_from_readouts` (|Omega| the spin
+        stage's M* with ``magnitude``, else the spaces' agreed by ``combine``), the spaces'
+        v_T carried from the point they voted about to origin0 by (2.5), then (4.2)."""
+        from netsim.relations.rigid import (
+            RigidEstimate,
+            advanced_translation,
+            estimate_from_readouts,
+            translation_from_readouts,
+        )
+        from netsim.rigid.translation import resolve_sign
+
+        if not len(x):
+            return out
+        centre = None
+        good = x[np.all(np.isfinite(x), axis=1)]  # as records_centroid: finite records
+        if self.origin == "centroid":
+            centre = good.mean(axis=0) if len(good) else np.zeros(3)
+        if self.combine == "ridge" and not self.magnitude:  # reconcile about the centroid
+            tr = translation_from_readouts(values, self.translation, self.translation_fine)
+            if tr is None:
+                return out
+            m, v_c = reconcile(w, good - centre, *tr, self._aspect())
+            omega, mag = resolve_sign(w, m)
+            est = RigidEstimate(w, omega, tr[0], mag,
+                                v_c + np.cross(mag * omega, self.origin0 - centre), centre, v_c)
+        else:
+            est = estimate_from_readouts(values, self.omega, self.translation,
+                                         self.translation_fine, rho=good - self.origin0,
+                                         magnitude=self.magnitude, origin=centre,
+                                         origin0=self.origin0)
+        if est.Omega is None:
+            return out
+        Omega = est.Omega
+        out[0] = 2.0
+        out[1:4] = est.omega
+        out[4:7] = Omega
+        out[23:26] = est.magnitudes
+        if self.origin == "screw":  # the slide along the axis, no fixed point to carry it to
+            out[7:20] = np.nan
+            out[20:23] = est.v_T
+            return out
+        if self.origin == "advanced":  # the spaces' v_T is v_b at x_b(t) already
+            v_b = est.v_T
+            x_b = self.origin0 + (t - self.t0) * v_b
+            v_T = v_b + np.cross(Omega, self.origin0 - x_b)
+            out[7:10], out[10:13], out[13:16] = v_T, x_b, v_b
+            out[17:20], out[20:23] = x_b, v_b
+            return out
+        v_b = advanced_translation(est.v_T, Omega, t, self.t0)
+        out[7:10] = est.v_T
+        out[10:13] = self.origin0 + (t - self.t0) * v_b
+        out[13:16] = v_b
+        out[17:20] = self.origin0 if est.origin is None else est.origin
+        out[20:23] = est.v_T if est.v_origin is None else est.v_origin
         return out
 
     def _aspect(self) -> np.ndarray:
