@@ -134,11 +134,14 @@ def answer(sim, min_votes: float = DEFAULT_MIN_VOTES) -> dict:
                             "truth": entry["truth"]}
     from netsim.analysis import rigid
 
+    notes: list[dict] = []
     if rigid.is_rigid(sim.model) and getattr(sim, "stimulus", None) is not None \
             and hasattr(sim.stimulus, "positions"):
         k = min(sim.frame, sim.stimulus.n_frames - 1)
         frame = rigid.snapshot(sim, k)
         estimate["rigid"] = rigid.estimate_dict(frame)
+        if frame.source == "python":
+            notes.append(estimate_warning(sim.model))
         if rigid.has_truth(sim.stimulus):
             err = rigid.motion_errors(frame, sim.stimulus)
             errors["rigid"] = {k: v for k, v in err.items() if k != "estimate"}
@@ -167,7 +170,30 @@ def answer(sim, min_votes: float = DEFAULT_MIN_VOTES) -> dict:
             and int(w["population"].rsplit("_", 1)[-1]) > last)]
     if "rigid" in estimate:
         warnings += coverage_warnings(sim.model, estimate["rigid"], sim.stimulus.n_points)
+    warnings += notes
     return {"estimate": estimate, "errors": errors, "warnings": warnings}
+
+
+def estimate_warning(model) -> dict:
+    """The warning of a rigid-motion network that does not hold its estimate: the
+    ``rigid`` answer was combined from the readouts in Python after the run (the
+    fallback of :func:`netsim.analysis.rigid.snapshot`), and why.
+
+    Examples
+    --------
+    >>> import netsim
+    >>> model = netsim.load("configs/combined_one_body.yaml").model  # no 'motion' yet
+    >>> print(estimate_warning(model)["message"][:62])
+    the network has no population 'motion': the rigid estimate was
+    """
+    from netsim.analysis.rigid import ESTIMATE, estimate_source
+
+    why = estimate_source(model)[1]
+    return {"kind": "estimate", "readout": None, "population": ESTIMATE, "axis": None,
+            "message": f"{why}: the rigid estimate was combined from the readouts in Python "
+                       f"after the run (netsim.analysis.rigid fallback); add a '{ESTIMATE}' "
+                       f"value population fed by a rigid_estimate link "
+                       f"(networks/rigid_motion.yaml) to hold it in the network"}
 
 
 #: Recursive filtering keeping fewer than this fraction of the records suggests that the

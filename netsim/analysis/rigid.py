@@ -142,9 +142,8 @@ def estimate_source(model) -> tuple[str, str]:
     >>> import netsim
     >>> estimate_source(netsim.load("configs/experiment1.yaml").model)
     ('network:motion', '')
-    >>> estimate_source(netsim.load("configs/experiment1.yaml",
-    ...                             ["links.motion_hold=null"]).model)[1][:46]
-    "population 'motion' is fed by no rigid_estimate"
+    >>> estimate_source(netsim.load("configs/combined_one_body.yaml").model)
+    ('python', "the network has no population 'motion'")
     """
     if estimate_link(model) is not None:
         return f"network:{ESTIMATE}", ""

@@ -10,7 +10,19 @@ time (:func:`~netsim.relations.rigid.advanced_translation`), and delivers the re
 :data:`ESTIMATE_FIELDS` to *every* unit of its target site: one link from the readouts to
 each unit.  That is how a per-record unit (``consistency``, ``axis_consistency``) is fed
 the winning parameters, and how a one-unit value population holds the estimate as network
-state (``networks/rigid_bodies.yaml``).
+state (``networks/rigid_bodies.yaml``: ``motion_<b>``; ``networks/rigid_motion.yaml``:
+``motion`` and ``motion_frames``).
+
+Two ways to agree on |Omega|.  Without ``magnitude`` the three (|Omega|, v_Tk) maxima are
+reconciled (:func:`reconcile`, ``combine: ridge``, the several-bodies network) or averaged
+with the spread of their slopes as weights (``combine: slope_spread``).  With
+``magnitude`` (the one-body networks' spin stage, signed |Omega| from record pairs) the
+spaces' first axis is relative to the spin readout M* and |Omega| is M* itself
+(:func:`~netsim.relations.rigid.estimate_from_readouts`, the same function the
+translation relations use).  ``origin`` says where the spaces' v_T was voted: at origin0,
+at the enabled records' centroid c (carried to origin0 by (2.5), v_T + Omega x (origin0 -
+c)), at x_b(t) (``advanced``), or at the screw axis point (``screw``, the nine-frame sums:
+only |Omega| and the slide along the axis are known).
 
 Its ``from`` is the records population (fields x, y, z, and t if it has one): the slope
 weights are taken over its (enabled) records and the frame's time is their largest ``t``
@@ -85,7 +97,7 @@ _RECORD = ("x", "y", "z", "t")
 class RigidEstimateLinks(LinkFamily):
     """The rigid motion of a decomposition's readouts, at every unit of the target site.
 
-    The target site receives :data:`ESTIMATE_FIELDS` (17 fields, the same at every unit);
+    The target site receives :data:`ESTIMATE_FIELDS` (26 fields, the same at every unit);
     ``from`` is the records population (its fields x, y, z and, if it has one, t).
 
     Example (YAML), from ``networks/rigid_bodies.yaml``::
@@ -126,7 +138,7 @@ class RigidEstimateLinks(LinkFamily):
     ...     P[f"T{k}"].state[P[f"T{k}"].index["output"], 11, 12] = 1.0
     >>> est = model.links["est"].evaluate("sum", True)
     >>> est.shape, est[:, 0, 2].round(3).tolist()[:7]
-    ((17, 1, 3), [2.0, 1.0, 0.0, 0.0, 0.1, 0.0, 0.0])
+    ((26, 1, 3), [2.0, 1.0, 0.0, 0.0, 0.1, 0.0, 0.0])
     >>> est[7:10, 0, 0].round(3).tolist()
     [0.2, 0.2, 0.2]
     """

@@ -212,6 +212,20 @@ populations:
     unit: {function: frame_accumulator, every: 7, phase: 6, mode: replace, normalise: false}
     sites:
       votes: {function: sum}
+  motion:
+    kind: value
+    doc: The estimate (found, omega, Omega, v_T at the viewer's origin, x_b(t) and v_b by (4.2), t, the voted origin and its velocity, the spaces' |Omega|), held as network state.
+    axis: {name: estimate, range: [0, 1], bins: 1}
+    fields: [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y, xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x, mag_y, mag_z]
+    unit: {function: delay}
+    sites: {input: {function: sum}}
+  motion_frames:
+    kind: value
+    doc: The nine-frame sums' estimate (Figure 8b) in the same fields, voted about the screw axis point (v_T there in vorigin, the spaces' |Omega| in mag; x_b, v_b NaN).
+    axis: {name: estimate, range: [0, 1], bins: 1}
+    fields: [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y, xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x, mag_y, mag_z]
+    unit: {function: delay}
+    sites: {input: {function: sum}}
 links:
   accel_in:
     kind: one_to_one
@@ -432,3 +446,24 @@ links:
       origin0: [0.0, 0.0, 0.0]
       tolerance: 0.02
       speed_floor: 0.002
+  motion_hold:
+    kind: rigid_estimate
+    from: records
+    to: motion.input
+    readouts: [omega_star, omega_fine_star, spin_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star, Tz_fine_star]
+    omega: [omega_star, omega_fine_star]
+    translation: [Tx_star, Ty_star, Tz_star]
+    translation_fine: [Tx_fine_star, Ty_fine_star, Tz_fine_star]
+    magnitude: [spin_star]
+    origin: centroid
+    origin0: [0.0, 0.0, 0.0]
+  motion_frames_hold:
+    kind: rigid_estimate
+    from: records
+    to: motion_frames.input
+    readouts: [omega_star, omega_fine_star, spin_star, Tx_frames_star, Ty_frames_star, Tz_frames_star]
+    omega: [omega_star, omega_fine_star]
+    translation: [Tx_frames_star, Ty_frames_star, Tz_frames_star]
+    magnitude: [spin_star]
+    origin: screw
+    origin0: [0.0, 0.0, 0.0]
