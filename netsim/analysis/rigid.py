@@ -179,14 +179,15 @@ def _unit_values(model, population: str) -> np.ndarray:
     return pop.state.reshape(len(pop.fields), -1)[:, 0].astype(float)
 
 
-def snapshot(sim, k: int) -> Frame:
+def snapshot(sim, k: int, python: bool = False) -> Frame:
     """The network's estimate at the end of input frame ``k`` (the state now).
 
     Read from the ``motion`` population when the network has one fed by a
     ``rigid_estimate`` link (``Frame.source`` ``network:motion``); the nine-frame sums'
     from what ``motion_frames``'s link delivers now (the sums integrate on the frame's
     last step, so the population itself holds them one step later).  Otherwise (the
-    fallback) from the readouts, combined here by :func:`_estimate`.
+    fallback) from the readouts, combined here by :func:`_estimate`; ``python=True``
+    takes that path even when the network holds the estimate (to compare the two).
 
     Examples
     --------
@@ -200,16 +201,16 @@ def snapshot(sim, k: int) -> Frame:
     origin0, t0 = origin_of(sim.model)
     readouts = {n: r.read() for n, r in sim.model.readouts.items()}
     t = float(sim.stimulus.meta.get("dt", 1.0)) * k
-    link = estimate_link(sim.model)
-    source = estimate_source(sim.model)[0]
+    link = None if python else estimate_link(sim.model)
+    source = "python" if python else estimate_source(sim.model)[0]
     if link is not None:
         est, v_b, x_b = _held(_unit_values(sim.model, ESTIMATE), link)
     else:
         x = sim.stimulus.positions[k]
         est, v_b, x_b = _estimate(readouts, x, t, origin0, t0, *voting(sim.model))
     vf = mf = None
-    frames_link = estimate_link(sim.model, ESTIMATE_FRAMES)
-    if link is not None and frames_link is not None:
+    frames_link = None if python else estimate_link(sim.model, ESTIMATE_FRAMES)
+    if frames_link is not None:
         values = frames_link.value()  # what motion_frames holds after the next step
         if values[0] >= 2.0:
             vf, mf = np.asarray(values[20:23], float), np.asarray(values[23:26], float)

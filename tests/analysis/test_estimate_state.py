@@ -1,0 +1,205 @@
+"""The one-body rigid estimate is network state (issue 10, item 6).
+
+The shipped one-body networks (``networks/rigid_motion*.yaml``) hold their answer in a
+``motion`` value population fed by a ``rigid_estimate`` link (and the nine-frame sums' in
+``motion_frames``).  What ``netsim run`` and ``netsim figures`` report is read from it; the
+Python combination of the readouts after the run (``snapshot(..., python=True)``, the
+fallback for networks without the population) must give the same numbers, frame by frame,
+on Experiments 1 and 2, the axis variants and random motions the networks were not made
+for.  Without the link the run says where its answer came from.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from _rigid_motions import overrides, random_motion
+from conftest import ROOT, write
+
+import netsim
+from netsim.analysis.answer import answer
+from netsim.analysis.rigid import (
+    estimate_dict,
+    estimate_link,
+    estimate_source,
+    motion_errors,
+    snapshot,
+)
+from netsim.builder.links.estimate import ESTIMATE_FIELDS
+from netsim.errors import NetsimError
+
+EXP1, EXP2 = ROOT / "configs" / "experiment1.yaml", ROOT / "configs" / "experiment2.yaml"
+EVERY = 7
+
+
+def _numbers(d: dict) -> dict:
+    return {k: np.asarray(v, float) for k, v in d.items()
+            if isinstance(v, (int, float, list)) and not isinstance(v, bool)}
+
+
+def _same(a: dict, b: dict, what: str) -> None:
+    assert a.keys() == b.keys(), what
+    na, nb = _numbers(a), _numbers(b)
+    for key in na:
+        np.testing.assert_allclose(na[key], nb[key], rtol=1e-12, atol=1e-12,
+                                   err_msg=f"{what}: {key}")
+
+
+def _compare(config, sets) -> dict:
+    """Run ``config`` frame by frame; at every frame end the network's estimate equals the
+    fallback's (the readouts combined in Python).  Returns the last frame's errors."""
+    sim = netsim.load(config, sets)
+    assert estimate_source(sim.model) == ("network:motion", "")
+    moved = 0
+    for k in range(sim.stimulus.n_frames):
+        sim.step(EVERY)
+        net, py = snapshot(sim, k), snapshot(sim, k, python=True)
+        assert (net.source, py.source) == ("network:motion", "python")
+        _same(estimate_dict(net), estimate_dict(py), f"frame {k}")
+        assert (net.v_b_frames is None) == (py.v_b_frames is None), k
+        if net.v_b_frames is not None:
+            np.testing.assert_allclose(net.v_b_frames, py.v_b_frames, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(net.magnitude_frames, py.magnitude_frames,
+                                       rtol=0, atol=1e-12)
+        if net.estimate.Omega is not None:
+            moved += 1
+            np.testing.assert_allclose(net.estimate.omega_folded, py.estimate.omega_folded,
+                                       rtol=0, atol=1e-12)
+            _same(motion_errors(net, sim.stimulus), motion_errors(py, sim.stimulus),
+                  f"errors at frame {k}")
+    assert moved >= sim.stimulus.n_frames - 2  # from the third frame on: a motion
+    return motion_errors(net, sim.stimulus)
+
+
+@pytest.mark.parametrize("config", [EXP1, EXP2], ids=["experiment1", "experiment2"])
+def test_network_estimate_equals_the_python_one_on_the_experiments(config):
+    e = _compare(config, [])
+    # ... and Experiments 1 and 2 keep their accuracy (tests/paper/test_experiments.py).
+    assert e["sign_ok"] and e["omega_deg"] < 0.1 and abs(e["magnitude_rel"]) < 0.005
+    assert e["v_T_rel"] < 0.005 and e["precision"] >= 0.99 and e["recall"] >= 0.99
+
+
+@pytest.mark.parametrize("config,seed", [(EXP1, 0), (EXP2, 1), (EXP2, 2)],
+                         ids=["experiment1-motion0", "experiment2-motion1",
+                              "experiment2-motion2"])
+def test_network_estimate_equals_the_python_one_on_random_motions(config, seed):
+    e = _compare(config, overrides(random_motion(seed)))
+    assert e["omega_deg"] < 0.1 and abs(e["magnitude_rel"]) < 0.005 and e["v_T_rel"] < 0.005
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("network", ["rigid_motion_great_circle",
+                                     "rigid_motion_velocity_pairs"])
+def test_network_estimate_equals_the_python_one_on_the_axis_variants(network):
+    _compare(EXP2, [f"network=../networks/{network}.yaml"])
+
+
+def _motion(sim, name="motion") -> dict:
+    pop = sim.model.populations[name]
+    return {f: float(pop.state[pop.index[f]].reshape(-1)[0]) for f in pop.fields}
+
+
+def test_the_answer_is_read_from_the_motion_population():
+    """Change the population's state and the reported answer changes with it: the run
+    reports what the network holds, nothing recomputed."""
+    sim = netsim.load(EXP1, ["stimulus.n_frames=3"])
+    sim.step(3 * EVERY)
+    before = answer(sim)["estimate"]["rigid"]
+    held = _motion(sim)
+    assert held["found"] == 2.0 and list(sim.model.populations["motion"].fields) == \
+        list(ESTIMATE_FIELDS)
+    assert before["Omega"] == pytest.approx([held[f"Omega_{c}"] for c in "xyz"], rel=1e-12)
+    assert before["x_b"] == pytest.approx([held[f"xb_{c}"] for c in "xyz"], rel=1e-12)
+    assert before["v_origin"] == pytest.approx([held[f"vorigin_{c}"] for c in "xyz"], rel=1e-12)
+    pop = sim.model.populations["motion"]
+    for c in "xyz":
+        pop.state[pop.index[f"Omega_{c}"]] *= 2.0
+        pop.state[pop.index[f"xb_{c}"]] += 1.0
+    after = answer(sim)["estimate"]["rigid"]
+    assert after["magnitude"] == pytest.approx(2 * before["magnitude"], rel=1e-12)
+    assert np.subtract(after["x_b"], before["x_b"]) == pytest.approx([1.0, 1.0, 1.0])
+    assert not any(w["kind"] == "estimate" for w in answer(sim)["warnings"])
+
+
+def test_motion_frames_holds_the_nine_frame_estimate_one_step_later():
+    """The nine-frame sums integrate on the frame's last step; the snapshot reads what
+    motion_frames's link delivers then, which the population holds after one step."""
+    sim = netsim.load(EXP1, ["stimulus.n_frames=4"])
+    sim.step(4 * EVERY)
+    f = snapshot(sim, 3)
+    pending = estimate_link(sim.model, "motion_frames").value()
+    assert pending[0] == 2.0
+    sim.step(1)  # no new frame: the input holds
+    held = _motion(sim, "motion_frames")
+    np.testing.assert_array_equal([held[n] for n in ESTIMATE_FIELDS], pending)
+    np.testing.assert_array_equal(f.v_b_frames, [held[f"vorigin_{c}"] for c in "xyz"])
+    np.testing.assert_array_equal(f.magnitude_frames, [held[f"mag_{c}"] for c in "xyz"])
+    # Voted about the moving screw point: no fixed origin, x_b or v_b to report.
+    assert all(np.isnan(held[n]) for n in ("xb_x", "vb_y", "vT_z", "origin_x"))
+
+
+@pytest.mark.parametrize("name", ["rigid_motion", "rigid_motion_great_circle",
+                                  "rigid_motion_velocity_pairs"])
+def test_every_shipped_one_body_network_holds_its_estimate(name):
+    sim = netsim.load(EXP1, [f"network=../networks/{name}.yaml"])
+    assert estimate_source(sim.model) == ("network:motion", "")
+    link = estimate_link(sim.model)
+    assert (link.magnitude, link.origin) == (("spin_star",), "centroid")
+    assert estimate_link(sim.model, "motion_frames") is not None
+
+
+@pytest.mark.parametrize("cut,why", [
+    ("links: {motion_hold: null}", "population 'motion' is fed by no rigid_estimate link"),
+    ("populations: {motion: null}\nlinks: {motion_hold: null}",
+     "the network has no population 'motion'")])
+def test_without_the_motion_link_the_run_says_where_the_answer_came_from(tmp_path, cut,
+                                                                         why):
+    variant = write(tmp_path / "cut.yaml", f"extends: {ROOT / 'networks' / 'rigid_motion.yaml'}"
+                    f"\nname: rigid_motion_cut\n{cut}\n")
+    sim = netsim.load(EXP1, ["stimulus.n_frames=3", f"network={variant}"])
+    source, reason = estimate_source(sim.model)
+    assert source == "python" and reason.startswith(why)
+    sim.step(3 * EVERY)
+    assert snapshot(sim, 2).source == "python"
+    ans = answer(sim)
+    warned = [w for w in ans["warnings"] if w["kind"] == "estimate"]
+    assert len(warned) == 1 and warned[0]["message"].startswith(why)
+    assert "combined from the readouts in Python" in warned[0]["message"]
+    # The fallback still answers (user networks without the population keep working).
+    assert ans["estimate"]["rigid"]["found"] == "motion"
+    if "motion" in sim.model.populations:  # unfed: it holds nothing
+        assert _motion(sim)["found"] == 0.0
+
+
+def _estimate_net(tmp_path, extra: str):
+    return write(tmp_path / "n.yaml", f"""
+        name: e
+        retina: [1, 3]
+        populations:
+          records: {{kind: retinotopic, fields: [x, y, z, t]}}
+          w: {{kind: parameter, axes: [{{name: a, range: [-1, 1], bins: 5}},
+                                       {{name: b, range: [-1, 1], bins: 5}}]}}
+          motion: {{kind: value, axis: {{name: e, range: [0, 1], bins: 1}},
+                   fields: {list(ESTIMATE_FIELDS)}, unit: {{function: delay}},
+                   sites: {{input: {{}}}}}}
+        links:
+          w_star: {{kind: readout, from: w, refine: none}}
+          est: {{kind: rigid_estimate, from: records, to: motion.input, readouts: [w_star],
+                omega: [w_star], {extra}}}
+        """)
+
+
+@pytest.mark.parametrize("extra,message", [
+    ("magnitude: [spin_star]", "links.est.magnitude.0: 'spin_star' is not among this "
+                               "link's readouts; expected one of w_star"),
+    ("origin: screw", "links.est.origin: origin 'screw' moves with the body, so the ridge "
+                      "has no fixed point"),
+    ("origin: nowhere", "links.est.origin: "),
+    ("combine: median", "links.est.combine: ")])
+def test_rigid_estimate_options_are_checked_in_one_line(tmp_path, extra, message):
+    from netsim.spec.config import load_network
+
+    with pytest.raises(NetsimError) as info:
+        load_network(_estimate_net(tmp_path, extra))
+    text = str(info.value)
+    assert message in text and "\n" not in text
