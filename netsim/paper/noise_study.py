@@ -56,6 +56,9 @@ def _errors(omega, magnitude, v0, W, v0_true, rms) -> dict:
 T_LINKS = ("Tx_votes", "Ty_votes", "Tz_votes", "Tx_fine_votes", "Ty_fine_votes",
            "Tz_fine_votes", "Tx_frames_votes", "Ty_frames_votes", "Tz_frames_votes",
            "member_votes")
+#: The rigid_estimate links holding the estimate (their origin0 is a key of their own:
+#: ``links.<name>.origin0``), which must agree with T_LINKS' (checked when loading).
+ESTIMATE_LINKS = ("motion_hold", "motion_frames_hold")
 
 
 def _image_motion(seed: int) -> dict:

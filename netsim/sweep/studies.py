@@ -61,7 +61,7 @@ def rigid_noise(exp, out: Path, params: Mapping[str, Any], seed: int | None) -> 
     >>> sorted(m), m["omega_deg"] < 1e-9
     (['magnitude_rel', 'omega_deg', 'v_T_rel'], True)
     """
-    from netsim.paper.noise_study import T_LINKS, _errors, scene_tracks
+    from netsim.paper.noise_study import ESTIMATE_LINKS, T_LINKS, _errors, scene_tracks
     from netsim.rigid.motion import change_origin
     from netsim.shipped import shipped_dir
 
@@ -77,7 +77,8 @@ def rigid_noise(exp, out: Path, params: Mapping[str, Any], seed: int | None) -> 
         from netsim.paper.experiments import run_rigid
 
         net = shipped_dir() / "networks" / RIGID_NETWORKS[method]
-        base = [f"links.{name}.params.origin0={p.tolist()}" for name in T_LINKS]
+        base = [f"links.{name}.params.origin0={p.tolist()}" for name in T_LINKS] + \
+            [f"links.{name}.origin0={p.tolist()}" for name in ESTIMATE_LINKS]
         run = run_rigid(exp.file, base + [f"network={net}"], tracks=tracks)
         est = run.final.estimate
         return _errors(est.omega, est.magnitude, est.v_T, W, v0_true, rms)

@@ -203,3 +203,22 @@ def test_rigid_estimate_options_are_checked_in_one_line(tmp_path, extra, message
         load_network(_estimate_net(tmp_path, extra))
     text = str(info.value)
     assert message in text and "\n" not in text
+
+
+def test_the_estimate_must_be_voted_about_the_same_origin_as_its_spaces():
+    """Moving the origin of the translation spaces alone would leave the estimate carrying
+    v_T to the old one: refused in one line, and accepted when both say the same."""
+    with pytest.raises(NetsimError) as info:
+        netsim.load(EXP1, ["links.Tx_votes.params.origin0=[0, 0, -3]"])
+    text = str(info.value)
+    assert "links.motion_hold.origin0: [0.0, 0.0, 0.0] but link 'Tx_votes', which votes " \
+           "the space 'Tx'" in text and "\n" not in text
+    with pytest.raises(NetsimError, match="links.motion_hold.origin: 'fixed' but link "
+                                          "'Tx_votes'"):
+        netsim.load(EXP1, ["links.motion_hold.origin=fixed"])
+    from netsim.paper.noise_study import ESTIMATE_LINKS, T_LINKS
+
+    p = [0.0, 0.0, -3.0]
+    sim = netsim.load(EXP1, [f"links.{n}.params.origin0={p}" for n in T_LINKS]
+                      + [f"links.{n}.origin0={p}" for n in ESTIMATE_LINKS])
+    assert estimate_link(sim.model).origin0.tolist() == p

@@ -110,6 +110,7 @@ def test_image_depth_scene_through_the_network():
     (2.2), (4.1), points followed along the flow, then the same network; Experiment 2's
     noise (1:1) added to those tracks."""
     from netsim.paper.image_tracks import add_noise, image_tracks
+    from netsim.paper.noise_study import ESTIMATE_LINKS
     from netsim.rigid.motion import change_origin, rigid_velocity
     from netsim.rigid.rotation import axis_angle
     from netsim.stimuli.rigid import rigid_images
@@ -129,7 +130,8 @@ def test_image_depth_scene_through_the_network():
              "Tz_fine_votes", "Tx_frames_votes", "Ty_frames_votes", "Tz_frames_votes",
              "member_votes"]
     run = run_rigid(EXPERIMENTS["experiment1"],
-                    [f"links.{n}.params.origin0={p}" for n in links], tracks=tracks)
+                    [f"links.{n}.params.origin0={p}" for n in links]
+                    + [f"links.{n}.origin0={p}" for n in ESTIMATE_LINKS], tracks=tracks)
     est = run.final.estimate
     W = truth["Omega"][-1]
     assert axis_angle(est.omega, W) < 0.1 and est.omega @ W > 0

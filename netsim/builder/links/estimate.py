@@ -175,6 +175,7 @@ class RigidEstimateLinks(LinkFamily):
             raise error(("translation",), "expected three readouts (x, y, z) or none")
         if len(p.get("translation_fine") or ()) not in (0, 3):
             raise error(("translation_fine",), "expected three readouts (x, y, z) or none")
+        _check_voters(spec, p, error)
         if p.get("origin", "fixed") in ("advanced", "screw") and not p.get("magnitude") \
                 and p.get("combine", "ridge") == "ridge":
             raise error(("origin",), f"origin '{p['origin']}' moves with the body, so the "
@@ -333,6 +334,40 @@ class RigidEstimateLinks(LinkFamily):
         # leaves records out of the estimate), so this link is always enabled.
         return [IncomingLink(self.name, self.site, ",".join(self.readout_names) or "-",
                              tuple(index), 1.0, True, tuple(v.tolist()), per_source=True)]
+
+
+#: What a rigid_estimate must say as the constraint links that voted its translation spaces
+#: do: (its key, their params key, the default of both).
+_AGREE = (("origin0", "origin0", (0.0, 0.0, 0.0)), ("origin", "origin", "fixed"),
+          ("magnitude", "magnitude", ()), ("reference_time", "reference_time", 0.0))
+
+
+def _check_voters(spec, p, error) -> None:
+    """The estimate must combine the translation readouts as they were voted: the same
+    origin0, origin, magnitude readout and reference time as every
+    ``rigid_translation_component`` link into the spaces they read (a ``--set`` on those
+    links alone would otherwise leave the estimate about another point)."""
+    for name in p.get("translation") or ():
+        space = spec.links[name].source
+        for vname, voter in spec.links.items():
+            if voter.kind != "constraint" or voter.target != space or \
+                    voter.params.get("relation") != "rigid_translation_component":
+                continue
+            theirs = voter.params.get("params") or {}
+            for key, their_key, default in _AGREE:
+                if key == "reference_time" and theirs.get("origin") != "advanced":
+                    continue
+                mine, other = p.get(key, default), theirs.get(their_key, default)
+                if isinstance(default, tuple):
+                    mine, other = tuple(mine or ()), tuple(other or ())
+                if mine != other:
+                    raise error((key,), f"{_show(mine)} but link '{vname}', which votes the "
+                                f"space '{space}' that readout '{name}' reads, has {their_key} "
+                                f"{_show(other)}; give both the same")
+
+
+def _show(value) -> str:
+    return f"[{', '.join(str(v) for v in value)}]" if isinstance(value, tuple) else repr(value)
 
 
 def reconcile(omega: np.ndarray, rho: np.ndarray, magnitudes: np.ndarray, v_T: np.ndarray,
