@@ -3,9 +3,10 @@
 :func:`run_rigid` loads a config (``configs/experiment1.yaml``, ``configs/experiment2.yaml``
 or any config of ``networks/rigid_motion*.yaml``), steps the network frame by frame,
 keeps a snapshot of every parameter space at the end of each frame (for the figures),
-and turns the readouts into the motion estimate: the axis omega (coarse + rescaled
-space, the sign resolved by the magnitude stage), |Omega| (the three (|Omega|, v_Tk)
-spaces agreeing), the translation at the origin advanced by (4.2), and the screw axis.
+and reads the motion estimate the network holds (its ``motion`` population, fed by a
+``rigid_estimate`` link: the axis omega (coarse + rescaled space, the sign resolved by
+the magnitude stage), |Omega| (the spin stage's M*), the translation at the origin
+advanced by (4.2); ``motion_frames`` for the nine-frame sums), and the screw axis.
 :func:`motion_errors` compares it with the stimulus's ground truth (both live in
 :mod:`netsim.analysis.rigid`, which ``netsim run`` uses for its answer too).
 """
