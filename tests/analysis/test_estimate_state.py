@@ -222,3 +222,75 @@ def test_the_estimate_must_be_voted_about_the_same_origin_as_its_spaces():
     sim = netsim.load(EXP1, [f"links.{n}.params.origin0={p}" for n in T_LINKS]
                       + [f"links.{n}.origin0={p}" for n in ESTIMATE_LINKS])
     assert estimate_link(sim.model).origin0.tolist() == p
+
+
+def _small(origin: str, combine: str = "ridge", origin0=(0.5, 0.0, -1.0)):
+    """Axis (1, 0, 0), every (|Omega|, v_Tk) space's peak at (0.3, 0.2), four records at t = 2."""
+    from netsim.builder.builder import build
+    from netsim.simulate.simulator import Simulator
+    from netsim.spec.network import network_from_data
+
+    ax = lambda n: {"name": n, "range": [-1, 1], "bins": 21}  # noqa: E731
+    pops = {"records": {"kind": "retinotopic", "fields": ["x", "y", "z", "t"]},
+            "w": {"kind": "parameter", "axes": [ax("omega_y"), ax("omega_z")]},
+            "motion": {"kind": "value", "axis": {"name": "e", "range": [0, 1], "bins": 1},
+                       "fields": list(ESTIMATE_FIELDS), "unit": {"function": "delay"},
+                       "sites": {"input": {}}}}
+    links = {"w_star": {"kind": "readout", "from": "w", "refine": "none"}}
+    for k in "xyz":
+        pops[f"T{k}"] = {"kind": "parameter", "axes": [ax("m"), ax("v")]}
+        links[f"T{k}_star"] = {"kind": "readout", "from": f"T{k}", "refine": "none"}
+    links["est"] = {"kind": "rigid_estimate", "from": "records", "to": "motion.input",
+                    "readouts": ["w_star", "Tx_star", "Ty_star", "Tz_star"],
+                    "omega": ["w_star"], "translation": ["Tx_star", "Ty_star", "Tz_star"],
+                    "origin0": list(origin0), "origin": origin, "combine": combine}
+    model = build(network_from_data({"name": "e", "retina": [1, 4], "populations": pops,
+                                     "links": links}))
+    P = model.populations
+    P["w"].state[P["w"].index["output"], 10, 10] = 1.0
+    for k in "xyz":
+        P[f"T{k}"].state[P[f"T{k}"].index["output"], 13, 12] = 1.0
+    x = np.array([[1.0, 0.0, -3.0], [0.0, 1.0, -3.0], [0.0, 0.0, -2.0], [1.0, 1.0, -4.0]])
+    rec = P["records"]
+    rec.state[:3, 0, :] = x.T
+    rec.state[3] = 2.0
+    Simulator(model).step(2)
+    return {f: float(P["motion"].state[P["motion"].index[f]].reshape(-1)[0])
+            for f in ESTIMATE_FIELDS}, x
+
+
+def _vec(m, p):
+    return np.array([m[f"{p}_{c}"] for c in "xyz"])
+
+
+@pytest.mark.parametrize("combine", ["ridge", "slope_spread"])
+def test_rigid_estimate_about_the_centroid_carries_v_T_to_the_origin_and_advances_it(
+        combine):
+    m, x = _small("centroid", combine)
+    origin0, W = np.array([0.5, 0.0, -1.0]), np.array([0.3, 0.0, 0.0])
+    c = x.mean(axis=0)
+    assert m["found"] == 2.0 and m["t"] == 2.0
+    np.testing.assert_allclose(_vec(m, "Omega"), W)
+    np.testing.assert_allclose(_vec(m, "origin"), c)
+    np.testing.assert_allclose(_vec(m, "vorigin"), [0.2, 0.2, 0.2])
+    # (2.5): the body point at origin0 moves with v_c + Omega x (origin0 - c) ...
+    v0 = np.array([0.2, 0.2, 0.2]) + np.cross(W, origin0 - c)
+    np.testing.assert_allclose(_vec(m, "vT"), v0)
+    # ... and (4.2): x_b(2) = origin0 + 2 v_b, the body's velocity at origin0 from v_b.
+    x_b, v_b = _vec(m, "xb"), _vec(m, "vb")
+    np.testing.assert_allclose(x_b, origin0 + 2.0 * v_b)
+    np.testing.assert_allclose(v_b + np.cross(W, origin0 - x_b), v0, atol=1e-12)
+    np.testing.assert_allclose(_vec(m, "mag"), [0.3, 0.3, 0.3])
+
+
+def test_rigid_estimate_advanced_and_screw_origins():
+    origin0, W = np.array([0.5, 0.0, -1.0]), np.array([0.3, 0.0, 0.0])
+    m, _ = _small("advanced", "slope_spread")
+    v_b = np.array([0.2, 0.2, 0.2])  # voted about x_b(t): their v_T is v_b
+    np.testing.assert_allclose(_vec(m, "vb"), v_b)
+    np.testing.assert_allclose(_vec(m, "xb"), origin0 + 2.0 * v_b)
+    np.testing.assert_allclose(_vec(m, "vT"), v_b + np.cross(W, origin0 - _vec(m, "xb")))
+    m, _ = _small("screw", "slope_spread")
+    np.testing.assert_allclose(_vec(m, "vorigin"), [0.2, 0.2, 0.2])
+    np.testing.assert_allclose(_vec(m, "Omega"), W)
+    assert np.isnan(_vec(m, "xb")).all() and np.isnan(_vec(m, "vT")).all()
