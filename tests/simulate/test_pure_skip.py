@@ -108,8 +108,8 @@ def test_rigid_network_same_bits_fewer_evaluations(monkeypatch, kernels):
         ref, ref_steps = _rigid(extra=[f"run.kernels={kernels}"])
     a, b = sim.checkpoint_arrays(), ref.checkpoint_arrays()
     for k in b:
-        if k != "meta":
-            assert np.array_equal(a[k], b[k]), k
+        if k != "meta":  # bit for bit (motion_frames holds NaN: unknown about the screw)
+            assert a[k].shape == b[k].shape and a[k].tobytes() == b[k].tobytes(), k
     for name, ro in ref.model.readouts.items():
         assert np.array_equal(ro.read().values, sim.model.readouts[name].read().values), name
     tx = [s for s, names in enumerate(per_step) if "Tx" in names]
