@@ -92,6 +92,9 @@ def voting(model) -> tuple[str, list[str]]:
 def _estimate(readouts: dict, x: np.ndarray, t: float, origin0: np.ndarray, t0: float,
               origin: str = "fixed", magnitude: tuple[str, ...] | list[str] = ()
               ) -> tuple[RigidEstimate, np.ndarray | None, np.ndarray | None]:
+    """The fallback: ``(estimate, v_b, x_b)`` combined from the readouts after the run, as
+    the ``rigid_estimate`` link does in the network (the centroid of the finite records
+    ``x``, |Omega| from ``magnitude``, v_T carried to origin0 by (2.5), (4.2) at ``t``)."""
     centre = None
     if origin == "centroid":
         good = x[np.all(np.isfinite(x), axis=1)]
