@@ -35,6 +35,11 @@ import numba  # noqa: F401  - the fast extra; the import fails cleanly without i
 
 FULL, ROW, COL, OUTER = "full", "row", "col", "outer"  # points (N, K), (1, K), (N, 1), lazy
 
+#: Sources per tile of a tiled kernel: their Outer a-terms and flat indices (2 terms x
+#: 8 B + 8 B a source, 24 KiB) stay in the first-level cache while every sample is
+#: taken over them.
+TILE = 1024
+
 
 @dataclass(frozen=True)
 class Layout:
@@ -45,7 +50,9 @@ class Layout:
     of ``terms[d]`` products); ``widen[d]``: delta (!= 1/2) widens votes along axis d;
     ``spread_full[d]``: whether the spread flags of a widened axis vary point to point
     (else they are all true); ``shift[d]``/``scale[d]``: the anchor centre is not 0 /
-    the step is not 1 (so the point is shifted / divided, as in the reference).
+    the step is not 1 (so the point is shifted / divided, as in the reference);
+    ``tiled``: the votes are taken a tile of :data:`TILE` sources at a time, sample by
+    sample within a tile (:func:`tileable` says when that gives the same numbers).
     """
 
     kinds: tuple[str, ...]
@@ -58,6 +65,7 @@ class Layout:
     distinct: bool
     half_away: bool
     check_finite: bool
+    tiled: bool = False
 
 
 def _quantise(d: int, lay: Layout, p: str, ind: str, i: str, k: str) -> list[str]:
@@ -170,6 +178,10 @@ def source(lay: Layout) -> str:
         else:
             L += [f"        lor{d}[k] = lo{d}", f"        hir{d}[k] = hi{d}",
                   f"        okr{d}[k] = ok{d}"]
+    if lay.tiled:
+        L += _tiled(lay, modes)
+        L.append("    return count")
+        return "\n".join(L) + "\n"
     lohi = [d for d in range(nd) if modes[d] in ("row", "col", "point")]
     if not lay.distinct:
         L += [f"    lo_k = np.empty((k_pts, {max(1, nd)}), np.int64)",
@@ -268,6 +280,81 @@ def _two_pass(lay: Layout, modes: list[str], d: int, fixed: list[str]) -> list[s
     L.append(f"{ind}    acc[flat] += ws * vote_weight[i, k]" if lay.weighted
              else f"{ind}    acc[flat] += 1.0")
     L.append(f"{ind}    count += 1")
+    return L
+
+
+def tileable(kinds: tuple[str, ...], widen: tuple[bool, ...], weighted: bool,
+             distinct: bool, size: int = 0) -> bool:
+    """Whether a layout can be taken tile by tile (:attr:`Layout.tiled`) with the
+    one-pass loop's numbers: one bin per vote (nothing widened, no repeated bins to
+    drop), unweighted (every vote adds 1.0, so a bin's sum is a whole number, exact in any
+    order), one axis an :class:`~netsim.relations.Outer` sum and every other the same for
+    every source (``ROW``: quantised once per sample), and an accumulator of fewer than
+    2^31 bins (flat indices in int32).
+
+    Examples
+    --------
+    >>> tileable((ROW, OUTER), (False, False), weighted=False, distinct=True)
+    True
+    >>> tileable((ROW, OUTER), (False, False), weighted=True, distinct=True)
+    False
+    >>> tileable((FULL, OUTER), (False, False), weighted=False, distinct=True)
+    False
+    """
+    return (distinct and not weighted and not any(widen) and kinds.count(OUTER) == 1
+            and all(k in (ROW, OUTER) for k in kinds) and size < 2 ** 31)
+
+
+def _tiled(lay: Layout, modes: list[str]) -> list[str]:
+    """The loops of a tiled layout (:func:`tileable`): for each tile of :data:`TILE`
+    sources, for each sample k, every source's flat index (or -1), then its votes.
+
+    For one k all votes fall in one hyper-row of the accumulator (the ``ROW`` axes are
+    fixed), so when the ``OUTER`` axis is the fastest the adds hit a few cache lines
+    instead of one a vote, and the tile's a-terms are read from the first-level cache.
+    Each point is the one-pass loop's ``sum_j a_j b_j``, shifted and divided alike; its
+    rounding is done in floating point so that the compiler can vectorise it:
+    ``trunc(t + copysign(1/2, t))`` is the integer ``int(...)`` gives, exactly, and the
+    bounds are tested on it before any conversion (NaN and infinities fail them, as the
+    finiteness test would), then the flat index, a whole number below 2^31
+    (:func:`tileable`), is converted to int32.  The order of the adds differs from the
+    one-pass loop's, which cannot change a sum of ones."""
+    d = lay.kinds.index(OUTER)
+    fixed = [f"f{e}" for e in range(len(modes)) if modes[e] == "rowflat"]
+    L = [f"    fl = np.empty({TILE}, np.int32)",
+         f"    fi0_{d} = float(i0_{d})", f"    fbins_{d} = float(bins_{d})",
+         f"    fcs_{d} = float(cs_{d})",
+         f"    for t0 in range(0, n, {TILE}):",
+         f"        t1 = min(n, t0 + {TILE})",
+         "        for k in range(k_pts):"]
+    ind = "            "
+    for e in fixed:
+        L += [f"{ind}{e} = r{e}[k]", f"{ind}if {e} < 0:", f"{ind}    continue"]
+    L.append(f"{ind}fbase = float({' + '.join(fixed) if fixed else '0'})")
+    L += [f"{ind}b{d}_{j} = B{d}[{j}, k]" for j in range(lay.terms[d])]
+    L.append(f"{ind}for i in range(t0, t1):")
+    ind2 = ind + "    "
+    p = f"p{d}"
+    L.append(f"{ind2}{p} = " + " + ".join(f"A{d}[{j}, i] * b{d}_{j}"
+                                          for j in range(lay.terms[d])))
+    q = p
+    if lay.shift[d]:
+        L.append(f"{ind2}q{d} = {q} - c0_{d}")
+        q = f"q{d}"
+    if lay.scale[d]:
+        L.append(f"{ind2}q{d} = {q} / step_{d}")
+        q = f"q{d}"
+    if lay.half_away:
+        L += [f"{ind2}t = {q}", f"{ind2}u = np.trunc(t + math.copysign(0.5, t)) + fi0_{d}"]
+    else:
+        L.append(f"{ind2}u = np.rint({q}) + fi0_{d}")
+    L += [f"{ind2}ok = (u >= 0.0) & (u < fbins_{d})",
+          f"{ind2}fl[i - t0] = np.int32(fbase + u * fcs_{d}) if ok else np.int32(-1)",
+          f"{ind}for j in range(t1 - t0):",
+          f"{ind2}flat = fl[j]",
+          f"{ind2}if flat >= 0:",
+          f"{ind2}    acc[flat] += 1.0",
+          f"{ind2}    count += 1"]
     return L
 
 

@@ -349,6 +349,32 @@ class ConstraintLinks(LinkFamily):
         source unit; a disabled source is not among them, so it is not in
         :meth:`Sources.everyone` either)."""
         state = self.source.state
+        masked = self.masked and not ignore_mask
+        rows = tuple(self._value_rows) + ((self.weight_field,) if self.weight_field
+                                          is not None else ())
+        # Families reading the same fields of one population in one step (the rigid
+        # network's ten families of records) share one set of sources: taken once, and
+        # one object, so that what relations compute over all of them (a centroid, an
+        # estimate, keyed on Sources.everyone()) is computed once too.  Shared while the
+        # rows read hold the same bits; a masked family keeps its own.
+        key = (tuple(self._value_rows), self.weight_field, self.weight_value,
+               self.min_weight, id(self) if masked else None)
+        cache = self.source.__dict__.setdefault("_shared_sources", {})
+        hit = cache.get(key)
+        if hit is not None and hit[0].shape[1:] == state.shape[1:] and \
+                hit[0].dtype == state.dtype and \
+                all(_same_bits(state[r], hit[0][j]) for j, r in enumerate(rows)) and \
+                (not masked or _same_bits(self.enabled, hit[1])):
+            base = hit[2]
+        else:
+            base = self._take_sources(state, masked)
+            cache[key] = (state[list(rows)] if rows else
+                          np.zeros((0,) + state.shape[1:], state.dtype),
+                          self.enabled.copy() if masked else None, base)
+        return Sources(base.values, base.coords, base.weight, base.index,
+                       self._readout_values(), base.whole, base.position)
+
+    def _take_sources(self, state: np.ndarray, masked: bool) -> Sources:
         n = self.source.size
         values = [state[r].reshape(n) for r in self._value_rows]
         if self.weight_field is not None:
@@ -358,11 +384,17 @@ class ConstraintLinks(LinkFamily):
         active = (w > self.min_weight) if self.min_weight > 0 else (w != 0)
         for v in values:
             active &= np.isfinite(v)
-        if self.masked and not ignore_mask:  # a source a mask disabled casts no vote
+        if masked:  # a source a mask disabled casts no vote
             active &= self.enabled.reshape(n)
         idx = np.flatnonzero(active)
-        return Sources(tuple(v[idx] for v in values), coords_of(self.source, idx),
-                       w[idx], idx, self._readout_values())
+        base = Sources(tuple(v[idx] for v in values), coords_of(self.source, idx),
+                       w[idx], idx, {})
+        for a in (*base.values, *base.coords, base.weight, base.index):
+            a.flags.writeable = False  # shared: a relation must not write into them
+        # Itself as everyone: the object relations key their per-call caches on, the
+        # same for every family sharing these sources.
+        return Sources(base.values, base.coords, base.weight, base.index, {}, base,
+                       np.arange(base.n))
 
     def votes(self, src: Sources | None = None) -> np.ndarray:
         """H contributed by this family: the scattered weights, target-shaped.
@@ -601,6 +633,8 @@ class ConstraintLinks(LinkFamily):
         return out
 
 
+import os as _os
+TILED = _os.environ.get("NETSIM_TILED", "1") == "1"
 #: Votes (sources x samples) per thread below which one thread is used.
 PARALLEL_MIN = 100_000
 #: Votes per accumulator bin below which one thread is used: each extra thread zeroes
@@ -717,6 +751,17 @@ def _n_combos(axes) -> int:
     return int(np.prod([ax[2] for ax in axes]))
 
 
+def _same_bits(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether two arrays of one shape and dtype hold the same bits (NaN equal to the same
+    NaN, -0.0 unequal to 0.0)."""
+    if a.shape != b.shape or a.dtype != b.dtype:
+        return False
+    size = a.dtype.itemsize
+    kind = np.dtype(f"u{size}") if size in (1, 2, 4, 8) else np.dtype(np.uint8)
+    a, b = np.ascontiguousarray(a), np.ascontiguousarray(b)
+    return bool(np.array_equal(a.reshape(-1).view(kind), b.reshape(-1).view(kind)))
+
+
 def _take(src: Sources, sl: slice) -> Sources:
     """Sources ``sl`` of ``src``, knowing where they stand among all of them
     (:meth:`Sources.everyone`), so that relations pairing sources ignore the chunking."""
@@ -793,7 +838,8 @@ class _Scatter:
         layout = mod.Layout(tuple(kinds), tuple(terms), widen, spread_full,
                             tuple(bool(c != 0.0) for c in self.c0),
                             tuple(bool(st != 1.0) for st in self.step), weighted, distinct,
-                            fam.rounding == "half_away", not votes.finite)
+                            fam.rounding == "half_away", not votes.finite,
+                            TILED and mod.tileable(tuple(kinds), widen, weighted, distinct, self.size))
         acc = totals.get(order)
         direct = acc is None or (self.integral[order] and not weighted)
         if acc is None:
