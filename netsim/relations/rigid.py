@@ -632,18 +632,22 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
     if omega is None or n == 0:
         return nan
     whole, position = src.everyone()
-    x_all, v_all, _ = _records_xv(whole)
-    x, v = x_all[position], v_all[position]
-    sigma = float(params["velocity_noise"]) * _rms_speed(whole, v_all)
+    # Per coordinate (columns, not (N, 3) rows): the same operations in the same order
+    # as np.cross and a sum over three components, so the same bits, in fewer passes.
+    x_all, v_all = whole.values[0:3], whole.values[3:6]
+    x, v = [c[position] for c in x_all], [c[position] for c in v_all]
+    sigma = float(params["velocity_noise"]) * _rms_speed_of(v_all)
+    o0, o1, o2 = omega[0], omega[1], omega[2]
     cols, los, his = [], [], []
-    for perm in _partners(int(params["seed"]), len(x_all), int(params["pairs"])):
+    for perm in _partners(int(params["seed"]), len(x_all[0]), int(params["pairs"])):
         partner = perm[position]
-        d = x - x_all[partner]
-        w = np.cross(omega, d)
-        w2 = np.sum(w * w, axis=1)
+        d0, d1, d2 = (x[j] - x_all[j][partner] for j in range(3))
+        w0, w1, w2_ = o1 * d2 - o2 * d1, o2 * d0 - o0 * d2, o0 * d1 - o1 * d0  # omega x d
+        w2 = w0 * w0 + w1 * w1 + w2_ * w2_
         lever = np.sqrt(w2)
         with np.errstate(divide="ignore", invalid="ignore"):
-            m = np.sum((v - v_all[partner]) * w, axis=1) / w2
+            m = ((v[0] - v_all[0][partner]) * w0 + (v[1] - v_all[1][partner]) * w1
+                 + (v[2] - v_all[2][partner]) * w2_) / w2
             rms_lever = float(np.sqrt(np.nanmean(w2))) if np.any(np.isfinite(w2)) else 0.0
             bad = ~(lever > params["min_lever"] * rms_lever) | (partner == position)
         m = np.where(bad, np.nan, m)
@@ -679,6 +683,13 @@ def _band_votes(lo: np.ndarray, hi: np.ndarray, space: Space, groups: int, n: in
 
 def _records_xv(src: Sources) -> tuple[np.ndarray, np.ndarray, None]:
     return np.stack(src.values[0:3], axis=-1), np.stack(src.values[3:6], axis=-1), None
+
+
+def _rms_speed_of(v: Sequence[np.ndarray]) -> float:
+    """:func:`_rms_speed` of velocity columns ``(vx, vy, vz)`` (the same bits)."""
+    s = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+    s = s[np.isfinite(s)]
+    return float(np.sqrt(s.mean())) if s.size else 0.0
 
 
 def _rms_speed(whole: Sources, v_all: np.ndarray) -> float:

@@ -416,11 +416,21 @@ class ConstraintLinks(LinkFamily):
             if src.whole is None and src.n > step:  # positions among all: once, not per chunk
                 src = Sources(src.values, src.coords, src.weight, src.index, src.readouts,
                               src, np.arange(src.n))
-            for start in range(0, src.n, step):
+            start = 0
+            while start < src.n:
                 sub = _take(src, slice(start, start + step))
+                start += step
                 if compiled:
+                    lazy = True
                     for n_src, weight, votes in self._groups(sub):
                         count += scatter.add(totals, n_src, weight, votes)
+                        lazy = lazy and scatter.last_lazy
+                    # Votes the kernel computes as it adds them (no (N, K) array held)
+                    # and ones into whole-number sums, exact in any grouping: the rest of
+                    # the sources in one call, the same numbers without the per-chunk
+                    # overhead (the relation's, the kernel call's, the threads').
+                    if lazy:
+                        step = max(step, src.n - start)
                     continue
                 for flat, weight, order in self.bins(sub):
                     count += flat.size
@@ -804,6 +814,7 @@ class _Scatter:
         self.integral: dict[tuple[int, ...], bool] = {}
         self.none = np.zeros((1, 1))  # placeholder for arrays an axis does not use
         self.no_stamp = np.empty(0, np.int64)
+        self.last_lazy = False  # the last group: lazy points, ones into whole numbers
 
     def add(self, totals: dict, n_src: int, src_weight: np.ndarray, votes: Votes) -> int:
         fam, mod = self.family, self.mod
@@ -872,4 +883,5 @@ class _Scatter:
         if not direct:
             acc += target
         self.integral[order] = self.integral[order] and not weighted
+        self.last_lazy = self.integral[order] and mod.FULL not in kinds
         return int(count)
