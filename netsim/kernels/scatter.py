@@ -52,7 +52,10 @@ class Layout:
     (else they are all true); ``shift[d]``/``scale[d]``: the anchor centre is not 0 /
     the step is not 1 (so the point is shifted / divided, as in the reference);
     ``tiled``: the votes are taken a tile of :data:`TILE` sources at a time, sample by
-    sample within a tile (:func:`tileable` says when that gives the same numbers).
+    sample within a tile (:func:`tileable` says when that gives the same numbers);
+    ``narrow``: the accumulator has fewer than 2^31 bins, so a layout with one bin per
+    vote rounds in floating point and holds flat indices in int32 (vectorised, the same
+    bins: :func:`_two_pass`).
     """
 
     kinds: tuple[str, ...]
@@ -66,6 +69,7 @@ class Layout:
     half_away: bool
     check_finite: bool
     tiled: bool = False
+    narrow: bool = False
 
 
 def _quantise(d: int, lay: Layout, p: str, ind: str, i: str, k: str) -> list[str]:
@@ -188,7 +192,12 @@ def source(lay: Layout) -> str:
               f"    hi_k = np.empty((k_pts, {max(1, nd)}), np.int64)",
               "    fx_k = np.empty(k_pts, np.int64)"]
     if lay.distinct and not any(lay.widen) and modes.count("point") == 1:
-        L.append("    fl = np.empty(k_pts, np.int64)")
+        if lay.narrow:  # the fixed terms as floats (-1.0 outside), flat indices in int32
+            L.append("    fl = np.empty(k_pts, np.int32)")
+            L += [f"    rg{e} = rf{e}.astype(np.float64)" for e in range(nd)
+                  if modes[e] == "rowflat"]
+        else:
+            L.append("    fl = np.empty(k_pts, np.int64)")
     L += ["    for i in range(n):"]
     if not lay.distinct:
         L.append("        tag = stamp_base + i")
@@ -247,6 +256,8 @@ def _two_pass(lay: Layout, modes: list[str], d: int, fixed: list[str]) -> list[s
     first every sample's flat index (or -1) without a branch, so that the compiler can
     vectorise the arithmetic (the division by the step above all), then the votes, in
     the same order as the one-pass loop."""
+    if lay.narrow:
+        return _two_pass_narrow(lay, modes, d, fixed)
     ind = "            "
     L = ["        for k in range(k_pts):"]
     ok = []
@@ -274,6 +285,59 @@ def _two_pass(lay: Layout, modes: list[str], d: int, fixed: list[str]) -> list[s
     ok += [f"(b{d} >= 0)", f"(b{d} < bins_{d})"]
     base = " + ".join([*fixed, f"b{d} * cs_{d}"])
     L += [f"{ind}fl[k] = {base} if {' & '.join(ok)} else -1",
+          "        for k in range(k_pts):",
+          f"{ind}flat = fl[k]",
+          f"{ind}if flat >= 0:"]
+    L.append(f"{ind}    acc[flat] += ws * vote_weight[i, k]" if lay.weighted
+             else f"{ind}    acc[flat] += 1.0")
+    L.append(f"{ind}    count += 1")
+    return L
+
+
+def _rounded(lay: Layout, d: int, p: str, ind: str) -> list[str]:
+    """Lines setting ``u`` to axis d's bin index of point ``p`` as a float, for the
+    vectorised loops: the one-pass loop's shift and division, then
+    ``trunc(t + copysign(1/2, t))`` (or ``rint``), the whole number ``int(...)`` gives,
+    exactly, plus the anchor's index.  NaN and infinities give NaN or infinities, which
+    fail every bounds test, as the finiteness test would."""
+    L = []
+    q = p
+    if lay.shift[d]:
+        L.append(f"{ind}q{d} = {q} - c0_{d}")
+        q = f"q{d}"
+    if lay.scale[d]:
+        L.append(f"{ind}q{d} = {q} / step_{d}")
+        q = f"q{d}"
+    if lay.half_away:
+        L += [f"{ind}t = {q}", f"{ind}u = np.trunc(t + math.copysign(0.5, t)) + fi0_{d}"]
+    else:
+        L.append(f"{ind}u = np.rint({q}) + fi0_{d}")
+    return L
+
+
+def _two_pass_narrow(lay: Layout, modes: list[str], d: int, fixed: list[str]) -> list[str]:
+    """:func:`_two_pass` with the bin index computed in floating point (:func:`_rounded`)
+    and the flat index, a whole number below 2^31, converted to int32 only once it is
+    known inside the axes: no 64-bit conversion, which the vector units lack, so the
+    compiler vectorises the first pass.  The same bins, the votes in the same order."""
+    ind = "            "
+    L = [f"        fi0_{d} = float(i0_{d})", f"        fbins_{d} = float(bins_{d})",
+         f"        fcs_{d} = float(cs_{d})",
+         f"        fx = float({' + '.join(fixed) if fixed else '0'})",
+         "        for k in range(k_pts):"]
+    base = "fx"
+    ok = []
+    for e in range(len(modes)):
+        if modes[e] == "rowflat":
+            L.append(f"{ind}g{e} = rg{e}[k]")
+            base += f" + g{e}"
+            ok.append(f"(g{e} >= 0.0)")
+    p = f"p{d}"
+    L.append(f"{ind}{p} = {_point(d, lay, 'i', 'k')}")
+    L += _rounded(lay, d, p, ind)
+    ok += [f"(u >= 0.0)", f"(u < fbins_{d})"]
+    L += [f"{ind}fl[k] = np.int32({base} + u * fcs_{d}) if {' & '.join(ok)} "
+          "else np.int32(-1)",
           "        for k in range(k_pts):",
           f"{ind}flat = fl[k]",
           f"{ind}if flat >= 0:"]
@@ -337,17 +401,7 @@ def _tiled(lay: Layout, modes: list[str]) -> list[str]:
     p = f"p{d}"
     L.append(f"{ind2}{p} = " + " + ".join(f"A{d}[{j}, i] * b{d}_{j}"
                                           for j in range(lay.terms[d])))
-    q = p
-    if lay.shift[d]:
-        L.append(f"{ind2}q{d} = {q} - c0_{d}")
-        q = f"q{d}"
-    if lay.scale[d]:
-        L.append(f"{ind2}q{d} = {q} / step_{d}")
-        q = f"q{d}"
-    if lay.half_away:
-        L += [f"{ind2}t = {q}", f"{ind2}u = np.trunc(t + math.copysign(0.5, t)) + fi0_{d}"]
-    else:
-        L.append(f"{ind2}u = np.rint({q}) + fi0_{d}")
+    L += _rounded(lay, d, p, ind2)
     L += [f"{ind2}ok = (u >= 0.0) & (u < fbins_{d})",
           f"{ind2}fl[i - t0] = np.int32(fbase + u * fcs_{d}) if ok else np.int32(-1)",
           f"{ind}for j in range(t1 - t0):",

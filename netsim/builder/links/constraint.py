@@ -643,8 +643,6 @@ class ConstraintLinks(LinkFamily):
         return out
 
 
-import os as _os
-TILED = _os.environ.get("NETSIM_TILED", "1") == "1"
 #: Votes (sources x samples) per thread below which one thread is used.
 PARALLEL_MIN = 100_000
 #: Votes per accumulator bin below which one thread is used: each extra thread zeroes
@@ -816,6 +814,15 @@ class _Scatter:
         self.no_stamp = np.empty(0, np.int64)
         self.last_lazy = False  # the last group: lazy points, ones into whole numbers
 
+    def _tiled(self, kinds: list, widen: tuple, weighted: bool, distinct: bool) -> bool:
+        """Whether to take the votes tile by tile: wherever that gives the same numbers
+        (:func:`netsim.kernels.scatter.tileable`).  It pays on both benchmarks: the
+        (|Omega|, v_Tk) lines of the rigid network, whose computed axis is the
+        accumulator's fastest (one sample's votes fall in one row of bins), and the line
+        transform, whose computed r is the slow axis (one sample's votes fall in one
+        column, 46 KiB at 2,000 pixels: in the first-level cache)."""
+        return self.mod.tileable(tuple(kinds), widen, weighted, distinct, self.size)
+
     def add(self, totals: dict, n_src: int, src_weight: np.ndarray, votes: Votes) -> int:
         fam, mod = self.family, self.mod
         ndim = len(fam.space.axes)
@@ -850,7 +857,7 @@ class _Scatter:
                             tuple(bool(c != 0.0) for c in self.c0),
                             tuple(bool(st != 1.0) for st in self.step), weighted, distinct,
                             fam.rounding == "half_away", not votes.finite,
-                            TILED and mod.tileable(tuple(kinds), widen, weighted, distinct, self.size))
+                            self._tiled(kinds, widen, weighted, distinct), self.size < 2 ** 31)
         acc = totals.get(order)
         direct = acc is None or (self.integral[order] and not weighted)
         if acc is None:
