@@ -371,40 +371,74 @@ def tileable(kinds: tuple[str, ...], widen: tuple[bool, ...], weighted: bool,
 
 def _tiled(lay: Layout, modes: list[str]) -> list[str]:
     """The loops of a tiled layout (:func:`tileable`): for each tile of :data:`TILE`
-    sources, for each sample k, every source's flat index (or -1), then its votes.
+    sources, the sources that can vote at all, then for each sample k their flat
+    indices (or -1), then their votes.
 
     For one k all votes fall in one hyper-row of the accumulator (the ``ROW`` axes are
     fixed), so when the ``OUTER`` axis is the fastest the adds hit a few cache lines
     instead of one a vote, and the tile's a-terms are read from the first-level cache.
     Each point is the one-pass loop's ``sum_j a_j b_j``, shifted and divided alike; its
-    rounding is done in floating point so that the compiler can vectorise it:
-    ``trunc(t + copysign(1/2, t))`` is the integer ``int(...)`` gives, exactly, and the
-    bounds are tested on it before any conversion (NaN and infinities fail them, as the
-    finiteness test would), then the flat index, a whole number below 2^31
+    rounding is done in floating point so that the compiler can vectorise it
+    (:func:`_rounded`), then the flat index, a whole number below 2^31
     (:func:`tileable`), is converted to int32.  The order of the adds differs from the
-    one-pass loop's, which cannot change a sum of ones."""
+    one-pass loop's, which cannot change a sum of ones.
+
+    A source is left out of its tile when no sample can put its point inside the axis:
+    the interval of ``sum_j a_j b_j`` over every k (each term between ``a_j min_k b_j``
+    and ``a_j max_k b_j``), widened by 10^-12 of the terms' magnitude for rounding and
+    by a bin each side, lies outside it (or is NaN: a source with a non-finite a-term
+    votes nowhere).  The finer (|Omega|, v_Tk) spaces' lines mostly miss their small
+    window: the votes such a source would compute all fail the bounds test.  With a
+    non-finite b-term, or a step that is not positive, nothing is left out."""
     d = lay.kinds.index(OUTER)
+    nt = lay.terms[d]
     fixed = [f"f{e}" for e in range(len(modes)) if modes[e] == "rowflat"]
     L = [f"    fl = np.empty({TILE}, np.int32)",
          f"    fi0_{d} = float(i0_{d})", f"    fbins_{d} = float(bins_{d})",
          f"    fcs_{d} = float(cs_{d})",
-         f"    for t0 in range(0, n, {TILE}):",
-         f"        t1 = min(n, t0 + {TILE})",
-         "        for k in range(k_pts):"]
+         f"    qmin = -fi0_{d} - 1.5", f"    qmax = fbins_{d} - fi0_{d} + 0.5",
+         f"    filt = step_{d} > 0.0"]
+    for j in range(nt):
+        L += [f"    ta{j} = np.empty({TILE})", f"    bmin{j} = np.inf", f"    bmax{j} = -np.inf",
+              "    for k in range(k_pts):", f"        b = B{d}[{j}, k]",
+              "        if not np.isfinite(b):", "            filt = False",
+              f"        bmin{j} = min(bmin{j}, b)", f"        bmax{j} = max(bmax{j}, b)",
+              f"    babs{j} = max(abs(bmin{j}), abs(bmax{j}))"]
+    L += [f"    for t0 in range(0, n, {TILE}):",
+          f"        t1 = min(n, t0 + {TILE})",
+          "        m = 0",
+          "        for i in range(t0, t1):"]
     ind = "            "
+    L += [f"{ind}a{j} = A{d}[{j}, i]" for j in range(nt)]
+    lo = " + ".join(f"(a{j} * bmin{j} if a{j} >= 0.0 else a{j} * bmax{j})" for j in range(nt))
+    hi = " + ".join(f"(a{j} * bmax{j} if a{j} >= 0.0 else a{j} * bmin{j})" for j in range(nt))
+    mag = " + ".join(f"abs(a{j}) * babs{j}" for j in range(nt))
+    L += [f"{ind}if filt:",
+          f"{ind}    e = 1e-12 * ({mag})",
+          f"{ind}    lo = ({lo}) - e",
+          f"{ind}    hi = ({hi}) + e"]
+    if lay.shift[d]:
+        L += [f"{ind}    lo = lo - c0_{d}", f"{ind}    hi = hi - c0_{d}"]
+    if lay.scale[d]:
+        L += [f"{ind}    lo = lo / step_{d}", f"{ind}    hi = hi / step_{d}"]
+    L += [f"{ind}    if not (hi >= qmin and lo <= qmax):",
+          f"{ind}        continue"]
+    L += [f"{ind}ta{j}[m] = a{j}" for j in range(nt)]
+    L += [f"{ind}m += 1",
+          "        if m == 0:", "            continue",
+          "        for k in range(k_pts):"]
     for e in fixed:
         L += [f"{ind}{e} = r{e}[k]", f"{ind}if {e} < 0:", f"{ind}    continue"]
     L.append(f"{ind}fbase = float({' + '.join(fixed) if fixed else '0'})")
-    L += [f"{ind}b{d}_{j} = B{d}[{j}, k]" for j in range(lay.terms[d])]
-    L.append(f"{ind}for i in range(t0, t1):")
+    L += [f"{ind}b{d}_{j} = B{d}[{j}, k]" for j in range(nt)]
+    L.append(f"{ind}for i in range(m):")
     ind2 = ind + "    "
     p = f"p{d}"
-    L.append(f"{ind2}{p} = " + " + ".join(f"A{d}[{j}, i] * b{d}_{j}"
-                                          for j in range(lay.terms[d])))
+    L.append(f"{ind2}{p} = " + " + ".join(f"ta{j}[i] * b{d}_{j}" for j in range(nt)))
     L += _rounded(lay, d, p, ind2)
     L += [f"{ind2}ok = (u >= 0.0) & (u < fbins_{d})",
-          f"{ind2}fl[i - t0] = np.int32(fbase + u * fcs_{d}) if ok else np.int32(-1)",
-          f"{ind}for j in range(t1 - t0):",
+          f"{ind2}fl[i] = np.int32(fbase + u * fcs_{d}) if ok else np.int32(-1)",
+          f"{ind}for j in range(m):",
           f"{ind2}flat = fl[j]",
           f"{ind2}if flat >= 0:",
           f"{ind2}    acc[flat] += 1.0",
