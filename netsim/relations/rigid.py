@@ -874,7 +874,10 @@ def rigid_translation_component(src: Sources, space: Space, params: dict
         return nan
     rho, v = got
     k = _COMPONENT[params["component"]]
-    slope = -np.cross(omega, rho)[:, k]  # v_Tk = v_k + slope |Omega|
+    # v_Tk = v_k + slope |Omega|: the k-th component of np.cross(omega, rho) alone, by
+    # the same products and difference (the same bits).
+    i, j = (k + 1) % 3, (k + 2) % 3
+    slope = -(omega[i] * rho[:, j] - omega[j] * rho[:, i])
     intercept = v[:, k]
     if params.get("magnitude", ()):  # |Omega| = M* r: the line in (r, V)
         spin = magnitude_from_readouts(src.readouts, params.get("magnitude", ()))
