@@ -42,17 +42,20 @@ def run_network(overrides: list[str], kernels: str) -> dict:
                       [*overrides, f"run.kernels={kernels}"])
     build = time.perf_counter() - t0
     every = int(sim.experiment.config["input"]["every"])
-    times = []
+    times, cpu = [], []
     for _ in range(sim.stimulus.n_frames):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         sim.step(every)
         times.append(time.perf_counter() - t0)
+        cpu.append(time.process_time() - c0)
     x, v = sim.stimulus.positions[-1], sim.stimulus.velocities[-1]
     # Score the network's answer (as netsim.paper.experiments.run_rigid does).
     frame = snapshot(sim, sim.stimulus.n_frames - 1)
     err = motion_errors(frame, sim.stimulus)
     return {"kernels": kernels, "build_s": build, "frames_s": times,
             "s_per_frame": float(np.median(times[2:])),  # frames 3..9: every stage votes
+            # CPU seconds of the process (all its threads): less moved by other jobs
+            "cpu_per_frame": float(np.median(cpu[2:])),
             "x": x, "v": v,
             "errors": {k: err[k] for k in ("omega_deg", "magnitude_rel", "v_T_rel",
                                            "precision", "recall")}}
@@ -91,7 +94,8 @@ def main(argv=None) -> int:
     for r in runs:
         err = r["errors"]
         print(f"\n{r['kernels']}: build {r['build_s']:.2f} s; frames (s): "
-              + ", ".join(f"{s:.2f}" for s in r["frames_s"]))
+              + ", ".join(f"{s:.2f}" for s in r["frames_s"])
+              + f"; CPU s/frame (all threads, median of frames 3..9) {r['cpu_per_frame']:.4f}")
         print(f"  network estimate: omega {err['omega_deg']:.4f} deg, |Omega| "
               f"{100 * err['magnitude_rel']:+.3f} %, v_T {100 * err['v_T_rel']:.3f} % of RMS "
               f"speed, precision {err['precision']:.4f}, recall {err['recall']:.4f}")
