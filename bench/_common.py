@@ -19,6 +19,11 @@ from typing import Any
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
+# A benchmark measures the tree it belongs to, not whichever netsim is installed (an
+# editable install of another checkout would otherwise be imported: `python bench/x.py`
+# puts bench/, not the tree, first on the path).  machine() prints the one imported.
+if sys.path[:1] != [str(REPO)]:
+    sys.path.insert(0, str(REPO))
 
 
 def cpu_model() -> str:
@@ -76,9 +81,13 @@ def machine() -> dict[str, Any]:
     }
     if hasattr(os, "getloadavg"):  # other jobs on a shared machine inflate the times
         out["load_average"] = " ".join(f"{v:.2f}" for v in os.getloadavg())
-    for var in ("OPENBLAS_CORETYPE", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+    for var in ("OPENBLAS_CORETYPE", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
+                "NETSIM_THREADS", "NETSIM_KERNELS"):
         if os.environ.get(var):
             out[var] = os.environ[var]
+    mod = sys.modules.get("netsim")
+    if mod is not None and getattr(mod, "__file__", None):  # the tree being measured
+        out["netsim"] = str(Path(mod.__file__).resolve().parent)
     return out
 
 

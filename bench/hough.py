@@ -24,13 +24,12 @@ from pathlib import Path
 import numpy as np
 from skimage.transform import hough_line
 
-from netsim.builder.builder import build
-from netsim.spec.network import network_from_data
-
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from _common import best_of, interleaved, machine, print_machine  # noqa: E402
+from _common import best_of, interleaved, machine, print_machine  # noqa: E402  (this tree)
 
+from netsim.builder.builder import build  # noqa: E402
 from netsim.kernels import numba_available, threads  # noqa: E402
+from netsim.spec.network import network_from_data  # noqa: E402
 
 KERNELS = ("numba", "numpy") if numba_available() else ("numpy",)
 
