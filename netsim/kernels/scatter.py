@@ -335,7 +335,7 @@ def _two_pass_narrow(lay: Layout, modes: list[str], d: int, fixed: list[str]) ->
     p = f"p{d}"
     L.append(f"{ind}{p} = {_point(d, lay, 'i', 'k')}")
     L += _rounded(lay, d, p, ind)
-    ok += [f"(u >= 0.0)", f"(u < fbins_{d})"]
+    ok += ["(u >= 0.0)", f"(u < fbins_{d})"]
     L += [f"{ind}fl[k] = np.int32({base} + u * fcs_{d}) if {' & '.join(ok)} "
           "else np.int32(-1)",
           "        for k in range(k_pts):",
