@@ -9,7 +9,10 @@ with the family's rounding, tolerance delta and anchors, dropped when outside th
 not finite, and its weight added into the accumulator in C order.  A source's repeated
 bins count once (the first, as the reference's stable sort keeps).  Every bin receives
 its votes in the reference's order, so the accumulators are identical bit for bit
-(``tests/kernels/test_kernels.py``).
+(``tests/kernels/test_kernels.py``); a tiled layout (:func:`tileable`: unweighted votes,
+sums of ones, exact in any order) takes them sample by sample over a tile of sources
+instead, and leaves out the sources that can vote nowhere
+(``tests/kernels/test_scatter_tiled.py``).
 
 As Brian2 generates code for its targets, the loop is generated for each
 :class:`Layout` (number of axes, how each axis's points vary, which axes delta widens,
