@@ -41,7 +41,9 @@ class UnitFunctionInfo:
     not run in the previous step); ``pure``: its next state is a function of its site
     values and parameters alone, so evaluating it again on bit-identical site values gives
     bit-identical state (a bool, or a function of the validated parameters: the
-    ``accumulator`` is pure in ``mode: replace`` only); the engine then skips the
+    ``accumulator`` is pure in ``mode: replace`` only; a function of two arguments gets
+    the population's site names too: ``winner_take_all`` is pure with an ``input`` site,
+    not while it competes on its own output); the engine then skips the
     evaluation, not the step, while its inputs keep their values; ``params``: schema of its
     parameters; ``site_fields``: for sites that must receive a fixed list of fields, their
     names in order (the builder checks the links into the site carry that many).
@@ -55,10 +57,11 @@ class UnitFunctionInfo:
     stateless: bool = False
     doc: str = ""
     site_fields: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
-    pure: bool | Callable[[Mapping[str, Any]], bool] = False
+    pure: bool | Callable[..., bool] = False
 
-    def is_pure(self, params: Mapping[str, Any]) -> bool:
-        """Whether a population with these parameters is pure (see the class docstring).
+    def is_pure(self, params: Mapping[str, Any], sites: Sequence[str] = ()) -> bool:
+        """Whether a population with these parameters and sites is pure (see the class
+        docstring).
 
         Examples
         --------
@@ -66,8 +69,17 @@ class UnitFunctionInfo:
         >>> info = UNIT_FUNCTIONS["accumulator"]
         >>> info.is_pure({"mode": "replace"}), info.is_pure({"mode": "integrate"})
         (True, False)
+        >>> wta = UNIT_FUNCTIONS["winner_take_all"]
+        >>> wta.is_pure({"radius": 1}, ["input"]), wta.is_pure({"radius": 1}, [])
+        (True, False)
         """
-        return bool(self.pure(params) if callable(self.pure) else self.pure)
+        if not callable(self.pure):
+            return bool(self.pure)
+        try:
+            takes_sites = len(inspect.signature(self.pure).parameters) >= 2
+        except (TypeError, ValueError):
+            takes_sites = False
+        return bool(self.pure(params, tuple(sites)) if takes_sites else self.pure(params))
 
 
 @dataclass(frozen=True)
@@ -99,7 +111,7 @@ def unit_function(
     params: Mapping[str, Node] | None = None,
     stateless: bool = False,
     site_fields: Mapping[str, Sequence[str]] | None = None,
-    pure: bool | Callable[[Mapping[str, Any]], bool] = False,
+    pure: bool | Callable[..., bool] = False,
 ) -> Callable:
     """Decorator: register ``fn(ctx)`` as unit function ``name``.
 

@@ -202,7 +202,7 @@ class Simulator:
         # last evaluation, it is not evaluated: the result would equal its state.
         self._pure: dict[str, tuple[set[str], list]] = {}
         for pop in self._order:
-            if pop.unit is not None and pop.unit.is_pure(pop.params):
+            if pop.unit is not None and pop.unit.is_pure(pop.params, tuple(pop.sites)):
                 links = [ln for site in pop.sites.values() for ln in site.links]
                 # A readout's value is its peaks (values, bins), and its confidences too
                 # for a relation that declares it reads them.

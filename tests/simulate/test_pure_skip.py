@@ -150,3 +150,38 @@ def test_same_bits_is_bitwise_with_early_exit(rng):
     assert _same_bits(n, n.copy()) and not np.array_equal(n, n.copy())
     assert not _same_bits(np.zeros(4), -np.zeros(4))
     assert not _same_bits(np.zeros(4), np.zeros(4, np.float32))
+
+
+def test_winner_take_all_on_its_input_is_skipped_with_the_same_bits(monkeypatch):
+    """``winner_take_all`` with an input site is pure: in the focus-of-expansion network
+    (``configs/foe_points.yaml``, 5 steps) its two populations were evaluated on every
+    step although their inputs change on at most two; now only then, with every state,
+    probe and readout the same bits.  Without an input site it competes on its own output
+    and is not pure."""
+    def run():
+        sim = netsim.load(ROOT / "configs/foe_points.yaml")
+        steps = []
+        for _ in range(5):
+            sim.step()
+            steps.append(sim.last_evaluated)
+        return sim, steps
+
+    sim, steps = run()
+    with monkeypatch.context() as m:
+        _no_pure(m)
+        ref, ref_steps = run()
+    a, b = sim.checkpoint_arrays(), ref.checkpoint_arrays()
+    for k in b:
+        if k != "meta":
+            assert a[k].tobytes() == b[k].tobytes(), k
+    for name, ro in ref.model.readouts.items():
+        assert ro.read().values.tobytes() == sim.model.readouts[name].read().values.tobytes()
+    wta = [n for n, p in sim.model.populations.items()
+           if p.unit is not None and p.unit.name == "winner_take_all"]
+    assert wta
+    for name in wta:
+        new = sum(name in s for s in steps)
+        old = sum(name in s for s in ref_steps)
+        assert new <= 2 < old == 5, (name, new, old)
+    info = UNIT_FUNCTIONS["winner_take_all"]
+    assert info.is_pure({"radius": 1}, ("input",)) and not info.is_pure({"radius": 1}, ())

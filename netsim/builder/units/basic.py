@@ -109,6 +109,10 @@ def threshold(ctx):
         "radius": Scalar("int", default=1, minimum=1,
                          doc="Neighbourhood half-width in bins (a (2r+1)^d box)."),
     },
+    # Competing on its input, the output is a function of the site's values (the other
+    # fields are carried over): the engine need not evaluate it while they keep their
+    # bits.  Competing on its own output it is not.
+    pure=lambda params, sites: "input" in sites,
 )
 def winner_take_all(ctx):
     """Feldman-Ballard winner-take-all: a unit keeps its output only while no competitor
