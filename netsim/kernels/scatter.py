@@ -9,7 +9,10 @@ with the family's rounding, tolerance delta and anchors, dropped when outside th
 not finite, and its weight added into the accumulator in C order.  A source's repeated
 bins count once (the first, as the reference's stable sort keeps).  Every bin receives
 its votes in the reference's order, so the accumulators are identical bit for bit
-(``tests/kernels/test_kernels.py``).
+(``tests/kernels/test_kernels.py``); a tiled layout (:func:`tileable`: unweighted votes,
+sums of ones, exact in any order) takes them sample by sample over a tile of sources
+instead, and leaves out the sources that can vote nowhere
+(``tests/kernels/test_scatter_tiled.py``).
 
 As Brian2 generates code for its targets, the loop is generated for each
 :class:`Layout` (number of axes, how each axis's points vary, which axes delta widens,
@@ -35,6 +38,11 @@ import numba  # noqa: F401  - the fast extra; the import fails cleanly without i
 
 FULL, ROW, COL, OUTER = "full", "row", "col", "outer"  # points (N, K), (1, K), (N, 1), lazy
 
+#: Sources per tile of a tiled kernel: their Outer a-terms and flat indices (2 terms x
+#: 8 B + 8 B a source, 24 KiB) stay in the first-level cache while every sample is
+#: taken over them.
+TILE = 1024
+
 
 @dataclass(frozen=True)
 class Layout:
@@ -45,7 +53,12 @@ class Layout:
     of ``terms[d]`` products); ``widen[d]``: delta (!= 1/2) widens votes along axis d;
     ``spread_full[d]``: whether the spread flags of a widened axis vary point to point
     (else they are all true); ``shift[d]``/``scale[d]``: the anchor centre is not 0 /
-    the step is not 1 (so the point is shifted / divided, as in the reference).
+    the step is not 1 (so the point is shifted / divided, as in the reference);
+    ``tiled``: the votes are taken a tile of :data:`TILE` sources at a time, sample by
+    sample within a tile (:func:`tileable` says when that gives the same numbers);
+    ``narrow``: the accumulator has fewer than 2^31 bins, so a layout with one bin per
+    vote rounds in floating point and holds flat indices in int32 (vectorised, the same
+    bins: :func:`_two_pass`).
     """
 
     kinds: tuple[str, ...]
@@ -58,6 +71,8 @@ class Layout:
     distinct: bool
     half_away: bool
     check_finite: bool
+    tiled: bool = False
+    narrow: bool = False
 
 
 def _quantise(d: int, lay: Layout, p: str, ind: str, i: str, k: str) -> list[str]:
@@ -170,13 +185,22 @@ def source(lay: Layout) -> str:
         else:
             L += [f"        lor{d}[k] = lo{d}", f"        hir{d}[k] = hi{d}",
                   f"        okr{d}[k] = ok{d}"]
+    if lay.tiled:
+        L += _tiled(lay, modes)
+        L.append("    return count")
+        return "\n".join(L) + "\n"
     lohi = [d for d in range(nd) if modes[d] in ("row", "col", "point")]
     if not lay.distinct:
         L += [f"    lo_k = np.empty((k_pts, {max(1, nd)}), np.int64)",
               f"    hi_k = np.empty((k_pts, {max(1, nd)}), np.int64)",
               "    fx_k = np.empty(k_pts, np.int64)"]
     if lay.distinct and not any(lay.widen) and modes.count("point") == 1:
-        L.append("    fl = np.empty(k_pts, np.int64)")
+        if lay.narrow:  # the fixed terms as floats (-1.0 outside), flat indices in int32
+            L.append("    fl = np.empty(k_pts, np.int32)")
+            L += [f"    rg{e} = rf{e}.astype(np.float64)" for e in range(nd)
+                  if modes[e] == "rowflat"]
+        else:
+            L.append("    fl = np.empty(k_pts, np.int64)")
     L += ["    for i in range(n):"]
     if not lay.distinct:
         L.append("        tag = stamp_base + i")
@@ -235,6 +259,8 @@ def _two_pass(lay: Layout, modes: list[str], d: int, fixed: list[str]) -> list[s
     first every sample's flat index (or -1) without a branch, so that the compiler can
     vectorise the arithmetic (the division by the step above all), then the votes, in
     the same order as the one-pass loop."""
+    if lay.narrow:
+        return _two_pass_narrow(lay, modes, d, fixed)
     ind = "            "
     L = ["        for k in range(k_pts):"]
     ok = []
@@ -268,6 +294,158 @@ def _two_pass(lay: Layout, modes: list[str], d: int, fixed: list[str]) -> list[s
     L.append(f"{ind}    acc[flat] += ws * vote_weight[i, k]" if lay.weighted
              else f"{ind}    acc[flat] += 1.0")
     L.append(f"{ind}    count += 1")
+    return L
+
+
+def _rounded(lay: Layout, d: int, p: str, ind: str) -> list[str]:
+    """Lines setting ``u`` to axis d's bin index of point ``p`` as a float, for the
+    vectorised loops: the one-pass loop's shift and division, then
+    ``trunc(t + copysign(1/2, t))`` (or ``rint``), the whole number ``int(...)`` gives,
+    exactly, plus the anchor's index.  NaN and infinities give NaN or infinities, which
+    fail every bounds test, as the finiteness test would."""
+    L = []
+    q = p
+    if lay.shift[d]:
+        L.append(f"{ind}q{d} = {q} - c0_{d}")
+        q = f"q{d}"
+    if lay.scale[d]:
+        L.append(f"{ind}q{d} = {q} / step_{d}")
+        q = f"q{d}"
+    if lay.half_away:
+        L += [f"{ind}t = {q}", f"{ind}u = np.trunc(t + math.copysign(0.5, t)) + fi0_{d}"]
+    else:
+        L.append(f"{ind}u = np.rint({q}) + fi0_{d}")
+    return L
+
+
+def _two_pass_narrow(lay: Layout, modes: list[str], d: int, fixed: list[str]) -> list[str]:
+    """:func:`_two_pass` with the bin index computed in floating point (:func:`_rounded`)
+    and the flat index, a whole number below 2^31, converted to int32 only once it is
+    known inside the axes: no 64-bit conversion, which the vector units lack, so the
+    compiler vectorises the first pass.  The same bins, the votes in the same order."""
+    ind = "            "
+    L = [f"        fi0_{d} = float(i0_{d})", f"        fbins_{d} = float(bins_{d})",
+         f"        fcs_{d} = float(cs_{d})",
+         f"        fx = float({' + '.join(fixed) if fixed else '0'})",
+         "        for k in range(k_pts):"]
+    base = "fx"
+    ok = []
+    for e in range(len(modes)):
+        if modes[e] == "rowflat":
+            L.append(f"{ind}g{e} = rg{e}[k]")
+            base += f" + g{e}"
+            ok.append(f"(g{e} >= 0.0)")
+    p = f"p{d}"
+    L.append(f"{ind}{p} = {_point(d, lay, 'i', 'k')}")
+    L += _rounded(lay, d, p, ind)
+    ok += ["(u >= 0.0)", f"(u < fbins_{d})"]
+    L += [f"{ind}fl[k] = np.int32({base} + u * fcs_{d}) if {' & '.join(ok)} "
+          "else np.int32(-1)",
+          "        for k in range(k_pts):",
+          f"{ind}flat = fl[k]",
+          f"{ind}if flat >= 0:"]
+    L.append(f"{ind}    acc[flat] += ws * vote_weight[i, k]" if lay.weighted
+             else f"{ind}    acc[flat] += 1.0")
+    L.append(f"{ind}    count += 1")
+    return L
+
+
+def tileable(kinds: tuple[str, ...], widen: tuple[bool, ...], weighted: bool,
+             distinct: bool, size: int = 0) -> bool:
+    """Whether a layout can be taken tile by tile (:attr:`Layout.tiled`) with the
+    one-pass loop's numbers: one bin per vote (nothing widened, no repeated bins to
+    drop), unweighted (every vote adds 1.0, so a bin's sum is a whole number, exact in any
+    order), one axis an :class:`~netsim.relations.Outer` sum and every other the same for
+    every source (``ROW``: quantised once per sample), and an accumulator of fewer than
+    2^31 bins (flat indices in int32).
+
+    Examples
+    --------
+    >>> tileable((ROW, OUTER), (False, False), weighted=False, distinct=True)
+    True
+    >>> tileable((ROW, OUTER), (False, False), weighted=True, distinct=True)
+    False
+    >>> tileable((FULL, OUTER), (False, False), weighted=False, distinct=True)
+    False
+    """
+    return (distinct and not weighted and not any(widen) and kinds.count(OUTER) == 1
+            and all(k in (ROW, OUTER) for k in kinds) and size < 2 ** 31)
+
+
+def _tiled(lay: Layout, modes: list[str]) -> list[str]:
+    """The loops of a tiled layout (:func:`tileable`): for each tile of :data:`TILE`
+    sources, the sources that can vote at all, then for each sample k their flat
+    indices (or -1), then their votes.
+
+    For one k all votes fall in one hyper-row of the accumulator (the ``ROW`` axes are
+    fixed), so when the ``OUTER`` axis is the fastest the adds hit a few cache lines
+    instead of one a vote, and the tile's a-terms are read from the first-level cache.
+    Each point is the one-pass loop's ``sum_j a_j b_j``, shifted and divided alike; its
+    rounding is done in floating point so that the compiler can vectorise it
+    (:func:`_rounded`), then the flat index, a whole number below 2^31
+    (:func:`tileable`), is converted to int32.  The order of the adds differs from the
+    one-pass loop's, which cannot change a sum of ones.
+
+    A source is left out of its tile when no sample can put its point inside the axis:
+    the interval of ``sum_j a_j b_j`` over every k (each term between ``a_j min_k b_j``
+    and ``a_j max_k b_j``), widened by 10^-12 of the terms' magnitude for rounding and
+    by a bin each side, lies outside it (or is NaN: a source with a non-finite a-term
+    votes nowhere).  The finer (|Omega|, v_Tk) spaces' lines mostly miss their small
+    window: the votes such a source would compute all fail the bounds test.  With a
+    non-finite b-term, or a step that is not positive, nothing is left out."""
+    d = lay.kinds.index(OUTER)
+    nt = lay.terms[d]
+    fixed = [f"f{e}" for e in range(len(modes)) if modes[e] == "rowflat"]
+    L = [f"    fl = np.empty({TILE}, np.int32)",
+         f"    fi0_{d} = float(i0_{d})", f"    fbins_{d} = float(bins_{d})",
+         f"    fcs_{d} = float(cs_{d})",
+         f"    qmin = -fi0_{d} - 1.5", f"    qmax = fbins_{d} - fi0_{d} + 0.5",
+         f"    filt = step_{d} > 0.0"]
+    for j in range(nt):
+        L += [f"    ta{j} = np.empty({TILE})", f"    bmin{j} = np.inf", f"    bmax{j} = -np.inf",
+              "    for k in range(k_pts):", f"        b = B{d}[{j}, k]",
+              "        if not np.isfinite(b):", "            filt = False",
+              f"        bmin{j} = min(bmin{j}, b)", f"        bmax{j} = max(bmax{j}, b)",
+              f"    babs{j} = max(abs(bmin{j}), abs(bmax{j}))"]
+    L += [f"    for t0 in range(0, n, {TILE}):",
+          f"        t1 = min(n, t0 + {TILE})",
+          "        m = 0",
+          "        for i in range(t0, t1):"]
+    ind = "            "
+    L += [f"{ind}a{j} = A{d}[{j}, i]" for j in range(nt)]
+    lo = " + ".join(f"(a{j} * bmin{j} if a{j} >= 0.0 else a{j} * bmax{j})" for j in range(nt))
+    hi = " + ".join(f"(a{j} * bmax{j} if a{j} >= 0.0 else a{j} * bmin{j})" for j in range(nt))
+    mag = " + ".join(f"abs(a{j}) * babs{j}" for j in range(nt))
+    L += [f"{ind}if filt:",
+          f"{ind}    e = 1e-12 * ({mag})",
+          f"{ind}    lo = ({lo}) - e",
+          f"{ind}    hi = ({hi}) + e"]
+    if lay.shift[d]:
+        L += [f"{ind}    lo = lo - c0_{d}", f"{ind}    hi = hi - c0_{d}"]
+    if lay.scale[d]:
+        L += [f"{ind}    lo = lo / step_{d}", f"{ind}    hi = hi / step_{d}"]
+    L += [f"{ind}    if not (hi >= qmin and lo <= qmax):",
+          f"{ind}        continue"]
+    L += [f"{ind}ta{j}[m] = a{j}" for j in range(nt)]
+    L += [f"{ind}m += 1",
+          "        if m == 0:", "            continue",
+          "        for k in range(k_pts):"]
+    for e in fixed:
+        L += [f"{ind}{e} = r{e}[k]", f"{ind}if {e} < 0:", f"{ind}    continue"]
+    L.append(f"{ind}fbase = float({' + '.join(fixed) if fixed else '0'})")
+    L += [f"{ind}b{d}_{j} = B{d}[{j}, k]" for j in range(nt)]
+    L.append(f"{ind}for i in range(m):")
+    ind2 = ind + "    "
+    p = f"p{d}"
+    L.append(f"{ind2}{p} = " + " + ".join(f"ta{j}[i] * b{d}_{j}" for j in range(nt)))
+    L += _rounded(lay, d, p, ind2)
+    L += [f"{ind2}ok = (u >= 0.0) & (u < fbins_{d})",
+          f"{ind2}fl[i] = np.int32(fbase + u * fcs_{d}) if ok else np.int32(-1)",
+          f"{ind}for j in range(m):",
+          f"{ind2}flat = fl[j]",
+          f"{ind2}if flat >= 0:",
+          f"{ind2}    acc[flat] += 1.0",
+          f"{ind2}    count += 1"]
     return L
 
 
