@@ -10,10 +10,18 @@ description: Rigid body motion, the axis from velocity differences within a fram
 populations:
   accel_late:
     kind: retinotopic
-    doc: The velocities one step later, so that omega_fine sees them with omega's update.
-    fields: [vx, vy, vz]
-    unit: {function: delay}
-    sites: {input: {function: sum}}
+    doc: The velocities one step later, so that omega_fine sees them with omega's update, and each record's membership of the body found in the previous frame (backward masking; every record while none is found).
+    fields: [vx, vy, vz, member]
+    unit: {function: member_gate}
+    sites: {input: {function: sum}, members: {function: sum}}
+  omega_fine:
+    kind: parameter
+    doc: The omega space rescaled around its maximum (gnomonic tangent coordinates, ~radians), taking its votes once per frame (a clock, as accel_late's membership is held every step).
+    axes:
+      - {name: d1, range: [-0.2, 0.2], bins: 257, units: rad}
+      - {name: d2, range: [-0.2, 0.2], bins: 257, units: rad}
+    unit: {function: frame_accumulator, every: 7, phase: 1, mode: integrate}
+    sites: {votes: {function: sum}}
 links:
   omega_votes: &pairs
     kind: constraint
@@ -25,9 +33,11 @@ links:
     delta: 0.5
     params: {pairs: 2, seed: 0}
   accel_delay: {kind: one_to_one, from: records, fields: [vx, vy, vz], to: accel_late.input}
+  member_gate: {kind: one_to_one, from: members, fields: [potential], to: accel_late.members}
   omega_fine_votes:
     <<: *pairs
     from: accel_late
     to: omega_fine.votes
+    weight: member
     readouts: [omega_star]
     params: {pairs: 2, seed: 0, centre: [omega_star]}

@@ -50,6 +50,7 @@ from netsim.spec.schema import List, Scalar
 
 __all__ = [
     "RigidEstimate",
+    "axis_band_sigma",
     "estimate_from_readouts",
     "omega_from_readouts",
     "advanced_translation",
@@ -545,6 +546,229 @@ def _rim_weight(wx: np.ndarray) -> np.ndarray:
     return np.maximum(np.nan_to_num(w, nan=1.0), 1.0 / 64.0)
 
 
+# ------------------------------------------------- axis votes that carry their uncertainty
+
+#: Band weights are multiples of 1/BAND_QUANTUM, so their sums are exact in any order
+#: (chunks, kernels), as the rim weight's dyadic steps.
+BAND_QUANTUM = 1024.0
+
+AXIS_BAND_PARAMS = {
+    "velocity_noise": VELOCITY_NOISE,
+    "band": Scalar("float", default=2.0, exclusive_minimum=0.0,
+                   doc="Half-width of an axis band in standard deviations of its angle "
+                       "(with velocity_noise > 0)."),
+    "max_band": Scalar("float", default=0.5, exclusive_minimum=0.0,
+                       doc="Pairs whose band half-width (band standard deviations of the "
+                           "angle, radians) exceeds this do not vote (with "
+                           "velocity_noise > 0): their measurement hardly fixes the axis."),
+    "profile": Scalar("str", default="gaussian", choices=("gaussian", "box"),
+                      doc="The weight across a band (with velocity_noise > 0): gaussian, "
+                          "exp(-delta^2 / 2 s^2), delta the angle of the bin's axis from "
+                          "the pair's great circle and s its standard deviation, cut at "
+                          "band s; box, flat within band s.  Either is normalised so that "
+                          "every cross-section of the band sums to about one vote (the "
+                          "exact great circle's)."),
+    "normalise": Scalar("str", default="cross_section",
+                        choices=("cross_section", "peak", "likelihood"),
+                        doc="How a band's weight is scaled (with velocity_noise > 0): "
+                            "cross_section, every cross-section of the band sums to about "
+                            "one vote (an uncertain pair spreads its one vote); peak, the "
+                            "profile is 1 on the pair's circle (every axis the measurement "
+                            "allows gets a whole vote, the Hough set B_k of Section 2 with "
+                            "delta from the noise); likelihood, the log-likelihood of the "
+                            "axis for a pair that is a body pair with probability "
+                            "body_fraction and else a random direction, "
+                            "ln(1 + 2 f / (1 - f) N(delta; s)) (profile gaussian): the "
+                            "votes add up to the log-likelihood of every axis."),
+    "body_fraction": Scalar("float", default=0.25, exclusive_minimum=0.0, maximum=1.0,
+                            doc="The prior probability that a pair is a pair of one body "
+                                "(normalise: likelihood); 1:1 random noise vectors make "
+                                "1/4 of random pairs body pairs."),
+}
+
+
+def axis_band_sigma(d: np.ndarray, sigma: float) -> np.ndarray:
+    """The angular standard deviation (radians) of the great circle ``w . d = 0`` when
+    every component of ``d`` carries Gaussian noise of standard deviation ``sigma``:
+    ``w . d`` is then Gaussian with standard deviation ``sigma`` for a unit ``w``, so
+    ``sin(angle of w from the circle) = w . d / |d|`` has ``sigma / |d|``.
+
+    For a velocity difference ``d = v_i - v_j`` of two records each with per-component
+    noise ``s``, ``sigma = sqrt(2) s``.  NaN where ``d = 0`` (no circle).
+
+    Examples
+    --------
+    >>> axis_band_sigma(np.array([[0.0, 0.0, 2.0], [0.0, 0.0, 0.0]]), 0.1).tolist()
+    [0.05, nan]
+    """
+    size = np.linalg.norm(np.asarray(d, float), axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.where(size > 0, sigma / size, np.nan)
+
+
+def _band_weight(delta: np.ndarray, s: np.ndarray, band: float, profile: str,
+                 step: float | None, odds: float | None = None) -> np.ndarray:
+    """Weight of a band vote at a bin whose axis is ``delta`` (sin of the angle) from the
+    pair's circle, ``s`` its standard deviation: each cross-section sums to about one
+    vote of ``step``-wide bins (``step``; None: 1 on the circle); with ``odds``
+    ``ln(1 + odds N(delta; s))``; quantised to 1/BAND_QUANTUM, 0 outside the band."""
+    x = delta / s
+    if odds is not None:
+        w = np.where(np.abs(x) <= band, np.log1p(
+            odds * np.exp(-0.5 * x * x) / (s * np.sqrt(2.0 * np.pi))), 0.0)
+        return np.round(w * BAND_QUANTUM) / BAND_QUANTUM
+    if profile == "box":
+        w = np.where(np.abs(x) <= band, 1.0 if step is None else step / (2.0 * band * s), 0.0)
+    else:
+        w = np.where(np.abs(x) <= band, np.exp(-0.5 * x * x)
+                     * (1.0 if step is None else step / (s * np.sqrt(2.0 * np.pi))), 0.0)
+    return np.round(w * BAND_QUANTUM) / BAND_QUANTUM
+
+
+#: Points of band votes held at once (per batch of pairs).
+_BAND_BATCH = 1 << 21
+
+
+def _band_circle_votes(vectors: list[np.ndarray], sigmas: list[np.ndarray], centre,
+                       space: Space, params: dict, rim_weight: bool = False
+                       ) -> Votes | list[Votes]:
+    """Band votes: every record votes, for each of its vectors ``d`` (each (N, 3)), the
+    axes ``w`` within ``band`` standard deviations ``s`` (``sigmas``, radians, (N,)) of
+    its great circle ``w . d = 0``, weighted by the profile at each bin's own axis.
+
+    ``s`` is floored at half a bin, so a band is never narrower than the space resolves.
+    Pairs whose half-width ``band * s`` exceeds ``max_band`` do not vote.  In the coarse
+    (omega_y, omega_z) space the band is sampled as small circles (offsets and angles at
+    most ``step / sqrt(2)`` apart on the sphere, so every bin it covers is touched) and
+    every sample takes its bin's centre; the family counts one vote per bin.  With
+    ``centre`` the band is a strip between two lines of the gnomonic tangent space,
+    enumerated bin by bin."""
+    n = len(vectors[0])
+    if centre is None or n == 0:
+        nan = np.full((n, 1), np.nan)
+        return Votes((nan, nan), distinct=True)
+    band, cap, profile = float(params["band"]), float(params["max_band"]), params["profile"]
+    step = min(ax.step for ax in space.axes)
+    mode = params.get("normalise", "cross_section")
+    norm_step = step if mode == "cross_section" else None
+    f = float(params.get("body_fraction", 0.25))
+    odds = (2.0 * f / (1.0 - f) if f < 1.0 else 1e12) if mode == "likelihood" else None
+    groups: list[Votes] = []
+    for d, s in zip(vectors, sigmas):
+        s = np.maximum(np.asarray(s, float), 0.5 * step)
+        ok = np.isfinite(s) & (band * s <= cap) & np.all(np.isfinite(d), axis=1)
+        rows = np.flatnonzero(ok)
+        if rows.size == 0:
+            continue
+        unit = d[rows] / np.linalg.norm(d[rows], axis=1, keepdims=True)
+        if centre is False:
+            groups += _coarse_band(unit, s[rows], rows, space, band, profile, step,
+                                   norm_step, rim_weight, odds)
+        else:
+            groups += _fine_band(unit, s[rows], rows, centre, space, band, profile,
+                                 norm_step, odds)
+    if not groups:
+        nan = np.full((n, 1), np.nan)
+        return Votes((nan, nan), distinct=True)
+    return groups
+
+
+def _coarse_band(unit, s, rows, space: Space, band: float, profile: str, step: float,
+                 norm_step: float | None, rim_weight: bool, odds: float | None = None
+                 ) -> list[Votes]:
+    ay, az = space.axes
+    h = step / np.sqrt(2.0)
+    k = int(np.ceil(np.pi / h)) + 1
+    theta = np.pi * np.arange(k) / k
+    cos_t, sin_t = np.cos(theta), np.sin(theta)
+    helper = np.eye(3)[np.argmin(np.abs(unit), axis=1)]
+    e1 = np.cross(unit, helper)
+    e1 /= np.linalg.norm(e1, axis=1, keepdims=True)
+    e2 = np.cross(unit, e1)
+    half = np.minimum(band * s, 1.0)
+    m_all = 2 * np.ceil(half / h).astype(int) + 1  # offsets across the band
+    out = []
+    for m in np.unique(m_all):
+        sel = np.flatnonzero(m_all == m)
+        per = max(1, _BAND_BATCH // (m * k))
+        for b0 in range(0, sel.size, per):
+            g = sel[b0:b0 + per]
+            off = np.linspace(-1.0, 1.0, m)[None, :] * half[g, None]  # (G, m)
+            ring = cos_t[:, None] * e1[g, None, :] + sin_t[:, None] * e2[g, None, :]  # (G, k, 3)
+            w = (np.sin(off)[:, :, None, None] * unit[g, None, None, :]
+                 + np.cos(off)[:, :, None, None] * ring[:, None, :, :])  # (G, m, k, 3)
+            w = fold_hemisphere(w)[0].reshape(len(g), m * k, 3)
+            # Each sample takes its bin's centre, and the weight of that centre's axis.
+            yc = ay.lo + np.rint((w[..., 1] - ay.lo) / ay.step) * ay.step
+            zc = az.lo + np.rint((w[..., 2] - az.lo) / az.step) * az.step
+            r2 = yc * yc + zc * zc
+            wx = np.sqrt(np.maximum(1.0 - r2, 0.0))
+            norm = np.sqrt(wx * wx + r2)
+            delta = np.abs(wx * unit[g, 0, None] + yc * unit[g, 1, None]
+                           + zc * unit[g, 2, None]) / norm
+            weight = _band_weight(delta, s[g, None], band, profile, norm_step, odds)
+            if rim_weight:
+                weight = weight * _rim_weight(wx / norm)
+            keep = weight > 0
+            out.append(Votes((np.where(keep, yc, np.nan), np.where(keep, zc, np.nan)),
+                             weight=weight, spread=(False, False), rows=rows[g]))
+    return out
+
+
+def _fine_band(unit, s, rows, centre: np.ndarray, space: Space, band: float, profile: str,
+               norm_step: float | None, odds: float | None = None) -> list[Votes]:
+    ax, ay = space.axes
+    xs, ys = ax.centres, ay.centres
+    e1, e2 = tangent_basis(centre)
+    n1, n2, c0 = unit @ e1, unit @ e2, unit @ centre
+    half = np.minimum(band * s, 1.0)
+    # |c0 + X n1 + Y n2| <= half sqrt(1 + X^2 + Y^2) within the space: a strip of
+    # half-width at most half * R about the line.
+    R = np.sqrt(1.0 + max(abs(ax.lo), abs(ax.hi)) ** 2 + max(abs(ay.lo), abs(ay.hi)) ** 2)
+    reach = np.hypot(max(abs(ax.lo), abs(ax.hi)), max(abs(ay.lo), abs(ay.hi)))
+    size = np.hypot(n1, n2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        meets = (size > 0) & (np.abs(c0) <= (reach * size + half * R))
+    by_x = np.abs(n1) * ax.step <= np.abs(n2) * ay.step  # a column per X bin
+    out = []
+    for along_x in (True, False):
+        sel = np.flatnonzero(meets & (by_x == along_x))
+        if sel.size == 0:
+            continue
+        run, other = (ax, ay) if along_x else (ay, ax)
+        a = n1[sel] if along_x else n2[sel]   # coefficient of the enumerated coordinate
+        b = n2[sel] if along_x else n1[sel]   # of the solved one
+        grid = run.centres
+        # The solved coordinate's centre line and the band's reach along it, in bins.
+        width = half[sel] * R / np.abs(b) / other.step
+        K_all = np.minimum(2 * np.ceil(width).astype(int) + 2, other.bins)
+        for K in np.unique(K_all):
+            g0 = np.flatnonzero(K_all == K)
+            per = max(1, _BAND_BATCH // (K * grid.size))
+            for b0 in range(0, g0.size, per):
+                g = g0[b0:b0 + per]
+                i = sel[g]
+                mid = (-c0[i, None] - a[g, None] * grid[None, :]) / b[g, None]  # (G, B)
+                first = np.rint((mid - other.lo) / other.step - width[g, None]) \
+                    .astype(np.int64)
+                first = np.clip(first, 0, other.bins - K)
+                j = first[:, :, None] + np.arange(K)[None, None, :]  # (G, B, K)
+                sol = other.lo + j * other.step
+                run_c = np.broadcast_to(grid[None, :, None], sol.shape)
+                X, Y = (run_c, sol) if along_x else (sol, run_c)
+                delta = np.abs(c0[i, None, None] + X * n1[i, None, None]
+                               + Y * n2[i, None, None]) / np.sqrt(1.0 + X * X + Y * Y)
+                weight = _band_weight(delta, s[i, None, None], band, profile, norm_step,
+                                      odds)
+                keep = weight > 0
+                G = len(g)
+                out.append(Votes((np.where(keep, X, np.nan).reshape(G, -1),
+                                  np.where(keep, Y, np.nan).reshape(G, -1)),
+                                 weight=weight.reshape(G, -1), spread=(False, False),
+                                 distinct=True, rows=rows[i]))
+    return out
+
+
 @relation("rotation_axis_from_velocity_differences", inputs=("vx", "vy", "vz"),
           readouts=None, params={
               "centre": CENTRE,
@@ -559,6 +783,7 @@ def _rim_weight(wx: np.ndarray) -> np.ndarray:
                                        "(_rim_weight): random circles then cross every bin "
                                        "of the projected disc about equally often, so a "
                                        "noise-blurred body peak is not lost to the rim."),
+              **AXIS_BAND_PARAMS,
           })
 def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: dict
                                             ) -> Votes | list[Votes]:
@@ -573,6 +798,12 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
     difference of the velocities is taken, where the pair method takes two differences
     and a cross product.
 
+    With ``velocity_noise`` > 0 (``sigma``, that fraction of the records' RMS speed, per
+    component) a pair's circle is uncertain by ``s = sqrt(2) sigma / |v_i - v_j|``
+    radians (:func:`axis_band_sigma`) and it votes the band of axes within ``band * s``
+    of it, weighted by ``profile`` (:func:`_band_circle_votes`); pairs whose band is
+    wider than ``max_band`` do not vote.  velocity_noise 0: the exact great circles.
+
     Example network: ``networks/rigid_motion_velocity_pairs.yaml``.
     """
     # Partners are drawn among all voting records (Sources.everyone), not among the
@@ -586,6 +817,11 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
         d = v - v_all[partner]
         d[partner == position] = 0.0
         diffs.append(d)
+    sigma = float(params.get("velocity_noise", 0.0)) * _rms_speed(whole, v_all)
+    if sigma > 0:
+        sigmas = [axis_band_sigma(d, np.sqrt(2.0) * sigma) for d in diffs]
+        return _band_circle_votes(diffs, sigmas, _centre_axis(src, params), space, params,
+                                  bool(params.get("rim_weight", False)))
     return _circle_votes(diffs, _centre_axis(src, params), space, params["oversample"],
                          bool(params.get("rim_weight", False)))
 

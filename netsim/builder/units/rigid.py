@@ -269,3 +269,54 @@ def delay(ctx):
     n = min(x.shape[0], ctx.out.shape[0])
     ctx.out[:n] = x[:n]
     ctx.out[n:] = ctx.prev[n:]
+
+
+@unit_function("member_gate", sites=("input", "members"), stateless=True, pure=True)
+def member_gate(ctx):
+    """Backward masking across frames (Section 6): a pipeline stage, as ``delay``, whose
+    last field is a vote weight, the record's membership of the body found before.
+
+    The fields but the last take the ``input`` site's fields in order, one step later;
+    the last takes the ``members`` site's first field (``members`` of the rigid networks,
+    1 for the records recursive filtering kept at the end of the previous frame, 0 for
+    the others) where some record is a member, and 1 for every record while none is (no
+    body found yet: every record votes).  A link that takes it as its ``weight`` lets only
+    the body found so far vote: the records that cannot have the found motion (noise
+    vectors, other bodies) lose their votes, as the paper sets their confidence to zero
+    before the next transform.  Used by ``networks/rigid_motion_velocity_pairs.yaml``
+    (the rescaled omega space): with noisy velocities the pairs of a body point and a
+    noise vector lay a background that leans toward the body's axis and shifts the
+    rescaled maximum by about a degree (docs/rigid-body.md).
+
+    Examples
+    --------
+    >>> from netsim.builder.builder import build
+    >>> from netsim.simulate.simulator import InputSchedule, Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "g", "retina": [1, 3], "populations": {
+    ...     "x": {"kind": "retinotopic", "fields": ["a", "m"]},
+    ...     "gate": {"kind": "retinotopic", "fields": ["a", "weight"],
+    ...              "unit": {"function": "member_gate"},
+    ...              "sites": {"input": {}, "members": {}}}},
+    ...     "links": {"in": {"kind": "one_to_one", "from": "x", "fields": ["a"],
+    ...                      "to": "gate.input"},
+    ...               "m": {"kind": "one_to_one", "from": "x", "fields": ["m"],
+    ...                     "to": "gate.members"}}}))
+    >>> frames = np.array([[[[1.0, 2.0, 3.0]], [[0.0, 0.0, 0.0]]],
+    ...                    [[[4.0, 5.0, 6.0]], [[1.0, 0.0, 1.0]]]])
+    >>> sim = Simulator(model, inputs=InputSchedule(frames, "x", ("a", "m"), every=1,
+    ...                                             stacked=True))
+    >>> sim.step()
+    >>> sim["gate"].field("weight").tolist()   # no member yet: everyone votes
+    [[1.0, 1.0, 1.0]]
+    >>> sim.step()
+    >>> sim["gate"].field("a").tolist(), sim["gate"].field("weight").tolist()
+    ([[4.0, 5.0, 6.0]], [[1.0, 0.0, 1.0]])
+    """
+    x = ctx.site("input")
+    n = min(x.shape[0], ctx.out.shape[0] - 1)
+    ctx.out[:n] = x[:n]
+    ctx.out[n:-1] = ctx.prev[n:-1]
+    m = ctx.site("members")[0]
+    member = np.isfinite(m) & (m > 0)
+    ctx.out[-1] = np.where(member, 1.0, 0.0) if member.any() else 1.0
