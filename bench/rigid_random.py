@@ -41,8 +41,10 @@ from test_random_motions import (  # noqa: E402  (the generator lives with its t
     true_velocity,
 )
 
-#: The links whose votes carry a declared velocity noise (docs/rigid-body.md).
+#: The links whose votes carry a declared velocity noise (docs/rigid-body.md), per network:
+#: the velocity-pairs network's axis votes carry it too (bands around their great circles).
 DECLARE = ("spin_votes", "member_votes")
+DECLARE_AXIS = {"rigid_motion_velocity_pairs": ("omega_votes", "omega_fine_votes")}
 NOISY_TARGETS = {"omega_deg": 1.0, "magnitude_rel": 0.02, "v_rel": 0.02, "precision": 0.95,
                  "recall": 0.9}
 
@@ -68,7 +70,7 @@ def run_network(folder: Path, k: int, network: str, velocity_noise: float,
     if network != "rigid_motion":
         argv += ["--set", f"network={network}"]
     if declared:
-        for link in DECLARE:
+        for link in DECLARE + DECLARE_AXIS.get(network, ()):
             argv += ["--set", f"links.{link}.params.velocity_noise={declared}"]
     start = time.perf_counter()
     rc, text = _cli(*argv)
@@ -123,7 +125,8 @@ def main(argv=None):
                          "generator's 1:1 and 3:1)")
     ap.add_argument("--declare-noise", action="store_true",
                     help="declare the velocity noise to the network (links.spin_votes and "
-                         "links.member_votes params.velocity_noise): votes carry it")
+                         "links.member_votes params.velocity_noise, and the velocity-pairs "
+                         "network's omega_votes and omega_fine_votes): votes carry it")
     ap.add_argument("--baselines", action="store_true",
                     help="also least squares and RANSAC on the last frame")
     args = ap.parse_args(argv)

@@ -14,6 +14,14 @@ populations:
     fields: [vx, vy, vz, member]
     unit: {function: member_gate}
     sites: {input: {function: sum}, members: {function: sum}}
+  omega_first:
+    kind: parameter
+    doc: The first frame's H(omega_y, omega_z), held (a latch), so that omega_fine, which integrates over frames, has one fixed centre.
+    axes:
+      - {name: omega_y, range: [-1.0, 1.0], bins: 129}
+      - {name: omega_z, range: [-1.0, 1.0], bins: 129}
+    unit: {function: latch}
+    sites: {input: {function: sum}}
   omega_fine:
     kind: parameter
     doc: The omega space rescaled around its maximum (gnomonic tangent coordinates, ~radians), taking its votes once per frame (a clock, as accel_late's membership is held every step).
@@ -32,6 +40,8 @@ links:
     weight: 1.0
     delta: 0.5
     params: {pairs: 2, seed: 0}
+  omega_latch: {kind: one_to_one, from: omega, fields: [potential], to: omega_first.input}
+  omega_star: {kind: readout, from: omega_first, refine: none}   # the first frame's bin centre: one fixed centre for omega_fine
   accel_delay: {kind: one_to_one, from: records, fields: [vx, vy, vz], to: accel_late.input}
   member_gate: {kind: one_to_one, from: members, fields: [potential], to: accel_late.members}
   omega_fine_votes:
@@ -40,4 +50,4 @@ links:
     to: omega_fine.votes
     weight: member
     readouts: [omega_star]
-    params: {pairs: 2, seed: 0, centre: [omega_star]}
+    params: {pairs: 2, seed: 0, centre: [omega_star], max_band: 0.3}

@@ -568,22 +568,13 @@ AXIS_BAND_PARAMS = {
                           "band s; box, flat within band s.  Either is normalised so that "
                           "every cross-section of the band sums to about one vote (the "
                           "exact great circle's)."),
-    "normalise": Scalar("str", default="cross_section",
-                        choices=("cross_section", "peak", "likelihood"),
-                        doc="How a band's weight is scaled (with velocity_noise > 0): "
-                            "cross_section, every cross-section of the band sums to about "
-                            "one vote (an uncertain pair spreads its one vote); peak, the "
-                            "profile is 1 on the pair's circle (every axis the measurement "
-                            "allows gets a whole vote, the Hough set B_k of Section 2 with "
-                            "delta from the noise); likelihood, the log-likelihood of the "
-                            "axis for a pair that is a body pair with probability "
-                            "body_fraction and else a random direction, "
-                            "ln(1 + 2 f / (1 - f) N(delta; s)) (profile gaussian): the "
-                            "votes add up to the log-likelihood of every axis."),
-    "body_fraction": Scalar("float", default=0.25, exclusive_minimum=0.0, maximum=1.0,
-                            doc="The prior probability that a pair is a pair of one body "
-                                "(normalise: likelihood); 1:1 random noise vectors make "
-                                "1/4 of random pairs body pairs."),
+    "normalise": Scalar("str", default="peak", choices=("peak", "cross_section"),
+                        doc="How a band's weight is scaled (with velocity_noise > 0): peak, "
+                            "the profile is 1 on the pair's circle (every axis the "
+                            "measurement allows gets a whole vote: the Hough set B_k of "
+                            "Section 2 with delta from the noise, as the spin stage's "
+                            "intervals); cross_section, every cross-section of the band sums "
+                            "to about one vote (an uncertain pair spreads its one vote)."),
 }
 
 
@@ -607,16 +598,18 @@ def axis_band_sigma(d: np.ndarray, sigma: float) -> np.ndarray:
 
 
 def _band_weight(delta: np.ndarray, s: np.ndarray, band: float, profile: str,
-                 step: float | None, odds: float | None = None) -> np.ndarray:
+                 step: float | None) -> np.ndarray:
     """Weight of a band vote at a bin whose axis is ``delta`` (sin of the angle) from the
-    pair's circle, ``s`` its standard deviation: each cross-section sums to about one
-    vote of ``step``-wide bins (``step``; None: 1 on the circle); with ``odds``
-    ``ln(1 + odds N(delta; s))``; quantised to 1/BAND_QUANTUM, 0 outside the band."""
+    pair's circle, ``s`` its standard deviation: 1 on the circle (``step`` None), or
+    scaled so that each cross-section sums to about one vote of ``step``-wide bins;
+    quantised to 1/BAND_QUANTUM, 0 outside the band.
+
+    Examples
+    --------
+    >>> _band_weight(np.array([0.0, 0.01, 0.03]), np.array(0.01), 2.0, "gaussian", None)
+    array([1.        , 0.60644531, 0.        ])
+    """
     x = delta / s
-    if odds is not None:
-        w = np.where(np.abs(x) <= band, np.log1p(
-            odds * np.exp(-0.5 * x * x) / (s * np.sqrt(2.0 * np.pi))), 0.0)
-        return np.round(w * BAND_QUANTUM) / BAND_QUANTUM
     if profile == "box":
         w = np.where(np.abs(x) <= band, 1.0 if step is None else step / (2.0 * band * s), 0.0)
     else:
@@ -649,10 +642,7 @@ def _band_circle_votes(vectors: list[np.ndarray], sigmas: list[np.ndarray], cent
         return Votes((nan, nan), distinct=True)
     band, cap, profile = float(params["band"]), float(params["max_band"]), params["profile"]
     step = min(ax.step for ax in space.axes)
-    mode = params.get("normalise", "cross_section")
-    norm_step = step if mode == "cross_section" else None
-    f = float(params.get("body_fraction", 0.25))
-    odds = (2.0 * f / (1.0 - f) if f < 1.0 else 1e12) if mode == "likelihood" else None
+    norm_step = step if params.get("normalise", "peak") == "cross_section" else None
     groups: list[Votes] = []
     for d, s in zip(vectors, sigmas):
         s = np.maximum(np.asarray(s, float), 0.5 * step)
@@ -663,10 +653,10 @@ def _band_circle_votes(vectors: list[np.ndarray], sigmas: list[np.ndarray], cent
         unit = d[rows] / np.linalg.norm(d[rows], axis=1, keepdims=True)
         if centre is False:
             groups += _coarse_band(unit, s[rows], rows, space, band, profile, step,
-                                   norm_step, rim_weight, odds)
+                                   norm_step, rim_weight)
         else:
             groups += _fine_band(unit, s[rows], rows, centre, space, band, profile,
-                                 norm_step, odds)
+                                 norm_step)
     if not groups:
         nan = np.full((n, 1), np.nan)
         return Votes((nan, nan), distinct=True)
@@ -674,8 +664,7 @@ def _band_circle_votes(vectors: list[np.ndarray], sigmas: list[np.ndarray], cent
 
 
 def _coarse_band(unit, s, rows, space: Space, band: float, profile: str, step: float,
-                 norm_step: float | None, rim_weight: bool, odds: float | None = None
-                 ) -> list[Votes]:
+                 norm_step: float | None, rim_weight: bool) -> list[Votes]:
     ay, az = space.axes
     h = step / np.sqrt(2.0)
     k = int(np.ceil(np.pi / h)) + 1
@@ -706,7 +695,7 @@ def _coarse_band(unit, s, rows, space: Space, band: float, profile: str, step: f
             norm = np.sqrt(wx * wx + r2)
             delta = np.abs(wx * unit[g, 0, None] + yc * unit[g, 1, None]
                            + zc * unit[g, 2, None]) / norm
-            weight = _band_weight(delta, s[g, None], band, profile, norm_step, odds)
+            weight = _band_weight(delta, s[g, None], band, profile, norm_step)
             if rim_weight:
                 weight = weight * _rim_weight(wx / norm)
             keep = weight > 0
@@ -716,7 +705,7 @@ def _coarse_band(unit, s, rows, space: Space, band: float, profile: str, step: f
 
 
 def _fine_band(unit, s, rows, centre: np.ndarray, space: Space, band: float, profile: str,
-               norm_step: float | None, odds: float | None = None) -> list[Votes]:
+               norm_step: float | None) -> list[Votes]:
     ax, ay = space.axes
     xs, ys = ax.centres, ay.centres
     e1, e2 = tangent_basis(centre)
@@ -758,8 +747,7 @@ def _fine_band(unit, s, rows, centre: np.ndarray, space: Space, band: float, pro
                 X, Y = (run_c, sol) if along_x else (sol, run_c)
                 delta = np.abs(c0[i, None, None] + X * n1[i, None, None]
                                + Y * n2[i, None, None]) / np.sqrt(1.0 + X * X + Y * Y)
-                weight = _band_weight(delta, s[i, None, None], band, profile, norm_step,
-                                      odds)
+                weight = _band_weight(delta, s[i, None, None], band, profile, norm_step)
                 keep = weight > 0
                 G = len(g)
                 out.append(Votes((np.where(keep, X, np.nan).reshape(G, -1),

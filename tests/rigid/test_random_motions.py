@@ -190,7 +190,9 @@ def test_forty_random_motions_variants(cli, tmp_path, network):
 NOISY = {"omega_deg": 1.0, "magnitude_rel": 0.02, "v_rel": 0.02, "precision": 0.95,
          "recall": 0.9}
 DECLARED = ("links.spin_votes.params.velocity_noise=0.01",
-            "links.member_votes.params.velocity_noise=0.01")
+            "links.member_votes.params.velocity_noise=0.01",
+            "links.omega_votes.params.velocity_noise=0.01",
+            "links.omega_fine_votes.params.velocity_noise=0.01")
 
 
 @pytest.mark.slow

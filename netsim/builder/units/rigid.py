@@ -320,3 +320,45 @@ def member_gate(ctx):
     m = ctx.site("members")[0]
     member = np.isfinite(m) & (m > 0)
     ctx.out[-1] = np.where(member, 1.0, 0.0) if member.any() else 1.0
+
+
+@unit_function("latch", fields=("potential", "output"), sites=("input",), stateless=True)
+def latch(ctx):
+    """Hold the first evidence that arrives: H <- the ``input`` site's first field while H
+    is all zero, then H is kept; the output is C = H / sum H (as ``accumulator``'s).
+
+    A coarse space whose maximum is the centre of a rescaled space that integrates over
+    frames must not move: votes taken around one centre and read around another put the
+    fine maximum a coarse bin off.  With noisy velocities the coarse maximum of a broad
+    body peak hops between neighbouring bins from frame to frame (0.9-1.3 deg of error in
+    docs/rigid-body.md); a latch behind the coarse space gives the rescaled space one
+    fixed centre, the first frame's maximum (the rescaled space spans +-11 deg around it).
+    Used by ``networks/rigid_motion_velocity_pairs.yaml`` (``omega_first``).
+
+    Examples
+    --------
+    >>> from netsim.builder.builder import build
+    >>> from netsim.simulate.simulator import InputSchedule, Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> axis = {"name": "b", "range": [0, 2], "bins": 3}
+    >>> model = build(network_from_data({"name": "l", "populations": {
+    ...     "x": {"kind": "value", "axis": axis, "fields": ["output"]},
+    ...     "first": {"kind": "value", "axis": axis, "unit": {"function": "latch"},
+    ...               "sites": {"input": {}}}},
+    ...     "links": {"in": {"kind": "one_to_one", "from": "x", "to": "first.input"}}}))
+    >>> frames = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 3.0], [0.0, 5.0, 0.0]])
+    >>> sim = Simulator(model, inputs=InputSchedule(frames, "x", ("output",), every=1))
+    >>> for _ in range(4):
+    ...     sim.step()
+    ...     print(sim["first"].field("potential").tolist())
+    [0.0, 0.0, 0.0]
+    [1.0, 0.0, 3.0]
+    [1.0, 0.0, 3.0]
+    [1.0, 0.0, 3.0]
+    """
+    i_h, i_c = ctx.index("potential"), ctx.index("output")
+    held = ctx.prev[i_h]
+    h = held if np.any(held != 0) else np.nan_to_num(ctx.site("input")[0])
+    ctx.out[i_h] = h
+    total = float(h.sum())
+    ctx.out[i_c] = h / total if total != 0.0 else 0.0
