@@ -30,6 +30,7 @@ from pathlib import Path
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))  # this checkout's netsim, not an installed one
 sys.path.insert(0, str(ROOT / "tests" / "rigid"))
 from test_random_motions import (  # noqa: E402  (the generator lives with its test)
     N_FRAMES,

@@ -16,11 +16,11 @@ populations:
     sites: {input: {function: sum}, members: {function: sum}}
   omega_first:
     kind: parameter
-    doc: The first frame's H(omega_y, omega_z), held (a latch), so that omega_fine, which integrates over frames, has one fixed centre.
+    doc: H(omega_y, omega_z) held while its maximum stays within 0.15 rad of the held one (a latch), so that omega_fine, which integrates over frames, keeps one centre.
     axes:
       - {name: omega_y, range: [-1.0, 1.0], bins: 129}
       - {name: omega_z, range: [-1.0, 1.0], bins: 129}
-    unit: {function: latch}
+    unit: {function: axis_latch, max_angle: 0.15}
     sites: {input: {function: sum}}
   omega_fine:
     kind: parameter

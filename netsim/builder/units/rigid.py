@@ -322,17 +322,25 @@ def member_gate(ctx):
     ctx.out[-1] = np.where(member, 1.0, 0.0) if member.any() else 1.0
 
 
-@unit_function("latch", fields=("potential", "output"), sites=("input",), stateless=True)
-def latch(ctx):
-    """Hold the first evidence that arrives: H <- the ``input`` site's first field while H
-    is all zero, then H is kept; the output is C = H / sum H (as ``accumulator``'s).
+@unit_function("axis_latch", fields=("potential", "output"), sites=("input",), stateless=True,
+               params={"max_angle": Scalar("float", default=0.15, exclusive_minimum=0.0,
+                                           doc="Radians: the held space is replaced when "
+                                               "the input's maximum is further than this "
+                                               "from the held maximum (another peak, not a "
+                                               "hop to a neighbouring bin).")})
+def axis_latch(ctx):
+    """Hold an (omega_y, omega_z) space's evidence while its maximum stays put: H <- the
+    ``input`` site's first field when H is all zero or when the input's maximum axis is
+    more than ``max_angle`` from the held one (either sign); else H is kept.  The output
+    is C = H / sum H (as ``accumulator``'s).
 
     A coarse space whose maximum is the centre of a rescaled space that integrates over
     frames must not move: votes taken around one centre and read around another put the
     fine maximum a coarse bin off.  With noisy velocities the coarse maximum of a broad
     body peak hops between neighbouring bins from frame to frame (0.9-1.3 deg of error in
-    docs/rigid-body.md); a latch behind the coarse space gives the rescaled space one
-    fixed centre, the first frame's maximum (the rescaled space spans +-11 deg around it).
+    docs/rigid-body.md); behind a latch the rescaled space keeps one centre, the first
+    frame's maximum (it spans +-11 deg around it), and moves only to another peak (a body
+    found in a later frame where the first frame's maximum was a crossing of noise).
     Used by ``networks/rigid_motion_velocity_pairs.yaml`` (``omega_first``).
 
     Examples
@@ -340,25 +348,43 @@ def latch(ctx):
     >>> from netsim.builder.builder import build
     >>> from netsim.simulate.simulator import InputSchedule, Simulator
     >>> from netsim.spec.network import network_from_data
-    >>> axis = {"name": "b", "range": [0, 2], "bins": 3}
+    >>> axes = [{"name": "omega_y", "range": [-1, 1], "bins": 5},
+    ...         {"name": "omega_z", "range": [-1, 1], "bins": 5}]
     >>> model = build(network_from_data({"name": "l", "populations": {
-    ...     "x": {"kind": "value", "axis": axis, "fields": ["output"]},
-    ...     "first": {"kind": "value", "axis": axis, "unit": {"function": "latch"},
-    ...               "sites": {"input": {}}}},
+    ...     "x": {"kind": "parameter", "axes": axes, "fields": ["output"]},
+    ...     "first": {"kind": "parameter", "axes": axes, "sites": {"input": {}},
+    ...               "unit": {"function": "axis_latch", "max_angle": 0.6}}},
     ...     "links": {"in": {"kind": "one_to_one", "from": "x", "to": "first.input"}}}))
-    >>> frames = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 3.0], [0.0, 5.0, 0.0]])
+    >>> frames = np.zeros((4, 5, 5))
+    >>> frames[1:, 2, 2] = [1.0, 2.0, 2.0]          # a peak at the axis (1, 0, 0) ...
+    >>> frames[2, 2, 3] = 3.0                       # ... moves by 30 deg: held
+    >>> frames[3, 0, 2] = 9.0                       # another peak, 90 deg away: taken
     >>> sim = Simulator(model, inputs=InputSchedule(frames, "x", ("output",), every=1))
-    >>> for _ in range(4):
+    >>> for _ in range(5):
     ...     sim.step()
-    ...     print(sim["first"].field("potential").tolist())
-    [0.0, 0.0, 0.0]
-    [1.0, 0.0, 3.0]
-    [1.0, 0.0, 3.0]
-    [1.0, 0.0, 3.0]
+    ...     print(np.argwhere(sim["first"].field("potential") > 0).tolist())
+    []
+    [[2, 2]]
+    [[2, 2]]
+    [[0, 2], [2, 2]]
+    [[0, 2], [2, 2]]
     """
     i_h, i_c = ctx.index("potential"), ctx.index("output")
     held = ctx.prev[i_h]
-    h = held if np.any(held != 0) else np.nan_to_num(ctx.site("input")[0])
+    new = np.nan_to_num(ctx.site("input")[0])
+    h = held
+    if not np.any(held != 0):
+        h = new
+    elif np.any(new != 0):
+        ys, zs = ctx.pop.axis_centres()
+
+        def axis(H):
+            i, j = np.unravel_index(np.argmax(H), H.shape)
+            w = np.array([np.sqrt(max(0.0, 1.0 - ys[i] ** 2 - zs[j] ** 2)), ys[i], zs[j]])
+            return w / np.linalg.norm(w)
+
+        if abs(float(axis(held) @ axis(new))) < np.cos(float(ctx.params["max_angle"])):
+            h = new
     ctx.out[i_h] = h
     total = float(h.sum())
     ctx.out[i_c] = h / total if total != 0.0 else 0.0

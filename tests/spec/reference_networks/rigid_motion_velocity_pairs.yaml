@@ -1,6 +1,5 @@
 # yaml-language-server: $schema=../../../schemas/network.schema.json
 # What networks/NAME.yaml expands to (netsim validate --expand), regenerated when it changes.
-# network 'rigid_motion_velocity_pairs' from networks/rigid_motion_velocity_pairs.yaml, expanded: foreach and extends resolved, overrides applied
 name: rigid_motion_velocity_pairs
 description: Rigid body motion, the axis from velocity differences within a frame (beyond the paper),
   then (4.7).
@@ -20,11 +19,14 @@ populations:
       input: {function: sum}
   accel_late:
     kind: retinotopic
-    doc: The velocities one step later, so that omega_fine sees them with omega's update.
-    fields: [vx, vy, vz]
-    unit: {function: delay}
+    doc: The velocities one step later, so that omega_fine sees them with omega's update, and each record's
+      membership of the body found in the previous frame (backward masking; every record while none is
+      found).
+    fields: [vx, vy, vz, member]
+    unit: {function: member_gate}
     sites:
       input: {function: sum}
+      members: {function: sum}
   omega:
     kind: parameter
     doc: H(omega_y, omega_z), folded onto omega_x >= 0 (the paper's H(omega_1, omega_2), axes OY, OZ).
@@ -40,7 +42,8 @@ populations:
       votes: {function: sum}
   omega_fine:
     kind: parameter
-    doc: The omega space rescaled around its maximum (gnomonic tangent coordinates, ~radians).
+    doc: The omega space rescaled around its maximum (gnomonic tangent coordinates, ~radians), taking
+      its votes once per frame (a clock, as accel_late's membership is held every step).
     axes:
     - name: d1
       range: [-0.2, 0.2]
@@ -50,7 +53,7 @@ populations:
       range: [-0.2, 0.2]
       bins: 257
       units: rad
-    unit: {function: accumulator, mode: integrate}
+    unit: {function: frame_accumulator, every: 7, phase: 1, mode: integrate}
     sites:
       votes: {function: sum}
   spin:
@@ -213,6 +216,20 @@ populations:
     unit: {function: frame_accumulator, every: 7, phase: 6, mode: replace, normalise: false}
     sites:
       votes: {function: sum}
+  omega_first:
+    kind: parameter
+    doc: The first frame's H(omega_y, omega_z), held (a latch), so that omega_fine, which integrates over
+      frames, has one fixed centre.
+    axes:
+    - name: omega_y
+      range: [-1.0, 1.0]
+      bins: 129
+    - name: omega_z
+      range: [-1.0, 1.0]
+      bins: 129
+    unit: {function: latch}
+    sites:
+      input: {function: sum}
 links:
   accel_in:
     kind: one_to_one
@@ -228,7 +245,7 @@ links:
     weight: 1.0
     delta: 0.5
     params: {pairs: 2, seed: 0}
-  omega_star: {kind: readout, from: omega, refine: none}
+  omega_star: {kind: readout, from: omega_first, refine: none}
   accel_delay:
     kind: one_to_one
     from: records
@@ -238,15 +255,16 @@ links:
     kind: constraint
     fields: [vx, vy, vz]
     relation: rotation_axis_from_velocity_differences
-    weight: 1.0
     delta: 0.5
     from: accel_late
     to: omega_fine.votes
+    weight: member
     readouts: [omega_star]
     params:
       pairs: 2
       seed: 0
       centre: [omega_star]
+      max_band: 0.3
   omega_fine_star: {kind: readout, from: omega_fine, refine: centroid, radius: 1}
   spin_votes:
     kind: constraint
@@ -433,3 +451,13 @@ links:
       origin0: [0.0, 0.0, 0.0]
       tolerance: 0.02
       speed_floor: 0.002
+  omega_latch:
+    kind: one_to_one
+    from: omega
+    fields: [potential]
+    to: omega_first.input
+  member_gate:
+    kind: one_to_one
+    from: members
+    fields: [potential]
+    to: accel_late.members
