@@ -46,6 +46,9 @@ from test_random_motions import (  # noqa: E402  (the generator lives with its t
 #: the velocity-pairs network's axis votes carry it too (bands around their great circles).
 DECLARE = ("spin_votes", "member_votes")
 DECLARE_AXIS = {"rigid_motion_velocity_pairs": ("omega_votes", "omega_fine_votes")}
+#: ... and its rescaled omega space voted by the previous frame's members only (backward
+#: masking across frames: accel_late's member field, docs/rigid-body.md).
+DECLARE_SETS = {"rigid_motion_velocity_pairs": ("links.omega_fine_votes.weight=member",)}
 NOISY_TARGETS = {"omega_deg": 1.0, "magnitude_rel": 0.02, "v_rel": 0.02, "precision": 0.95,
                  "recall": 0.9}
 
@@ -73,6 +76,8 @@ def run_network(folder: Path, k: int, network: str, velocity_noise: float,
     if declared:
         for link in DECLARE + DECLARE_AXIS.get(network, ()):
             argv += ["--set", f"links.{link}.params.velocity_noise={declared}"]
+        for s in DECLARE_SETS.get(network, ()):
+            argv += ["--set", s]
     start = time.perf_counter()
     rc, text = _cli(*argv)
     if rc != 0:
@@ -127,7 +132,8 @@ def main(argv=None):
     ap.add_argument("--declare-noise", action="store_true",
                     help="declare the velocity noise to the network (links.spin_votes and "
                          "links.member_votes params.velocity_noise, and the velocity-pairs "
-                         "network's omega_votes and omega_fine_votes): votes carry it")
+                         "network's omega_votes and omega_fine_votes, whose weight becomes "
+                         "the previous frame's membership): votes carry it")
     ap.add_argument("--baselines", action="store_true",
                     help="also least squares and RANSAC on the last frame")
     args = ap.parse_args(argv)

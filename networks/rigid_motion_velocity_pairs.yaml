@@ -48,6 +48,6 @@ links:
     <<: *pairs
     from: accel_late
     to: omega_fine.votes
-    weight: member
+    weight: 1.0   # with velocity noise declared: member (the previous frame's members only)
     readouts: [omega_star]
     params: {pairs: 2, seed: 0, centre: [omega_star], max_band: 0.3}

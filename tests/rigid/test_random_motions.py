@@ -192,21 +192,39 @@ NOISY = {"omega_deg": 1.0, "magnitude_rel": 0.02, "v_rel": 0.02, "precision": 0.
 DECLARED = ("links.spin_votes.params.velocity_noise=0.01",
             "links.member_votes.params.velocity_noise=0.01",
             "links.omega_votes.params.velocity_noise=0.01",
-            "links.omega_fine_votes.params.velocity_noise=0.01")
+            "links.omega_fine_votes.params.velocity_noise=0.01",
+            "links.omega_fine_votes.weight=member")
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 11's noisy target is not met yet: 18 of 40 "
-                   "(docs/rigid-body.md, 'Votes that carry their uncertainty')")
 def test_forty_random_motions_with_one_percent_velocity_noise(cli, tmp_path):
     """The same motions with 1 % Gaussian velocity noise and 1:1 noise vectors, the noise
-    declared to the velocity-pairs network (the pair method differences twice and does
-    not survive it): omega 1 deg, |Omega| 2 %, v_T 2 %, recall 0.9, precision 0.95 in at
-    least 36 of 40."""
+    declared to the velocity-pairs network (band votes on the axis, spin and members; the
+    pair method differences twice and does not survive it): omega 1 deg, |Omega| 2 %,
+    v_T 2 %, recall 0.9, precision 0.95 in at least 36 of 40 (docs/rigid-body.md:
+    MEASURED_NOISY of 40)."""
     rows = [run_motion(cli, tmp_path, k, "rigid_motion_velocity_pairs", velocity_noise=0.01,
                        ratio=1.0, extra=DECLARED) for k in range(40)]
     passed = [r["k"] for r in rows if good(r, NOISY)]
-    assert len(passed) >= 36, passed
+    assert len(passed) >= 36, [r for r in rows if not good(r, NOISY)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("k", [13, 21])
+def test_noisy_axis_needs_the_masked_fixed_centre_rescaled_space(cli, tmp_path, k):
+    """Motions whose axis the bands alone put 1.2 deg off (the body-noise pairs'
+    background, a coarse centre hopping between frames): with the rescaled space voted by
+    the previous frame's members around a latched centre, within 1 deg; with the latch
+    and the gate cut out (omega_star read from the live coarse space, every record
+    voting), not (docs/rigid-body.md)."""
+    good_row = run_motion(cli, tmp_path / "net", k, "rigid_motion_velocity_pairs",
+                          velocity_noise=0.01, ratio=1.0, extra=DECLARED)
+    assert good(good_row, NOISY), good_row
+    cut = run_motion(cli, tmp_path / "cut", k, "rigid_motion_velocity_pairs",
+                     velocity_noise=0.01, ratio=1.0,
+                     extra=(*DECLARED, "links.omega_star.from=omega",
+                            "links.omega_fine_votes.weight=1.0"))
+    assert cut["omega_deg"] > 1.0, cut
 
 
 @pytest.mark.slow

@@ -218,8 +218,8 @@ populations:
       votes: {function: sum}
   omega_first:
     kind: parameter
-    doc: The first frame's H(omega_y, omega_z), held (a latch), so that omega_fine, which integrates over
-      frames, has one fixed centre.
+    doc: H(omega_y, omega_z) held while its maximum stays within 0.15 rad of the held one (a latch), so
+      that omega_fine, which integrates over frames, keeps one centre.
     axes:
     - name: omega_y
       range: [-1.0, 1.0]
@@ -227,7 +227,7 @@ populations:
     - name: omega_z
       range: [-1.0, 1.0]
       bins: 129
-    unit: {function: latch}
+    unit: {function: axis_latch, max_angle: 0.15}
     sites:
       input: {function: sum}
 links:
@@ -258,7 +258,7 @@ links:
     delta: 0.5
     from: accel_late
     to: omega_fine.votes
-    weight: member
+    weight: 1.0
     readouts: [omega_star]
     params:
       pairs: 2
