@@ -707,7 +707,6 @@ def _coarse_band(unit, s, rows, space: Space, band: float, profile: str, step: f
 def _fine_band(unit, s, rows, centre: np.ndarray, space: Space, band: float, profile: str,
                norm_step: float | None) -> list[Votes]:
     ax, ay = space.axes
-    xs, ys = ax.centres, ay.centres
     e1, e2 = tangent_basis(centre)
     n1, n2, c0 = unit @ e1, unit @ e2, unit @ centre
     half = np.minimum(band * s, 1.0)
