@@ -4,6 +4,14 @@
 # omega, so random pairs of records vote as accelerations do, from the first frame on.
 # The entries below replace the base's entries of the same names.
 #   omega   <(v_i - v_j), (omega_y, omega_z), rotation_axis_from_velocity_differences>
+#   omega_first  the coarse space held while its maximum stays put (axis_latch): the one
+#                centre of omega_fine, which integrates over frames
+#   omega_fine   voted (with velocity noise declared, weight: member) by the records that
+#                recursive filtering kept in the previous frame (member_gate: backward
+#                masking across frames); a clock, as the gate runs every step
+# Votes carry a declared velocity noise as bands around the great circles (params
+# velocity_noise of omega_votes and omega_fine_votes, with spin_votes and member_votes):
+# docs/rigid-body.md, "Votes that carry their uncertainty".
 extends: rigid_motion.yaml
 name: rigid_motion_velocity_pairs
 description: Rigid body motion, the axis from velocity differences within a frame (beyond the paper), then (4.7).
@@ -41,7 +49,7 @@ links:
     delta: 0.5
     params: {pairs: 2, seed: 0}
   omega_latch: {kind: one_to_one, from: omega, fields: [potential], to: omega_first.input}
-  omega_star: {kind: readout, from: omega_first, refine: none}   # the first frame's bin centre: one fixed centre for omega_fine
+  omega_star: {kind: readout, from: omega_first, refine: none}   # the held bin centre: one centre for omega_fine
   accel_delay: {kind: one_to_one, from: records, fields: [vx, vy, vz], to: accel_late.input}
   member_gate: {kind: one_to_one, from: members, fields: [potential], to: accel_late.members}
   omega_fine_votes:
