@@ -269,3 +269,122 @@ def delay(ctx):
     n = min(x.shape[0], ctx.out.shape[0])
     ctx.out[:n] = x[:n]
     ctx.out[n:] = ctx.prev[n:]
+
+
+@unit_function("member_gate", sites=("input", "members"), stateless=True, pure=True)
+def member_gate(ctx):
+    """Backward masking across frames (Section 6): a pipeline stage, as ``delay``, whose
+    last field is a vote weight, the record's membership of the body found before.
+
+    The fields but the last take the ``input`` site's fields in order, one step later;
+    the last takes the ``members`` site's first field (``members`` of the rigid networks,
+    1 for the records recursive filtering kept at the end of the previous frame, 0 for
+    the others) where some record is a member, and 1 for every record while none is (no
+    body found yet: every record votes).  A link that takes it as its ``weight`` lets only
+    the body found so far vote: the records that cannot have the found motion (noise
+    vectors, other bodies) lose their votes, as the paper sets their confidence to zero
+    before the next transform.  Used by ``networks/rigid_motion_velocity_pairs.yaml``
+    (the rescaled omega space): with noisy velocities the pairs of a body point and a
+    noise vector lay a background that leans toward the body's axis and shifts the
+    rescaled maximum by about a degree (docs/rigid-body.md).
+
+    Examples
+    --------
+    >>> from netsim.builder.builder import build
+    >>> from netsim.simulate.simulator import InputSchedule, Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "g", "retina": [1, 3], "populations": {
+    ...     "x": {"kind": "retinotopic", "fields": ["a", "m"]},
+    ...     "gate": {"kind": "retinotopic", "fields": ["a", "weight"],
+    ...              "unit": {"function": "member_gate"},
+    ...              "sites": {"input": {}, "members": {}}}},
+    ...     "links": {"in": {"kind": "one_to_one", "from": "x", "fields": ["a"],
+    ...                      "to": "gate.input"},
+    ...               "m": {"kind": "one_to_one", "from": "x", "fields": ["m"],
+    ...                     "to": "gate.members"}}}))
+    >>> frames = np.array([[[[1.0, 2.0, 3.0]], [[0.0, 0.0, 0.0]]],
+    ...                    [[[4.0, 5.0, 6.0]], [[1.0, 0.0, 1.0]]]])
+    >>> sim = Simulator(model, inputs=InputSchedule(frames, "x", ("a", "m"), every=1,
+    ...                                             stacked=True))
+    >>> sim.step()
+    >>> sim["gate"].field("weight").tolist()   # no member yet: everyone votes
+    [[1.0, 1.0, 1.0]]
+    >>> sim.step()
+    >>> sim["gate"].field("a").tolist(), sim["gate"].field("weight").tolist()
+    ([[4.0, 5.0, 6.0]], [[1.0, 0.0, 1.0]])
+    """
+    x = ctx.site("input")
+    n = min(x.shape[0], ctx.out.shape[0] - 1)
+    ctx.out[:n] = x[:n]
+    ctx.out[n:-1] = ctx.prev[n:-1]
+    m = ctx.site("members")[0]
+    member = np.isfinite(m) & (m > 0)
+    ctx.out[-1] = np.where(member, 1.0, 0.0) if member.any() else 1.0
+
+
+@unit_function("axis_latch", fields=("potential", "output"), sites=("input",), stateless=True,
+               params={"max_angle": Scalar("float", default=0.15, exclusive_minimum=0.0,
+                                           doc="Radians: the held space is replaced when "
+                                               "the input's maximum is further than this "
+                                               "from the held maximum (another peak, not a "
+                                               "hop to a neighbouring bin).")})
+def axis_latch(ctx):
+    """Hold an (omega_y, omega_z) space's evidence while its maximum stays put: H <- the
+    ``input`` site's first field when H is all zero or when the input's maximum axis is
+    more than ``max_angle`` from the held one (either sign); else H is kept.  The output
+    is C = H / sum H (as ``accumulator``'s).
+
+    A coarse space whose maximum is the centre of a rescaled space that integrates over
+    frames must not move: votes taken around one centre and read around another put the
+    fine maximum a coarse bin off.  With noisy velocities the coarse maximum of a broad
+    body peak hops between neighbouring bins from frame to frame (0.9-1.3 deg of error in
+    docs/rigid-body.md); behind a latch the rescaled space keeps one centre, the first
+    frame's maximum (it spans +-11 deg around it), and moves only to another peak (a body
+    found in a later frame where the first frame's maximum was a crossing of noise).
+    Used by ``networks/rigid_motion_velocity_pairs.yaml`` (``omega_first``).
+
+    Examples
+    --------
+    >>> from netsim.builder.builder import build
+    >>> from netsim.simulate.simulator import InputSchedule, Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> axes = [{"name": "omega_y", "range": [-1, 1], "bins": 5},
+    ...         {"name": "omega_z", "range": [-1, 1], "bins": 5}]
+    >>> model = build(network_from_data({"name": "l", "populations": {
+    ...     "x": {"kind": "parameter", "axes": axes, "fields": ["output"]},
+    ...     "first": {"kind": "parameter", "axes": axes, "sites": {"input": {}},
+    ...               "unit": {"function": "axis_latch", "max_angle": 0.6}}},
+    ...     "links": {"in": {"kind": "one_to_one", "from": "x", "to": "first.input"}}}))
+    >>> frames = np.zeros((4, 5, 5))
+    >>> frames[1:, 2, 2] = [1.0, 2.0, 2.0]          # a peak at the axis (1, 0, 0) ...
+    >>> frames[2, 2, 3] = 3.0                       # ... moves by 30 deg: held
+    >>> frames[3, 0, 2] = 9.0                       # another peak, 90 deg away: taken
+    >>> sim = Simulator(model, inputs=InputSchedule(frames, "x", ("output",), every=1))
+    >>> for _ in range(5):
+    ...     sim.step()
+    ...     print(np.argwhere(sim["first"].field("potential") > 0).tolist())
+    []
+    [[2, 2]]
+    [[2, 2]]
+    [[0, 2], [2, 2]]
+    [[0, 2], [2, 2]]
+    """
+    i_h, i_c = ctx.index("potential"), ctx.index("output")
+    held = ctx.prev[i_h]
+    new = np.nan_to_num(ctx.site("input")[0])
+    h = held
+    if not np.any(held != 0):
+        h = new
+    elif np.any(new != 0):
+        ys, zs = ctx.pop.axis_centres()
+
+        def axis(H):
+            i, j = np.unravel_index(np.argmax(H), H.shape)
+            w = np.array([np.sqrt(max(0.0, 1.0 - ys[i] ** 2 - zs[j] ** 2)), ys[i], zs[j]])
+            return w / np.linalg.norm(w)
+
+        if abs(float(axis(held) @ axis(new))) < np.cos(float(ctx.params["max_angle"])):
+            h = new
+    ctx.out[i_h] = h
+    total = float(h.sum())
+    ctx.out[i_c] = h / total if total != 0.0 else 0.0

@@ -1,6 +1,5 @@
 # yaml-language-server: $schema=../../../schemas/network.schema.json
 # What networks/NAME.yaml expands to (netsim validate --expand), regenerated when it changes.
-# network 'rigid_motion_velocity_pairs' from networks/rigid_motion_velocity_pairs.yaml, expanded: foreach and extends resolved, overrides applied
 name: rigid_motion_velocity_pairs
 description: Rigid body motion, the axis from velocity differences within a frame (beyond the paper),
   then (4.7).
@@ -20,11 +19,14 @@ populations:
       input: {function: sum}
   accel_late:
     kind: retinotopic
-    doc: The velocities one step later, so that omega_fine sees them with omega's update.
-    fields: [vx, vy, vz]
-    unit: {function: delay}
+    doc: The velocities one step later, so that omega_fine sees them with omega's update, and each record's
+      membership of the body found in the previous frame (backward masking; every record while none is
+      found).
+    fields: [vx, vy, vz, member]
+    unit: {function: member_gate}
     sites:
       input: {function: sum}
+      members: {function: sum}
   omega:
     kind: parameter
     doc: H(omega_y, omega_z), folded onto omega_x >= 0 (the paper's H(omega_1, omega_2), axes OY, OZ).
@@ -40,7 +42,8 @@ populations:
       votes: {function: sum}
   omega_fine:
     kind: parameter
-    doc: The omega space rescaled around its maximum (gnomonic tangent coordinates, ~radians).
+    doc: The omega space rescaled around its maximum (gnomonic tangent coordinates, ~radians), taking
+      its votes once per frame (a clock, as accel_late's membership is held every step).
     axes:
     - name: d1
       range: [-0.2, 0.2]
@@ -50,7 +53,7 @@ populations:
       range: [-0.2, 0.2]
       bins: 257
       units: rad
-    unit: {function: accumulator, mode: integrate}
+    unit: {function: frame_accumulator, every: 7, phase: 1, mode: integrate}
     sites:
       votes: {function: sum}
   spin:
@@ -215,18 +218,46 @@ populations:
       votes: {function: sum}
   motion:
     kind: value
-    doc: The estimate (found, omega, Omega, v_T at the viewer's origin, x_b(t) and v_b by (4.2), t, the voted origin and its velocity, the spaces' |Omega|), held as network state.
-    axis: {name: estimate, range: [0, 1], bins: 1}
-    fields: [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y, xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x, mag_y, mag_z]
+    doc: The estimate (found, omega, Omega, v_T at the viewer's origin, x_b(t) and v_b by (4.2), t, the
+      voted origin and its velocity, the spaces' |Omega|), held as network state.
+    axis:
+      name: estimate
+      range: [0, 1]
+      bins: 1
+    fields: [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y,
+      xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x,
+      mag_y, mag_z]
     unit: {function: delay}
-    sites: {input: {function: sum}}
+    sites:
+      input: {function: sum}
   motion_frames:
     kind: value
-    doc: The nine-frame sums' estimate (Figure 8b) in the same fields, voted about the screw axis point (v_T there in vorigin, the spaces' |Omega| in mag; x_b, v_b NaN).
-    axis: {name: estimate, range: [0, 1], bins: 1}
-    fields: [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y, xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x, mag_y, mag_z]
+    doc: The nine-frame sums' estimate (Figure 8b) in the same fields, voted about the screw axis point
+      (v_T there in vorigin, the spaces' |Omega| in mag; x_b, v_b NaN).
+    axis:
+      name: estimate
+      range: [0, 1]
+      bins: 1
+    fields: [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y,
+      xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x,
+      mag_y, mag_z]
     unit: {function: delay}
-    sites: {input: {function: sum}}
+    sites:
+      input: {function: sum}
+  omega_first:
+    kind: parameter
+    doc: H(omega_y, omega_z) held while its maximum stays within 0.15 rad of the held one (a latch), so
+      that omega_fine, which integrates over frames, keeps one centre.
+    axes:
+    - name: omega_y
+      range: [-1.0, 1.0]
+      bins: 129
+    - name: omega_z
+      range: [-1.0, 1.0]
+      bins: 129
+    unit: {function: axis_latch, max_angle: 0.15}
+    sites:
+      input: {function: sum}
 links:
   accel_in:
     kind: one_to_one
@@ -242,7 +273,7 @@ links:
     weight: 1.0
     delta: 0.5
     params: {pairs: 2, seed: 0}
-  omega_star: {kind: readout, from: omega, refine: none}
+  omega_star: {kind: readout, from: omega_first, refine: none}
   accel_delay:
     kind: one_to_one
     from: records
@@ -252,15 +283,16 @@ links:
     kind: constraint
     fields: [vx, vy, vz]
     relation: rotation_axis_from_velocity_differences
-    weight: 1.0
     delta: 0.5
     from: accel_late
     to: omega_fine.votes
+    weight: 1.0
     readouts: [omega_star]
     params:
       pairs: 2
       seed: 0
       centre: [omega_star]
+      max_band: 0.3
   omega_fine_star: {kind: readout, from: omega_fine, refine: centroid, radius: 1}
   spin_votes:
     kind: constraint
@@ -451,7 +483,8 @@ links:
     kind: rigid_estimate
     from: records
     to: motion.input
-    readouts: [omega_star, omega_fine_star, spin_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star, Tz_fine_star]
+    readouts: [omega_star, omega_fine_star, spin_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star,
+      Tz_fine_star]
     omega: [omega_star, omega_fine_star]
     translation: [Tx_star, Ty_star, Tz_star]
     translation_fine: [Tx_fine_star, Ty_fine_star, Tz_fine_star]
@@ -468,3 +501,13 @@ links:
     magnitude: [spin_star]
     origin: screw
     origin0: [0.0, 0.0, 0.0]
+  omega_latch:
+    kind: one_to_one
+    from: omega
+    fields: [potential]
+    to: omega_first.input
+  member_gate:
+    kind: one_to_one
+    from: members
+    fields: [potential]
+    to: accel_late.members
