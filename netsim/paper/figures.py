@@ -13,6 +13,7 @@
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import matplotlib
@@ -509,11 +510,13 @@ def _xy(p) -> str:
 
 
 def write_figures(runs: dict[str, RigidRun], out: Path, progress: bool = False,
-                  foe=None) -> dict:
+                  foe=None, workers: int | None = None) -> dict:
     """Figures 6-12 as PNG in ``out`` (and Figure 4 from ``foe``, a
     :class:`~netsim.paper.foe.FoeRun`, when given); returns {figure number: path}.
 
     ``runs`` holds ``experiment1`` and ``experiment2`` (:func:`~netsim.paper.run_rigid`).
+    ``workers``: processes drawing them (default: one per core where ``fork`` is available;
+    1 draws them here).
 
     Examples
     --------
@@ -555,10 +558,51 @@ def write_figures(runs: dict[str, RigidRun], out: Path, progress: bool = False,
         from tqdm.auto import tqdm
 
         bar = tqdm(total=len(jobs), unit="figure", desc="figures", leave=False)
-    for number, job in jobs:
-        paths[number] = job(out / f"figure{number}.png")
+    for number, path in _draw(jobs, out, workers):
+        paths[number] = path
         if bar is not None:
             bar.update(1)
     if bar is not None:
         bar.close()
-    return paths
+    return dict(sorted(paths.items()))
+
+
+#: The drawing jobs of the running :func:`write_figures`, read by its forked workers
+#: (closures over the runs cannot be pickled; a forked worker inherits them).
+_JOBS: list = []
+
+
+def _draw_one(i: int, out: str) -> tuple:
+    number, job = _JOBS[i]
+    return number, job(Path(out) / f"figure{number}.png")
+
+
+def _draw(jobs: list, out: Path, workers: int | None):
+    """Yield ``(number, path)`` as each figure is written: in this process, or (matplotlib's
+    drawing and PNG encoding being most of `netsim figures`' time) in ``workers`` forked
+    processes, one figure each at a time.  ``None``: one per core, in this process when
+    there is one core, no ``fork`` (Windows, macOS' default), or figures are kept for
+    inspection (:class:`keep_figures`)."""
+    import multiprocessing as mp
+
+    if workers is None:
+        workers = min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
+                      else (os.cpu_count() or 1), len(jobs))
+        if _KEPT is not None or "fork" not in mp.get_all_start_methods() \
+                or mp.get_start_method(allow_none=True) not in (None, "fork"):
+            workers = 1
+    if workers <= 1:
+        for number, job in jobs:
+            yield number, job(out / f"figure{number}.png")
+        return
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    global _JOBS
+    _JOBS = list(jobs)
+    try:
+        with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
+            futures = [pool.submit(_draw_one, i, str(out)) for i in range(len(jobs))]
+            for f in as_completed(futures):
+                yield f.result()
+    finally:
+        _JOBS = []

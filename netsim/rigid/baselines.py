@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike
-from skimage.measure import ransac
 
 __all__ = ["RigidMotionModel", "design_matrix", "least_squares_motion", "ransac_motion"]
 
@@ -175,6 +174,10 @@ def ransac_motion(
     (array([1., 0., 0.]), array([0. , 0.5, 0. ]), 20)
     """
     rho, v = _as_records(rho, v)
+    # Imported here: skimage.measure costs ~0.9 s of imports (scipy.optimize), which every
+    # netsim command would pay through netsim.rigid.
+    from skimage.measure import ransac
+
     model, inliers = ransac(
         (rho, v),
         RigidMotionModel,

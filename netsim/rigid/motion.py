@@ -23,7 +23,6 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike
-from scipy.integrate import solve_ivp
 from scipy.spatial.transform import Rotation
 
 __all__ = [
@@ -337,6 +336,10 @@ def rigid_poses(
 def _integrate_rotation(
     t: np.ndarray, Omega: np.ndarray, dOmega: np.ndarray, rtol: float
 ) -> np.ndarray:
+    # Imported here: scipy.integrate costs ~0.4 s of imports, and only a changing rotation
+    # needs it.
+    from scipy.integrate import solve_ivp
+
     def skew(w: np.ndarray) -> np.ndarray:
         return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
 
