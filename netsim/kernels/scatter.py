@@ -274,13 +274,7 @@ def _two_pass(lay: Layout, modes: list[str], d: int, fixed: list[str]) -> list[s
     if lay.check_finite:
         L += [f"{ind}okf = np.isfinite({p})", f"{ind}{p} = {p} if okf else 0.0"]
         ok.append("okf")
-    q = p
-    if lay.shift[d]:
-        L.append(f"{ind}q{d} = {q} - c0_{d}")
-        q = f"q{d}"
-    if lay.scale[d]:
-        L.append(f"{ind}q{d} = {q} / step_{d}")
-        q = f"q{d}"
+    q = _shift_scale(lay, d, p, ind, L)
     if lay.half_away:
         L += [f"{ind}t = {q}", f"{ind}b{d} = int(t + math.copysign(0.5, t)) + i0_{d}"]
     else:
@@ -297,13 +291,10 @@ def _two_pass(lay: Layout, modes: list[str], d: int, fixed: list[str]) -> list[s
     return L
 
 
-def _rounded(lay: Layout, d: int, p: str, ind: str) -> list[str]:
-    """Lines setting ``u`` to axis d's bin index of point ``p`` as a float, for the
-    vectorised loops: the one-pass loop's shift and division, then
-    ``trunc(t + copysign(1/2, t))`` (or ``rint``), the whole number ``int(...)`` gives,
-    exactly, plus the anchor's index.  NaN and infinities give NaN or infinities, which
-    fail every bounds test, as the finiteness test would."""
-    L = []
+def _shift_scale(lay: Layout, d: int, p: str, ind: str, L: list[str]) -> str:
+    """Append the lines that take point ``p`` of axis d to bin units (less the anchor's
+    centre, divided by the bin width, each where the layout needs it); return the name
+    holding the result."""
     q = p
     if lay.shift[d]:
         L.append(f"{ind}q{d} = {q} - c0_{d}")
@@ -311,6 +302,17 @@ def _rounded(lay: Layout, d: int, p: str, ind: str) -> list[str]:
     if lay.scale[d]:
         L.append(f"{ind}q{d} = {q} / step_{d}")
         q = f"q{d}"
+    return q
+
+
+def _rounded(lay: Layout, d: int, p: str, ind: str) -> list[str]:
+    """Lines setting ``u`` to axis d's bin index of point ``p`` as a float, for the
+    vectorised loops: the one-pass loop's shift and division, then
+    ``trunc(t + copysign(1/2, t))`` (or ``rint``), the whole number ``int(...)`` gives,
+    exactly, plus the anchor's index.  NaN and infinities give NaN or infinities, which
+    fail every bounds test, as the finiteness test would."""
+    L = []
+    q = _shift_scale(lay, d, p, ind, L)
     if lay.half_away:
         L += [f"{ind}t = {q}", f"{ind}u = np.trunc(t + math.copysign(0.5, t)) + fi0_{d}"]
     else:
