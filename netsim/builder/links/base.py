@@ -140,6 +140,22 @@ class LinkFamily:
                             f"expected one of {', '.join(src.fields)}" + closest(f, src.fields))
 
     @staticmethod
+    def check_readouts(spec: NetworkSpec, link: LinkSpec, error: Callable) -> list[str]:
+        """The link's ``readouts`` (names of readout families), each checked to be one;
+        returned as a list."""
+        from netsim.errors import closest
+
+        names = list(link.params.get("readouts") or ())
+        for i, name in enumerate(names):
+            if name not in spec.links:
+                raise error(("readouts", i), f"no link family named '{name}'; expected a "
+                            f"readout family" + closest(name, spec.links))
+            if spec.links[name].kind != "readout":
+                raise error(("readouts", i), f"link family '{name}' is a "
+                            f"{spec.links[name].kind} family; expected a readout family")
+        return names
+
+    @staticmethod
     def same_shape(spec: NetworkSpec, link: LinkSpec, error: Callable) -> None:
         a, b = spec.populations[link.source], spec.populations[link.target]
         if a.kind == "retinotopic" and b.kind == "retinotopic" and (a.shape is None or

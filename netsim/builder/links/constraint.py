@@ -237,14 +237,7 @@ class ConstraintLinks(LinkFamily):
                             + closest(w, src.fields))
         elif isinstance(w, bool) or not isinstance(w, (int, float)):
             raise error(("weight",), f"expected a number or a field name, found {w!r}")
-        readouts = list(p.get("readouts") or ())
-        for i, name in enumerate(readouts):
-            if name not in spec.links:
-                raise error(("readouts", i), f"no link family named '{name}'; expected a "
-                            f"readout family" + closest(name, spec.links))
-            if spec.links[name].kind != "readout":
-                raise error(("readouts", i), f"link family '{name}' is a "
-                            f"{spec.links[name].kind} family; expected a readout family")
+        readouts = LinkFamily.check_readouts(spec, link, error)
         if info.readouts is not None and len(readouts) != info.readouts:
             raise error(("readouts",), f"relation '{info.name}' reads {info.readouts} "
                         f"readout(s); found {len(readouts)}")

@@ -157,14 +157,7 @@ class RigidEstimateLinks(LinkFamily):
                         f"{', '.join(repr(f) for f in missing)}; a rigid_estimate reads the "
                         f"records' x, y, z (and t when they have it)")
         p = link.params
-        names = list(p.get("readouts") or ())
-        for i, name in enumerate(names):
-            if name not in spec.links:
-                raise error(("readouts", i), f"no link family named '{name}'; expected a "
-                            f"readout family" + closest(name, spec.links))
-            if spec.links[name].kind != "readout":
-                raise error(("readouts", i), f"link family '{name}' is a "
-                            f"{spec.links[name].kind} family; expected a readout family")
+        names = LinkFamily.check_readouts(spec, link, error)
         for role in ("omega", "translation", "translation_fine", "magnitude"):
             for i, name in enumerate(p.get(role) or ()):
                 if name not in names:
