@@ -86,8 +86,18 @@ class Population:
         return view
 
     def axis_centres(self) -> list[np.ndarray]:
-        """Bin centres of each axis (parameter and value populations)."""
-        return [np.linspace(a["range"][0], a["range"][1], int(a["bins"])) for a in self.axes]
+        """Bin centres of each axis (parameter and value populations), read-only.
+
+        Readouts and relations ask for them many times a step; they are computed once per
+        set of axis ranges and bins (a changed ``axes`` gets new ones)."""
+        key = tuple((a["range"][0], a["range"][1], int(a["bins"])) for a in self.axes)
+        cached = self.__dict__.get("_centres")
+        if cached is None or cached[0] != key:
+            centres = [np.linspace(lo, hi, bins) for lo, hi, bins in key]
+            for c in centres:
+                c.flags.writeable = False
+            self._centres = cached = (key, centres)
+        return list(cached[1])
 
     def swap(self) -> None:
         self.state, self.next = self.next, self.state

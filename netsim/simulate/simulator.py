@@ -26,6 +26,7 @@ import numpy as np
 
 from netsim.builder.builder import Model
 from netsim.builder.context import UnitContext
+from netsim.builder.links.readout import one_step
 from netsim.builder.links.base import IncomingLink
 from netsim.errors import NetsimError
 from netsim.simulate import checkpoint as ckpt
@@ -265,29 +266,32 @@ class Simulator:
         dirty, self._dirty = self._dirty, set()
         ran: list[str] = []
         evaluated = []
-        for pop in self._order:
-            info = pop.unit
-            if info is None:
-                continue
-            forced = pop.name in dirty
-            if info.stateless and not (pop.sources & changed) and not forced:
-                continue
-            ran.append(pop.name)
-            pure = self._pure.get(pop.name)
-            if pure is not None:
-                readouts = [(ro.read(), conf) for ro, conf in pure[1]]
-                if not forced and not (pure[0] & self._new_values) and \
-                        _same_readouts(self._seen.get(pop.name), readouts):
-                    continue  # it runs to the bits it holds: nothing to compute or swap
-                self._seen[pop.name] = readouts
-            info.fn(UnitContext(pop, self.rng, self.n_steps, changed))
-            evaluated.append(pop)
-        self.evaluated += len(evaluated)
-        self.last_evaluated = tuple(p.name for p in evaluated)
-        for mask in self.model.masks:
-            if mask.source.name in changed and mask.apply():
-                # New enabled bits change the target's site values in the next step.
-                self._dirty.add(mask.family.target.name)
+        # Each readout computes its peaks once in this step, however many read it; the
+        # swap below (after which they may differ) is outside.
+        with one_step():
+            for pop in self._order:
+                info = pop.unit
+                if info is None:
+                    continue
+                forced = pop.name in dirty
+                if info.stateless and not (pop.sources & changed) and not forced:
+                    continue
+                ran.append(pop.name)
+                pure = self._pure.get(pop.name)
+                if pure is not None:
+                    readouts = [(ro.read(), conf) for ro, conf in pure[1]]
+                    if not forced and not (pure[0] & self._new_values) and \
+                            _same_readouts(self._seen.get(pop.name), readouts):
+                        continue  # it runs to the bits it holds: nothing to compute or swap
+                    self._seen[pop.name] = readouts
+                info.fn(UnitContext(pop, self.rng, self.n_steps, changed))
+                evaluated.append(pop)
+            self.evaluated += len(evaluated)
+            self.last_evaluated = tuple(p.name for p in evaluated)
+            for mask in self.model.masks:
+                if mask.source.name in changed and mask.apply():
+                    # New enabled bits change the target's site values in the next step.
+                    self._dirty.add(mask.family.target.name)
         biggest = 0.0
         new_values = set()
         for pop in evaluated:

@@ -11,6 +11,10 @@ step t.  It has no target site (no ``to``).
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
+from collections.abc import Iterator
+
 import numpy as np
 from skimage.feature import peak_local_max
 
@@ -46,6 +50,32 @@ PARAMS = {
                             "read are that value plus the offsets, on its axes. No peak "
                             "there: none here."),
 }
+
+#: The step a simulator is computing (an object unique to that step) while its units run,
+#: else None.  A readout reads its source's *state*, which no unit writes during a step
+#: (they write ``next``), so within one step every read of a readout has one answer:
+#: it is computed once and handed to every later reader of that step.
+_STEP: contextvars.ContextVar = contextvars.ContextVar("netsim_step", default=None)
+
+
+@contextlib.contextmanager
+def one_step() -> Iterator[None]:
+    """Within this block, each readout's peaks are computed at most once (the simulator
+    wraps its units' evaluation and the masks in it, not the swap after them).
+
+    Examples
+    --------
+    >>> with one_step():
+    ...     _STEP.get() is not None
+    True
+    >>> _STEP.get() is None
+    True
+    """
+    token = _STEP.set(object())
+    try:
+        yield
+    finally:
+        _STEP.reset(token)
 
 
 def refine_peak(values: np.ndarray, peak: tuple[int, ...], method: str, radius: int = 1
@@ -203,6 +233,17 @@ class ReadoutLinks:
 
     def read(self, probe: bool = False) -> ReadoutValue:
         """The peaks of the source's current state (the previous state during a step)."""
+        step = _STEP.get()
+        if not probe and step is not None:
+            memo = self.__dict__.get("_memo")
+            if memo is not None and memo[0] is step:
+                return memo[1]
+            value = self._read()
+            self._memo = (step, value)
+            return value
+        return self._read(probe)
+
+    def _read(self, probe: bool = False) -> ReadoutValue:
         centres = self.source.axis_centres()
         if probe:
             mid = np.array([[c[c.size // 2] for c in centres]])
