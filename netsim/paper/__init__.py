@@ -90,7 +90,8 @@ def make_paper(out: str | Path = "out/paper", *, progress: bool = True,
     >>> round(paper["errors"]["experiment1"]["omega_deg"], 3)  # doctest: +SKIP
     0.044
     """
-    from netsim.paper.figures import write_figures
+    from netsim.paper.experiments import load_rigid, step_rigid
+    from netsim.paper.figures import FigureDrawer, figure_jobs
     from netsim.paper.foe import find_foe_config, run_foe
     from netsim.paper.html import write_html
     from netsim.paper.report import require_truth, write_report
@@ -98,19 +99,29 @@ def make_paper(out: str | Path = "out/paper", *, progress: bool = True,
     start = time.perf_counter()
     out = Path(out)
     found = find_configs(configs)
-    runs = {name: run_rigid(cfg, progress=progress) for name, cfg in found.items()}
-    require_truth(runs)  # before anything is written
-    foe = run_foe(find_foe_config(found["experiment1"].parent))
-    combined_run = None
-    if combined:
-        from netsim.paper.combined_report import run_combined
+    sims = {name: load_rigid(cfg) for name, cfg in found.items()}
+    require_truth(sims, found)  # before anything is written
+    foe_config = find_foe_config(found["experiment1"].parent)
+    # Each run's figures are drawn (in forked workers) while the next run goes on.
+    with FigureDrawer(out, progress=progress, total=8) as drawer:
+        foe = run_foe(foe_config)
+        drawer.submit(figure_jobs(foe=foe))
+        # Experiment 2 first: it has more figures to draw while Experiment 1 runs.
+        e2 = step_rigid(sims["experiment2"], found["experiment2"], progress=progress)
+        drawer.submit(figure_jobs(e2=e2))
+        e1 = step_rigid(sims["experiment1"], found["experiment1"], progress=progress)
+        drawer.submit(figure_jobs(e1=e1))
+        runs = {"experiment1": e1, "experiment2": e2}
+        combined_run = None
+        if combined:
+            from netsim.paper.combined_report import run_combined
 
-        combined_run = run_combined(progress=progress, **(combined_options or {}))
-    figures = write_figures(runs, out, progress=progress, foe=foe)
-    if combined_run is not None:
-        from netsim.paper.combined_report import write_combined_figures
+            combined_run = run_combined(progress=progress, **(combined_options or {}))
+        figures = drawer.wait()
+        if combined_run is not None:
+            from netsim.paper.combined_report import write_combined_figures
 
-        figures.update(write_combined_figures(combined_run, out))
+            figures.update(write_combined_figures(combined_run, out))
     seconds = time.perf_counter() - start
     report = write_report(runs, figures, out, seconds, foe=foe, combined=combined_run)
     made = {**runs, foe.name: foe}

@@ -29,7 +29,7 @@ from netsim.analysis.rigid import (  # noqa: F401  (_estimate and the names: ben
 )
 from netsim.shipped import shipped_dir
 
-__all__ = ["Frame", "RigidRun", "motion_errors", "run_rigid"]
+__all__ = ["Frame", "RigidRun", "load_rigid", "motion_errors", "run_rigid", "step_rigid"]
 
 SHIPPED = shipped_dir()  # holds the shipped configs/ and networks/
 
@@ -80,6 +80,21 @@ def run_rigid(config: str | Path, overrides=(), *, progress: bool = False,
     >>> run.errors()["omega_deg"] < 0.1                # doctest: +SKIP
     True
     """
+    return step_rigid(load_rigid(config, overrides, tracks=tracks), config,
+                      progress=progress)
+
+
+def load_rigid(config: str | Path, overrides=(), *, tracks=None):
+    """The simulator :func:`run_rigid` steps: built, its stimulus loaded and checked
+    (``sim.stimulus``), not yet stepped, so a caller can check the stimulus (e.g. for
+    truth) before anything runs.
+
+    Examples
+    --------
+    >>> sim = load_rigid("configs/experiment1.yaml")   # doctest: +SKIP
+    >>> sim.n_steps, sim.stimulus.n_frames             # doctest: +SKIP
+    (0, 9)
+    """
     import netsim
 
     overrides = list(overrides)
@@ -110,6 +125,13 @@ def run_rigid(config: str | Path, overrides=(), *, progress: bool = False,
             raise NetsimError(f"population '{pop.name}' counts frames of "
                               f"{pop.params['every']} steps but input.every is {every}",
                               file=str(config), key="input.every")
+    return sim
+
+
+def step_rigid(sim, config: str | Path, *, progress: bool = False) -> RigidRun:
+    """Step a :func:`load_rigid` simulator frame by frame to the stimulus' end, keeping a
+    snapshot of each frame (:func:`run_rigid` is both)."""
+    every = int(sim.experiment.config["input"]["every"])
     n_frames = sim.stimulus.n_frames
     frames: list[Frame] = []
     bar = None

@@ -29,8 +29,8 @@ from netsim.relations.rigid import tangent_basis  # noqa: E402
 from netsim.rigid.motion import change_origin, screw_axis  # noqa: E402
 from netsim.rigid.rotation import fold_hemisphere, plane_to_omega  # noqa: E402
 
-__all__ = ["figure_flow", "figure_foe", "figure_omega", "figure_translation",
-           "keep_figures", "write_figures"]
+__all__ = ["FigureDrawer", "figure_flow", "figure_foe", "figure_jobs", "figure_omega",
+           "figure_translation", "keep_figures", "write_figures"]
 
 
 _KEPT: list | None = None  # figures kept open by keep_figures(), for tests and notebooks
@@ -509,14 +509,50 @@ def _xy(p) -> str:
     return "none" if p is None else f"({p[0]:.2f}, {p[1]:.2f}) px"
 
 
+def figure_jobs(e1: RigidRun | None = None, e2: RigidRun | None = None,
+                foe=None) -> list[tuple[int, object]]:
+    """The drawing jobs ``(figure number, draw(path))`` of the runs given: Figure 4 from
+    ``foe`` (a :class:`~netsim.paper.foe.FoeRun`), 6-8 from Experiment 1's run ``e1``,
+    9-12 from Experiment 2's ``e2``; hand them to a :class:`FigureDrawer` as each run ends.
+
+    Examples
+    --------
+    >>> figure_jobs()
+    []
+    """
+    jobs = [] if foe is None else [(4, lambda p: figure_foe(foe, p))]
+    if e1 is not None:
+        jobs += [
+            (6, lambda p: figure_flow(e1, p, title="Figure 6: Experiment 1, 3-d flow vectors")),
+            (7, lambda p: figure_omega(e1, p, title="Figure 7: Experiment 1, "
+                                       "H(omega_y, omega_z)")),
+            (8, lambda p: figure_translation(e1, p, title="Figure 8: Experiment 1, "
+                                             "(|Omega|, v_Tk)")),
+        ]
+    if e2 is not None:
+        jobs += [
+            (9, lambda p: figure_flow(e2, p, title="Figure 9: Experiment 2, 3-d flow with as "
+                                      "many noise vectors")),
+            (10, lambda p: figure_omega(e2, p, overexpose=True,
+                                        title="Figure 10: Experiment 2, H(omega_y, omega_z), "
+                                        "overexposed")),
+            (11, lambda p: figure_translation(e2, p, title="Figure 11: Experiment 2, "
+                                              "(|Omega|, v_Tk)")),
+            (12, lambda p: figure_flow(e2, p, highlight=True, frames=(2, 5, 8),
+                                       title="Figure 12: Experiment 2, recursive filtering: "
+                                       "the vectors satisfying (4.6) highlighted")),
+        ]
+    return jobs
+
+
 def write_figures(runs: dict[str, RigidRun], out: Path, progress: bool = False,
                   foe=None, workers: int | None = None) -> dict:
     """Figures 6-12 as PNG in ``out`` (and Figure 4 from ``foe``, a
     :class:`~netsim.paper.foe.FoeRun`, when given); returns {figure number: path}.
 
     ``runs`` holds ``experiment1`` and ``experiment2`` (:func:`~netsim.paper.run_rigid`).
-    ``workers``: processes drawing them (default: one per core where ``fork`` is available;
-    1 draws them here).
+    ``workers``: processes drawing at once (default: two per core where ``fork`` is
+    available; 1 draws them here, one after the other).
 
     Examples
     --------
@@ -532,77 +568,131 @@ def write_figures(runs: dict[str, RigidRun], out: Path, progress: bool = False,
     {6: 'figure6.png', 7: 'figure7.png', 8: 'figure8.png', 9: 'figure9.png', 10: 'figure10.png',
      11: 'figure11.png', 12: 'figure12.png'}
     """
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    e1, e2 = runs["experiment1"], runs["experiment2"]
-    jobs = [] if foe is None else [(4, lambda p: figure_foe(foe, p))]
-    jobs += [
-        (6, lambda p: figure_flow(e1, p, title="Figure 6: Experiment 1, 3-d flow vectors")),
-        (7, lambda p: figure_omega(e1, p, title="Figure 7: Experiment 1, H(omega_y, omega_z)")),
-        (8, lambda p: figure_translation(e1, p, title="Figure 8: Experiment 1, "
-                                         "(|Omega|, v_Tk)")),
-        (9, lambda p: figure_flow(e2, p, title="Figure 9: Experiment 2, 3-d flow with as "
-                                  "many noise vectors")),
-        (10, lambda p: figure_omega(e2, p, overexpose=True,
-                                    title="Figure 10: Experiment 2, H(omega_y, omega_z), "
-                                    "overexposed")),
-        (11, lambda p: figure_translation(e2, p, title="Figure 11: Experiment 2, "
-                                          "(|Omega|, v_Tk)")),
-        (12, lambda p: figure_flow(e2, p, highlight=True, frames=(2, 5, 8),
-                                   title="Figure 12: Experiment 2, recursive filtering: "
-                                   "the vectors satisfying (4.6) highlighted")),
-    ]
-    paths = {}
-    bar = None
-    if progress:
-        from tqdm.auto import tqdm
-
-        bar = tqdm(total=len(jobs), unit="figure", desc="figures", leave=False)
-    for number, path in _draw(jobs, out, workers):
-        paths[number] = path
-        if bar is not None:
-            bar.update(1)
-    if bar is not None:
-        bar.close()
-    return dict(sorted(paths.items()))
+    jobs = figure_jobs(runs["experiment1"], runs["experiment2"], foe)
+    with FigureDrawer(out, progress=progress, workers=workers, total=len(jobs)) as drawer:
+        drawer.submit(jobs)
+        return drawer.wait()
 
 
-#: The drawing jobs of the running :func:`write_figures`, read by its forked workers
-#: (closures over the runs cannot be pickled; a forked worker inherits them).
-_JOBS: list = []
+class FigureDrawer:
+    """Draw figures while the runs that feed later ones go on: each submitted job is drawn
+    in a process forked from this one at submission (so it sees every run made so far), at
+    most ``workers`` at once, and :meth:`wait` collects ``{number: path}``.
 
+    Matplotlib's drawing and PNG encoding are most of ``netsim figures``' time; drawing
+    Experiment 1's figures while Experiment 2 runs keeps both cores busy.  Without ``fork``
+    (Windows, macOS' default), with one worker, or while figures are kept for inspection
+    (:class:`keep_figures`), a job is drawn here when submitted.  Leaving the block by an
+    exception stops the workers and removes what they wrote (and ``out`` if it made it):
+    nothing half-written is left.
 
-def _draw_one(i: int, out: str) -> tuple:
-    number, job = _JOBS[i]
-    return number, job(Path(out) / f"figure{number}.png")
+    Examples
+    --------
+    >>> import tempfile
+    >>> with FigureDrawer(Path(tempfile.mkdtemp()) / "figs", workers=1) as drawer:
+    ...     drawer.submit([])
+    ...     drawer.wait()
+    {}
+    """
 
+    def __init__(self, out: str | os.PathLike, *, progress: bool = False,
+                 workers: int | None = None, total: int | None = None) -> None:
+        import multiprocessing as mp
 
-def _draw(jobs: list, out: Path, workers: int | None):
-    """Yield ``(number, path)`` as each figure is written: in this process, or (matplotlib's
-    drawing and PNG encoding being most of `netsim figures`' time) in ``workers`` forked
-    processes, one figure each at a time.  ``None``: one per core, in this process when
-    there is one core, no ``fork`` (Windows, macOS' default), or figures are kept for
-    inspection (:class:`keep_figures`)."""
-    import multiprocessing as mp
-
-    if workers is None:
-        workers = min(len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity")
-                      else (os.cpu_count() or 1), len(jobs))
+        self.out = Path(out)
+        if workers is None:
+            cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") \
+                else (os.cpu_count() or 1)
+            workers = 2 * cores if cores > 1 else 1
         if _KEPT is not None or "fork" not in mp.get_all_start_methods() \
                 or mp.get_start_method(allow_none=True) not in (None, "fork"):
             workers = 1
-    if workers <= 1:
-        for number, job in jobs:
-            yield number, job(out / f"figure{number}.png")
-        return
-    from concurrent.futures import ProcessPoolExecutor, as_completed
+        self.workers = int(workers)
+        self.progress = progress
+        self.total = total
+        self.paths: dict[int, Path] = {}
+        self._pending: list = []
+        self._running: dict = {}  # connection -> (process, number)
 
-    global _JOBS
-    _JOBS = list(jobs)
+    def __enter__(self) -> FigureDrawer:
+        self._made = not self.out.exists()
+        self.out.mkdir(parents=True, exist_ok=True)
+        self._bar = None
+        if self.progress:
+            from tqdm.auto import tqdm
+
+            self._bar = tqdm(total=self.total, unit="figure", desc="figures", leave=False)
+        return self
+
+    def __exit__(self, kind, exc, tb) -> None:
+        for conn, (proc, number) in self._running.items():
+            proc.kill()
+            proc.join()
+            conn.close()
+            (self.out / f"figure{number}.png").unlink(missing_ok=True)
+        self._running = {}
+        if self._bar is not None:
+            self._bar.close()
+        if kind is not None:
+            for path in self.paths.values():
+                path.unlink(missing_ok=True)
+            if self._made and not any(self.out.iterdir()):
+                self.out.rmdir()
+
+    def submit(self, jobs: list) -> None:
+        """Start drawing ``jobs`` (``(number, draw(path))``, :func:`figure_jobs`)."""
+        if self.workers <= 1:
+            for number, job in jobs:
+                self._done(number, job(self.out / f"figure{number}.png"))
+            return
+        self._pending += list(jobs)
+        self._start()
+
+    def wait(self) -> dict[int, Path]:
+        """Every submitted figure's path once written, by figure number."""
+        from multiprocessing.connection import wait
+
+        while self._running:
+            for conn in wait(list(self._running)):
+                proc, number = self._running.pop(conn)
+                try:
+                    status, value = conn.recv()
+                except EOFError:  # killed, or died before it could say
+                    status, value = "error", f"figure {number}'s worker died"
+                conn.close()
+                proc.join()
+                if status != "ok":
+                    raise RuntimeError(f"drawing figure {number} failed:\n{value}")
+                self._done(number, Path(value))
+            self._start()
+        return dict(sorted(self.paths.items()))
+
+    def _start(self) -> None:
+        import multiprocessing as mp
+
+        ctx = mp.get_context("fork")
+        while self._pending and len(self._running) < self.workers:
+            number, job = self._pending.pop(0)
+            here, there = ctx.Pipe(duplex=False)
+            proc = ctx.Process(target=_draw_in_child, args=(there, job,
+                                                             self.out / f"figure{number}.png"),
+                               daemon=True)
+            proc.start()
+            there.close()
+            self._running[here] = (proc, number)
+
+    def _done(self, number: int, path: Path) -> None:
+        self.paths[number] = path
+        if self._bar is not None:
+            self._bar.update(1)
+
+
+def _draw_in_child(conn, job, path: Path) -> None:
+    import traceback
+
     try:
-        with ProcessPoolExecutor(workers, mp_context=mp.get_context("fork")) as pool:
-            futures = [pool.submit(_draw_one, i, str(out)) for i in range(len(jobs))]
-            for f in as_completed(futures):
-                yield f.result()
+        conn.send(("ok", str(job(path))))
+    except BaseException:  # noqa: BLE001 - reported to the parent, which raises
+        conn.send(("error", traceback.format_exc()))
     finally:
-        _JOBS = []
+        conn.close()

@@ -347,22 +347,26 @@ def _axis(a: dict) -> str:
     return f"[{lo:.4g}, {hi:.4g}] {a.get('units', '')} in {n} bins ({(hi - lo) / (n - 1):.3g})"
 
 
-def require_truth(runs: dict[str, RigidRun]) -> None:
+def require_truth(runs: dict, configs: dict | None = None) -> None:
     """The report scores the paper's claims, so every run's stimulus must carry the
     generator's truth; a user's own tracks get a one-line error that says what to run.
+
+    ``runs``: {name: a :class:`RigidRun`, or a simulator not yet stepped
+    (:func:`~netsim.paper.experiments.load_rigid`) with ``configs[name]`` its config}.
 
     Examples
     --------
     >>> require_truth({})  # nothing to check
     """
-    for run in runs.values():
+    for name, run in runs.items():
+        config = run.config if configs is None else configs[name]
         if not has_truth(run.stimulus):
             raise NetsimError("this config's stimulus has no rigid-motion truth (an npz of "
                               "your own tracks?); netsim figures scores the paper's "
                               "experiments against their truth. For your own data run "
-                              f"netsim run {run.config}: it prints the estimate (and "
+                              f"netsim run {config}: it prints the estimate (and "
                               "precision and recall when the archive has labels)",
-                              file=run.config, key="stimulus")
+                              file=str(config), key="stimulus")
 
 
 def _spread(err: dict) -> float:

@@ -23,3 +23,44 @@ def test_two_workers_write_the_same_bytes_as_one(tmp_path):
     # Nothing but the figures (no temporary file of a worker) is left in either folder.
     assert sorted(p.name for p in (tmp_path / "two").iterdir()) == \
         sorted(p.name for p in (tmp_path / "one").iterdir())
+
+
+@pytest.mark.skipif("fork" not in mp.get_all_start_methods(), reason="needs fork")
+def test_a_job_submitted_later_sees_what_was_made_after_the_first_fork(tmp_path):
+    from netsim.paper.figures import FigureDrawer
+
+    made = {}
+
+    def write(key):
+        def job(path):
+            path.write_text(made[key])  # a KeyError in a worker forked too early
+            return path
+        return job
+
+    with FigureDrawer(tmp_path / "figs", workers=2) as drawer:
+        made["a"] = "first run"
+        drawer.submit([(1, write("a"))])
+        made["b"] = "second run"  # made while figure 1 may still be drawn
+        drawer.submit([(2, write("b")), (3, write("a"))])
+        paths = drawer.wait()
+    assert list(paths) == [1, 2, 3]
+    assert [paths[n].read_text() for n in paths] == ["first run", "second run", "first run"]
+
+
+@pytest.mark.parametrize("workers", [1, 2])
+def test_a_failing_figure_leaves_nothing_behind(tmp_path, workers):
+    from netsim.paper.figures import FigureDrawer
+
+    def good(path):
+        path.write_text("ok")
+        return path
+
+    def bad(path):
+        raise ValueError("no such axis")
+
+    out = tmp_path / "figs"
+    with pytest.raises((RuntimeError, ValueError), match="no such axis"):
+        with FigureDrawer(out, workers=workers) as drawer:
+            drawer.submit([(1, good), (2, bad), (3, good)])
+            drawer.wait()
+    assert not out.exists()  # the drawer made it, and removed it with what it held
