@@ -2,7 +2,8 @@
 
 The style netsim follows (scikit-image's) gives every public function an ``Examples``
 section.  Here each module's doctests are run (from the repository root, so examples may
-name ``configs/...`` and ``networks/...``) and must pass, and a module-level public
+name ``configs/...`` and ``networks/...``) and must pass and leave the registries of
+relations, unit functions and link kinds as they found them, and a module-level public
 function without a ``>>>`` example fails the second test.
 """
 
@@ -50,7 +51,11 @@ def test_docstring_examples_pass(name, monkeypatch):
     if name in NEEDS_NUMBA:
         pytest.importorskip("numba")
     monkeypatch.chdir(ROOT)
+    from netsim.registry import _ensure_builtins
+
     module = importlib.import_module(name)
+    _ensure_builtins()  # the built-ins an example's imports would register are not leaks
+    before = _registered()
     finder = doctest.DocTestFinder(exclude_empty=True)
     runner = doctest.DocTestRunner(
         optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE)
@@ -58,6 +63,18 @@ def test_docstring_examples_pass(name, monkeypatch):
     for test in finder.find(module, name):
         runner.run(test, out=report.write)
     assert runner.failures == 0, report.getvalue()
+    # Examples that register a relation, unit function or link kind remove it again.
+    after = _registered()
+    assert after == before, {kind: (sorted(after[kind] - before[kind]),
+                                    sorted(before[kind] - after[kind])) for kind in before}
+
+
+def _registered() -> dict[str, set]:
+    from netsim.registry import LINK_KINDS, UNIT_FUNCTIONS
+    from netsim.relations import RELATIONS
+
+    return {"relations": set(RELATIONS), "unit functions": set(UNIT_FUNCTIONS),
+            "link kinds": set(LINK_KINDS)}
 
 
 @pytest.mark.parametrize("name", [m for m in MODULES if m not in EXEMPT_MODULES])
@@ -78,22 +95,3 @@ def test_the_checks_see_functions():
     assert sum(len(public_functions(m)) for m in modules) > 100
     tests = [t for m in modules for t in doctest.DocTestFinder().find(m) if t.examples]
     assert len(tests) > 100
-
-
-def test_examples_leave_the_registries_as_they_were(monkeypatch):
-    """Examples that register a relation, unit function or link kind remove it again."""
-    monkeypatch.chdir(ROOT)
-    from netsim.registry import LINK_KINDS, UNIT_FUNCTIONS, _ensure_builtins
-    from netsim.relations import RELATIONS
-
-    _ensure_builtins()
-    before = [set(r) for r in (RELATIONS, UNIT_FUNCTIONS, LINK_KINDS)]
-    for name in MODULES:
-        if name in NEEDS_NUMBA and importlib.util.find_spec("numba") is None:
-            continue
-        module = importlib.import_module(name)
-        runner = doctest.DocTestRunner(optionflags=doctest.ELLIPSIS)
-        for test in doctest.DocTestFinder(exclude_empty=True).find(module, name):
-            runner.run(test, out=lambda text: None)
-    after = [set(r) for r in (RELATIONS, UNIT_FUNCTIONS, LINK_KINDS)]
-    assert after == before

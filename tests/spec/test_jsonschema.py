@@ -8,6 +8,7 @@ import json
 import math
 import os
 import shutil
+import zlib
 from pathlib import Path
 
 import pytest
@@ -546,14 +547,19 @@ def _paths(data, path=()):
 
 
 def _set(data, path, value=None, delete=False):
-    out = copy.deepcopy(data)
+    """``data`` with the value at ``path`` replaced (or deleted): the containers along the
+    path are copied, the rest is shared with ``data`` (a deep copy per mutant was most of
+    the mutant tests' time).  Sound while nothing modifies its input, which
+    :func:`_mutation_runs` checks for every file."""
+    out = copy.copy(data)
     node = out
     for k in path[:-1]:
+        node[k] = copy.copy(node[k])
         node = node[k]
     if delete:
         del node[path[-1]]
     else:
-        node[path[-1]] = value
+        node[path[-1]] = copy.deepcopy(value)
     return out
 
 
@@ -650,20 +656,35 @@ def _mutant_rejected(validator, cache, doc, changed) -> bool:
     return not (local or validator).is_valid(part)
 
 
-def _mutation_runs(kind, validators):
-    """``(file, description, document, schema rejects it)`` for each kind of edit, once."""
+#: The network mutants are tried in this many parts, each its own test, so that the test
+#: workers share them (about two minutes on one core at load 10 in one piece).
+NETWORK_SHARDS = 4
+
+
+def _shard(edit) -> int:
+    return zlib.crc32(repr(edit).encode()) % NETWORK_SHARDS
+
+
+def _mutation_runs(kind, validators, shard: int | None = None):
+    """``(file, description, document, schema rejects it)`` for each kind of edit, once;
+    with ``shard``, only the kinds of edit :func:`_shard` gives that number (the shards
+    together are every kind, each once)."""
     v = validators[kind]
     cache: dict = {}
     seen = set()
     for path in (p for k, p in SHIPPED if k == kind):
         data, _ = load_yaml(path)
+        pristine = copy.deepcopy(data)
         assert not _errors(v, data)
         for edit, what, make, changed in mutants(data):
-            if edit in seen:
+            if edit in seen or (shard is not None and _shard(edit) != shard):
                 continue
             seen.add(edit)
             doc = make()
             yield path, what, doc, _mutant_rejected(v, cache, doc, changed)
+        # The mutants share what they did not edit with ``data``: had a validator or the
+        # loader modified a document, the later mutants would not be one edit away.
+        assert data == pristine, f"{_id(path)}: a mutant's check modified the document"
 
 
 def test_local_validation_matches_whole_document(validators):
@@ -677,9 +698,10 @@ def test_local_validation_matches_whole_document(validators):
             assert _mutant_rejected(v, cache, doc, changed) == bool(_errors(v, doc)), what
 
 
-def test_mutants_of_the_shipped_networks_agree(validators):
+@pytest.mark.parametrize("shard", range(NETWORK_SHARDS))
+def test_mutants_of_the_shipped_networks_agree(validators, shard):
     n = rejected = 0
-    for path, what, doc, schema_rejects in _mutation_runs("network", validators):
+    for path, what, doc, schema_rejects in _mutation_runs("network", validators, shard):
         n += 1
         if not schema_rejects:
             continue
@@ -691,8 +713,9 @@ def test_mutants_of_the_shipped_networks_agree(validators):
         raise AssertionError(f"{_id(path)} with {what}: the schema rejects it "
                              f"({_errors(validators['network'], doc)[0]}) but the loader "
                              f"accepts it")
-    # Teeth: the schema is not a blank cheque.
-    assert n > 300 and rejected > 0.5 * n, (n, rejected)
+    # Teeth: the schema is not a blank cheque.  Each part held 1,634-1,680 kinds of edit
+    # when written, of which the schema rejected 70-72 %.
+    assert n > 1200 and rejected > 0.6 * n, (n, rejected)
 
 
 def test_mutants_of_the_shipped_configs_agree(validators, tmp_path):
