@@ -449,12 +449,18 @@ class ConstraintLinks(LinkFamily):
     def _groups(self, src: Sources):
         """The relation's votes for ``src``: (number of sources, their weights, Votes) for
         each group it returns, in order."""
+        for _, n, weight, votes in self._groups_rows(src):
+            yield n, weight, votes
+
+    def _groups_rows(self, src: Sources):
+        """As :meth:`_groups`, each group led by the rows of ``src`` it votes for (None:
+        every row, in order)."""
         out = self.info.fn(src, self.space, self.params)
         for votes in out if isinstance(out, (list, tuple)) else [out]:
             if votes.rows is None:
-                yield src.n, src.weight, votes
+                yield None, src.n, src.weight, votes
             elif len(votes.rows):
-                yield len(votes.rows), src.weight[votes.rows], votes
+                yield np.asarray(votes.rows), len(votes.rows), src.weight[votes.rows], votes
 
     def _check_votes(self, votes: Votes, materialise: bool = True) -> list:
         """The relation's points per axis as float64 arrays (``Outer`` kept lazy unless
@@ -490,13 +496,26 @@ class ConstraintLinks(LinkFamily):
         return [self._bins(n_src, weight, votes) for n_src, weight, votes in self._groups(src)]
 
     def _bins(self, n_src: int, src_weight: np.ndarray, votes: Votes):
+        flat, ok, weight, order = self._bin_rows(n_src, src_weight, votes)
+        if flat is None:
+            return np.empty(0, np.int64), None, order
+        if ok is None:
+            if weight is None:  # the order of unweighted votes does not matter
+                return flat.ravel(order="K"), None, order
+            return flat.ravel(), np.broadcast_to(weight, flat.shape).ravel(), order
+        return flat[ok], None if weight is None else weight[ok], order
+
+    def _bin_rows(self, n_src: int, src_weight: np.ndarray, votes: Votes):
+        """:meth:`_bins` one row per source: the flat bin indices ``(n_src, M)``, which of
+        them vote (None: all), their weights (None: all 1) and the axis order; the flat
+        indices are None when no source casts a vote."""
         ndim = len(self.space.axes)
         points = self._check_votes(votes)
         shape = np.broadcast_shapes((n_src, 1), *(p.shape for p in points))
         spread = votes.spread or (True,) * ndim
         spreads = [np.asarray(sp) for sp in spread]
         if 0 in shape:  # an empty consistent set (K = 0) casts no vote
-            return np.empty(0, np.int64), None, self._order(points, spreads, shape)
+            return None, None, None, self._order(points, spreads, shape)
         width = self._width()
         # Per axis, at the points' own (broadcastable) shape: the lowest bin index, the
         # highest where delta spreads the vote (else None), and a validity mask or None.
@@ -587,11 +606,7 @@ class ConstraintLinks(LinkFamily):
             ok = first & (flat >= 0)
             if weight is not None:
                 weight = np.take_along_axis(np.broadcast_to(weight, flat.shape), srt, axis=1)
-        if ok is None:
-            if weight is None:  # the order of unweighted votes does not matter
-                return flat.ravel(order="K"), None, order
-            return flat.ravel(), np.broadcast_to(weight, flat.shape).ravel(), order
-        return flat[ok], None if weight is None else weight[ok], order
+        return flat, ok, weight, order
 
     def evaluate(self, function, normalise):
         if function != "sum":
@@ -633,26 +648,42 @@ class ConstraintLinks(LinkFamily):
             off = ~self.enabled.reshape(-1)[every.index]
             groups.append((every, off))
         for src, which in groups:
-            for k in range(src.n):
-                if which is not True and not which[k]:
-                    continue
-                one = _take(src, slice(k, k + 1))
-                w = 0.0
-                for flat, weight, order in self.bins(one):
+            # The relation over chunks of sources, as votes() evaluates it (relations that
+            # pair sources see all of them through Sources.everyone), one row per source.
+            for start in range(0, src.n, INSPECT_CHUNK):
+                part = _take(src, slice(start, min(start + INSPECT_CHUNK, src.n)))
+                w = np.zeros(part.n)
+                for rows, n_src, weight, votes in self._groups_rows(part):
+                    flat, ok, wt, order = self._bin_rows(n_src, weight, votes)
+                    if flat is None:
+                        continue
                     hit = flat == _flat_in(flat_t, order, self.space.shape)
-                    w += float(weight[hit].sum()) if weight is not None else float(hit.sum())
-                if w:
+                    if ok is not None:
+                        hit &= ok
+                    per = hit.sum(axis=1) if wt is None else \
+                        np.where(hit, np.broadcast_to(wt, hit.shape), 0.0).sum(axis=1)
+                    if rows is None:
+                        w += per
+                    else:
+                        np.add.at(w, rows, per)
+                for j in np.flatnonzero(w):
+                    k = start + int(j)
+                    if which is not True and not which[k]:
+                        continue
                     s_idx = tuple(int(i) for i in np.unravel_index(int(src.index[k]),
                                                                     self.source.shape))
                     values, labels = self._source_values(s_idx)
-                    out.append(IncomingLink(self.name, self.site, self.source.name, s_idx, w,
-                                            which is True, values, per_source=True,
-                                            source_labels=labels))
+                    out.append(IncomingLink(self.name, self.site, self.source.name, s_idx,
+                                            float(w[j]), which is True, values,
+                                            per_source=True, source_labels=labels))
                     if len(out) >= 1000:
                         return out
         return out
 
 
+#: Sources whose votes :meth:`ConstraintLinks.incoming` computes at once (a chunk's
+#: (sources, samples) arrays of bins, no more).
+INSPECT_CHUNK = 1024
 #: Votes (sources x samples) per thread below which one thread is used.
 PARALLEL_MIN = 100_000
 #: Votes per accumulator bin below which one thread is used: each extra thread zeroes
