@@ -26,8 +26,8 @@ import numpy as np
 
 from netsim.builder.builder import Model
 from netsim.builder.context import UnitContext
-from netsim.builder.links.readout import one_step
 from netsim.builder.links.base import IncomingLink
+from netsim.builder.links.readout import one_step
 from netsim.errors import NetsimError
 from netsim.simulate import checkpoint as ckpt
 from netsim.simulate.probes import Probes
