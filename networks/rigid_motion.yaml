@@ -71,7 +71,7 @@ populations:
     doc: H(M), M the signed |Omega| of record pairs with omega* known, on a signed-log axis sign(M) (ln|M| + 16).
     axes:
       - {name: spin, range: [-17.2, 17.2], bins: 34401, units: signed ln(rad/frame) + 16}
-    unit: {function: accumulator, mode: replace}   # re-voted as omega* settles
+    unit: &frame_clock {function: frame_accumulator, every: 7, phase: 3, mode: replace}   # omega* settled
     sites: *votes
   T<k>:
     foreach: &xyz {k: [x, y, z]}
@@ -80,7 +80,7 @@ populations:
     axes: &T_axes
       - {name: magnitude, range: [-2.0, 2.0], bins: 129, units: '|Omega| / M*'}
       - {name: v_T<k>, range: [-speed_max, speed_max], bins: 129, units: per frame}
-    unit: {function: accumulator, mode: replace}   # re-voted as omega* settles
+    unit: {<<: *frame_clock, phase: 4}   # M* settled
     sites: *votes
   T<k>_fine:
     foreach: *xyz
@@ -89,34 +89,34 @@ populations:
     axes:
       - {name: d_magnitude, range: [-0.02, 0.02], bins: 257, units: '|Omega| / M* - 1'}
       - {name: d_v_T<k>, range: [-0.046875 * speed_max, 0.046875 * speed_max], bins: 257, units: per frame}
-    unit: {function: accumulator, mode: replace}
+    unit: {<<: *frame_clock, phase: 5}   # T<k>* settled
     sites: *votes
   T<k>_frames:
     foreach: *xyz
     kind: parameter
     doc: H(|Omega|, v_T<k>) summed over the frames (Figure 8b), the origin advanced by (4.2).
     axes: *T_axes
-    unit: &frame_clock {function: frame_accumulator, every: 7, phase: 6, mode: integrate}
+    unit: {<<: *frame_clock, phase: 6, mode: integrate}
     sites: *votes
   members:
     kind: value
     doc: 1 for the records that satisfy (4.6) for the found parameters (recursive filtering).
     axis: {name: record, range: [0, 'max(n_records - 1, 1)'], bins: n_records}   # one bin per record
-    unit: {<<: *frame_clock, mode: replace, normalise: false}
+    unit: {<<: *frame_clock, phase: 6, normalise: false}
     sites: *votes
   motion:
     kind: value
     doc: The estimate (found, omega, Omega, v_T at the viewer's origin, x_b(t) and v_b by (4.2), t, the voted origin and its velocity, the spaces' |Omega|), held as network state.
     axis: {name: estimate, range: [0, 1], bins: 1}
     fields: &estimate [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y, xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x, mag_y, mag_z]
-    unit: {function: delay}
+    unit: &estimate_clock {function: frame_delay, every: 7, phase: 6}   # the settled readouts
     sites: {input: {function: sum}}
   motion_frames:
     kind: value
     doc: The nine-frame sums' estimate (Figure 8b) in the same fields, voted about the screw axis point (v_T there in vorigin, the spaces' |Omega| in mag; x_b, v_b NaN).
     axis: {name: estimate, range: [0, 1], bins: 1}
     fields: *estimate
-    unit: {function: delay}
+    unit: *estimate_clock
     sites: {input: {function: sum}}
 links:
   accel_in: {kind: one_to_one, from: records, fields: [vx, vy, vz, t], to: accel.input}

@@ -6,6 +6,7 @@
 - ``frame_accumulator``: a Hough accumulator (H, C = H / sum H) that integrates its votes
   once per input frame, at a fixed step of the frame (a clock): the stage of a pipeline
   whose relation also reads readouts that settle during the frame.
+- ``frame_delay``: a ``delay`` on the same clock, taking its input once per frame.
 - ``flow3d``: 3-d flow records (x, y, z, vx, vy, vz, confidence) from a depth and an optic
   flow population by (2.2) and (4.1) (:func:`netsim.rigid.flow3d.flow3d_records`).
 """
@@ -161,6 +162,60 @@ def frame_accumulator(ctx):
     if ctx.step % int(p["every"]) != int(p["phase"]):
         return
     accumulate(ctx)
+
+
+@unit_function(
+    "frame_delay",
+    sites=("input",),
+    params={
+        "every": Scalar("int", exclusive_minimum=0,
+                        doc="Steps per input frame: must equal the config's input.every."),
+        "phase": Scalar("int", default=0, minimum=0,
+                        doc="Step of each frame (0 .. every-1, counted from the step after "
+                            "the frame arrived) at which the input is taken."),
+    },
+)
+def frame_delay(ctx):
+    """A ``delay`` on a clock: the fields read at the ``input`` site, taken once per input
+    frame at the step ``phase`` (``ctx.step % every == phase``) and held at every other step.
+
+    The one-unit ``motion`` populations of ``networks/rigid_motion.yaml`` hold the
+    ``rigid_estimate`` of the readouts this way: their link reads every stage's readout,
+    which settle one after another during the frame (phases 1 to 5), so a plain ``delay``
+    re-evaluated the estimate (a pass over every record, :func:`slope_weights` and the
+    centroid) at each of them; clocked at the frame's last step it takes the settled
+    readouts once, the value the plain delay ends the frame with.
+
+    Examples
+    --------
+    A new input every step, ``every: 3``, ``phase: 2``: the input is taken at steps 2 and 5
+    (counted from 0), one step late as a ``delay``, and held in between:
+
+    >>> from netsim.builder.builder import build
+    >>> from netsim.simulate.simulator import InputSchedule, Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "d", "retina": [1, 1], "populations": {
+    ...     "x": {"kind": "retinotopic", "fields": ["a"]},
+    ...     "late": {"kind": "retinotopic", "fields": ["a"], "sites": {"input": {}},
+    ...              "unit": {"function": "frame_delay", "every": 3, "phase": 2}}},
+    ...     "links": {"in": {"kind": "one_to_one", "from": "x", "to": "late.input"}}}))
+    >>> frames = np.arange(1.0, 8.0).reshape(7, 1, 1)
+    >>> sim = Simulator(model, inputs=InputSchedule(frames, "x", ("a",), every=1))
+    >>> held = []
+    >>> for _ in range(6):
+    ...     sim.step()
+    ...     held.append(float(sim["late"].field("a")[0, 0]))
+    >>> held
+    [0.0, 0.0, 3.0, 3.0, 3.0, 6.0]
+    """
+    p = ctx.params
+    if ctx.step % int(p["every"]) != int(p["phase"]):
+        ctx.out[...] = ctx.prev
+        return
+    x = ctx.site("input")
+    n = min(x.shape[0], ctx.out.shape[0])
+    ctx.out[:n] = x[:n]
+    ctx.out[n:] = ctx.prev[n:]
 
 
 FLOW3D_FIELDS = ("x", "y", "z", "vx", "vy", "vz", "confidence")

@@ -61,7 +61,7 @@ populations:
       range: [-17.2, 17.2]
       bins: 34401
       units: signed ln(rad/frame) + 16
-    unit: {function: accumulator, mode: replace}
+    unit: {function: frame_accumulator, every: 7, phase: 3, mode: replace}
     sites:
       votes: {function: sum}
   Tx:
@@ -77,7 +77,7 @@ populations:
       range: [-speed_max, speed_max]
       bins: 129
       units: per frame
-    unit: {function: accumulator, mode: replace}
+    unit: {function: frame_accumulator, every: 7, mode: replace, phase: 4}
     sites:
       votes: {function: sum}
   Ty:
@@ -93,7 +93,7 @@ populations:
       range: [-speed_max, speed_max]
       bins: 129
       units: per frame
-    unit: {function: accumulator, mode: replace}
+    unit: {function: frame_accumulator, every: 7, mode: replace, phase: 4}
     sites:
       votes: {function: sum}
   Tz:
@@ -109,7 +109,7 @@ populations:
       range: [-speed_max, speed_max]
       bins: 129
       units: per frame
-    unit: {function: accumulator, mode: replace}
+    unit: {function: frame_accumulator, every: 7, mode: replace, phase: 4}
     sites:
       votes: {function: sum}
   Tx_fine:
@@ -124,7 +124,7 @@ populations:
       range: [-0.046875 * speed_max, 0.046875 * speed_max]
       bins: 257
       units: per frame
-    unit: {function: accumulator, mode: replace}
+    unit: {function: frame_accumulator, every: 7, mode: replace, phase: 5}
     sites:
       votes: {function: sum}
   Ty_fine:
@@ -139,7 +139,7 @@ populations:
       range: [-0.046875 * speed_max, 0.046875 * speed_max]
       bins: 257
       units: per frame
-    unit: {function: accumulator, mode: replace}
+    unit: {function: frame_accumulator, every: 7, mode: replace, phase: 5}
     sites:
       votes: {function: sum}
   Tz_fine:
@@ -154,7 +154,7 @@ populations:
       range: [-0.046875 * speed_max, 0.046875 * speed_max]
       bins: 257
       units: per frame
-    unit: {function: accumulator, mode: replace}
+    unit: {function: frame_accumulator, every: 7, mode: replace, phase: 5}
     sites:
       votes: {function: sum}
   Tx_frames:
@@ -209,23 +209,37 @@ populations:
       name: record
       range: [0, 'max(n_records - 1, 1)']
       bins: n_records
-    unit: {function: frame_accumulator, every: 7, phase: 6, mode: replace, normalise: false}
+    unit: {function: frame_accumulator, every: 7, mode: replace, phase: 6, normalise: false}
     sites:
       votes: {function: sum}
   motion:
     kind: value
-    doc: The estimate (found, omega, Omega, v_T at the viewer's origin, x_b(t) and v_b by (4.2), t, the voted origin and its velocity, the spaces' |Omega|), held as network state.
-    axis: {name: estimate, range: [0, 1], bins: 1}
-    fields: [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y, xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x, mag_y, mag_z]
-    unit: {function: delay}
-    sites: {input: {function: sum}}
+    doc: The estimate (found, omega, Omega, v_T at the viewer's origin, x_b(t) and v_b by (4.2), t, the
+      voted origin and its velocity, the spaces' |Omega|), held as network state.
+    axis:
+      name: estimate
+      range: [0, 1]
+      bins: 1
+    fields: [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y,
+      xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x,
+      mag_y, mag_z]
+    unit: {function: frame_delay, every: 7, phase: 6}
+    sites:
+      input: {function: sum}
   motion_frames:
     kind: value
-    doc: The nine-frame sums' estimate (Figure 8b) in the same fields, voted about the screw axis point (v_T there in vorigin, the spaces' |Omega| in mag; x_b, v_b NaN).
-    axis: {name: estimate, range: [0, 1], bins: 1}
-    fields: [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y, xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x, mag_y, mag_z]
-    unit: {function: delay}
-    sites: {input: {function: sum}}
+    doc: The nine-frame sums' estimate (Figure 8b) in the same fields, voted about the screw axis point
+      (v_T there in vorigin, the spaces' |Omega| in mag; x_b, v_b NaN).
+    axis:
+      name: estimate
+      range: [0, 1]
+      bins: 1
+    fields: [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y,
+      xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x,
+      mag_y, mag_z]
+    unit: {function: frame_delay, every: 7, phase: 6}
+    sites:
+      input: {function: sum}
 links:
   accel_in:
     kind: one_to_one
@@ -448,7 +462,8 @@ links:
     kind: rigid_estimate
     from: records
     to: motion.input
-    readouts: [omega_star, omega_fine_star, spin_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star, Tz_fine_star]
+    readouts: [omega_star, omega_fine_star, spin_star, Tx_star, Ty_star, Tz_star, Tx_fine_star, Ty_fine_star,
+      Tz_fine_star]
     omega: [omega_star, omega_fine_star]
     translation: [Tx_star, Ty_star, Tz_star]
     translation_fine: [Tx_fine_star, Ty_fine_star, Tz_fine_star]

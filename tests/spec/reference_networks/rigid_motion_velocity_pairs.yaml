@@ -1,5 +1,6 @@
 # yaml-language-server: $schema=../../../schemas/network.schema.json
 # What networks/NAME.yaml expands to (netsim validate --expand), regenerated when it changes.
+# network 'rigid_motion_velocity_pairs' from networks/rigid_motion_velocity_pairs.yaml, expanded: foreach and extends resolved, overrides applied
 name: rigid_motion_velocity_pairs
 description: Rigid body motion, the axis from velocity differences within a frame (beyond the paper),
   then (4.7).
@@ -65,7 +66,7 @@ populations:
       range: [-17.2, 17.2]
       bins: 34401
       units: signed ln(rad/frame) + 16
-    unit: {function: accumulator, mode: replace}
+    unit: {function: frame_accumulator, every: 7, phase: 3, mode: replace}
     sites:
       votes: {function: sum}
   Tx:
@@ -81,7 +82,7 @@ populations:
       range: [-speed_max, speed_max]
       bins: 129
       units: per frame
-    unit: {function: accumulator, mode: replace}
+    unit: {function: frame_accumulator, every: 7, mode: replace, phase: 4}
     sites:
       votes: {function: sum}
   Ty:
@@ -97,7 +98,7 @@ populations:
       range: [-speed_max, speed_max]
       bins: 129
       units: per frame
-    unit: {function: accumulator, mode: replace}
+    unit: {function: frame_accumulator, every: 7, mode: replace, phase: 4}
     sites:
       votes: {function: sum}
   Tz:
@@ -113,7 +114,7 @@ populations:
       range: [-speed_max, speed_max]
       bins: 129
       units: per frame
-    unit: {function: accumulator, mode: replace}
+    unit: {function: frame_accumulator, every: 7, mode: replace, phase: 4}
     sites:
       votes: {function: sum}
   Tx_fine:
@@ -128,7 +129,7 @@ populations:
       range: [-0.046875 * speed_max, 0.046875 * speed_max]
       bins: 257
       units: per frame
-    unit: {function: accumulator, mode: replace}
+    unit: {function: frame_accumulator, every: 7, mode: replace, phase: 5}
     sites:
       votes: {function: sum}
   Ty_fine:
@@ -143,7 +144,7 @@ populations:
       range: [-0.046875 * speed_max, 0.046875 * speed_max]
       bins: 257
       units: per frame
-    unit: {function: accumulator, mode: replace}
+    unit: {function: frame_accumulator, every: 7, mode: replace, phase: 5}
     sites:
       votes: {function: sum}
   Tz_fine:
@@ -158,7 +159,7 @@ populations:
       range: [-0.046875 * speed_max, 0.046875 * speed_max]
       bins: 257
       units: per frame
-    unit: {function: accumulator, mode: replace}
+    unit: {function: frame_accumulator, every: 7, mode: replace, phase: 5}
     sites:
       votes: {function: sum}
   Tx_frames:
@@ -213,7 +214,7 @@ populations:
       name: record
       range: [0, 'max(n_records - 1, 1)']
       bins: n_records
-    unit: {function: frame_accumulator, every: 7, phase: 6, mode: replace, normalise: false}
+    unit: {function: frame_accumulator, every: 7, mode: replace, phase: 6, normalise: false}
     sites:
       votes: {function: sum}
   motion:
@@ -227,7 +228,7 @@ populations:
     fields: [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y,
       xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x,
       mag_y, mag_z]
-    unit: {function: delay}
+    unit: {function: frame_delay, every: 7, phase: 6}
     sites:
       input: {function: sum}
   motion_frames:
@@ -241,7 +242,7 @@ populations:
     fields: [found, omega_x, omega_y, omega_z, Omega_x, Omega_y, Omega_z, vT_x, vT_y, vT_z, xb_x, xb_y,
       xb_z, vb_x, vb_y, vb_z, t, origin_x, origin_y, origin_z, vorigin_x, vorigin_y, vorigin_z, mag_x,
       mag_y, mag_z]
-    unit: {function: delay}
+    unit: {function: frame_delay, every: 7, phase: 6}
     sites:
       input: {function: sum}
   omega_first:
