@@ -1016,15 +1016,15 @@ def _estimate(src: Sources, params: dict
     return result
 
 
-def _rho(src: Sources, params: dict) -> tuple[np.ndarray, np.ndarray] | None:
-    """``(rho, v)`` of the records: ``rho = x - origin0`` (``origin: fixed``) or
-    ``rho = x - x_b(t)`` with the origin advanced by (4.2) (``origin: advanced``), or None
-    while the fixed-origin spaces have no peak."""
-    x, v, t = _records(src)
+def _origin(src: Sources, params: dict) -> np.ndarray | None:
+    """The origin ``rho = x - origin`` is taken about: ``origin0`` (``origin: fixed``),
+    the records' centroid (``centroid``), the screw axis point (``screw``), each shape
+    (3,), or ``x_b(t)`` of every record, advanced by (4.2) (``advanced``, shape (N, 3));
+    None while the fixed-origin spaces have no peak."""
     if params["origin"] == "fixed":
-        return x - np.asarray(params["origin0"], float), v
+        return np.asarray(params["origin0"], float)
     if params["origin"] == "centroid":
-        return x - records_centroid(src), v
+        return records_centroid(src)
     est, _, _, time = _estimate(src, params)
     if params["origin"] == "screw":
         if est.Omega is None or est.origin is None:
@@ -1032,11 +1032,11 @@ def _rho(src: Sources, params: dict) -> tuple[np.ndarray, np.ndarray] | None:
         p = screw_axis(est.origin, est.v_origin, est.Omega).point
         if not np.all(np.isfinite(p)):  # no rotation, no axis: about the centroid
             p = est.origin
-        return x - p, v
+        return p
     if est.Omega is None or time is None:
         return None
     v_b = advanced_translation(est.v_T, est.Omega, time, params["reference_time"])
-    return x - origin_estimate(t, v_b, params["origin0"], params["reference_time"]), v
+    return origin_estimate(src.values[6], v_b, params["origin0"], params["reference_time"])
 
 
 TRANSLATION_PARAMS = {
@@ -1092,16 +1092,18 @@ def rigid_translation_component(src: Sources, space: Space, params: dict
     omega = _omega_once(src.readouts, params["omega"])
     if omega is None or n == 0:
         return nan
-    got = _rho(src, params)
-    if got is None:
+    origin = _origin(src, params)
+    if origin is None:
         return nan
-    rho, v = got
     k = _COMPONENT[params["component"]]
     # v_Tk = v_k + slope |Omega|: the k-th component of np.cross(omega, rho) alone, by
-    # the same products and difference (the same bits).
+    # the same products and difference (the same bits), from the two columns of
+    # rho = x - origin it needs (x - origin column by column: the same bits as the
+    # (N, 3) difference, without stacking the records).
     i, j = (k + 1) % 3, (k + 2) % 3
-    slope = -(omega[i] * rho[:, j] - omega[j] * rho[:, i])
-    intercept = v[:, k]
+    rho_i, rho_j = (src.values[c] - origin[..., c] for c in (i, j))
+    slope = -(omega[i] * rho_j - omega[j] * rho_i)
+    intercept = src.values[3 + k]
     if params.get("magnitude", ()):  # |Omega| = M* r: the line in (r, V)
         spin = magnitude_from_readouts(src.readouts, params.get("magnitude", ()))
         if spin is None:
