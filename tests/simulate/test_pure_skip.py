@@ -86,6 +86,15 @@ def test_integrating_accumulator_still_counts_every_run(monkeypatch):
     assert len(calls["accumulator"]) == len(full_calls["accumulator"]) == 10
 
 
+#: The schedule of networks/rigid_motion.yaml before the frame clocks (issue 14): spin,
+#: the (|Omega|, v_Tk) spaces and their finer spaces re-voted whenever what they read
+#: changed (pure accumulators), the estimates were plain delays.
+UNCLOCKED = [*(f"populations.{p}.unit={{function: accumulator, mode: replace}}"
+               for p in ("spin", "Tx", "Ty", "Tz", "Tx_fine", "Ty_fine", "Tz_fine")),
+             "populations.motion.unit={function: delay}",
+             "populations.motion_frames.unit={function: delay}"]
+
+
 def _rigid(m=None, steps=63, extra=()):
     sim = netsim.load(ROOT / "configs/experiment2.yaml", ["stimulus.n_points=150", *extra])
     per_step = []
@@ -97,15 +106,16 @@ def _rigid(m=None, steps=63, extra=()):
 
 @pytest.mark.parametrize("kernels", ["numpy", "auto"])
 def test_rigid_network_same_bits_fewer_evaluations(monkeypatch, kernels):
-    """Experiment 2 (300 records, 9 frames): the same state, probes and readouts bit for
-    bit with and without skipping; the per-frame (|Omega|, v_Tk) spaces, which re-voted
-    whenever the omega spaces ran, now vote twice a frame (when the records arrive, and
-    one step later when the spin maximum they read follows them), except while omega*
-    settles."""
-    sim, per_step = _rigid(extra=[f"run.kernels={kernels}"])
+    """Experiment 2 (300 records, 9 frames) on the unclocked schedule: the same state,
+    probes and readouts bit for bit with and without skipping; the per-frame
+    (|Omega|, v_Tk) spaces, which re-voted whenever the omega spaces ran, vote twice a
+    frame (when the records arrive, and one step later when the spin maximum they read
+    follows them), except while omega* settles."""
+    extra = [f"run.kernels={kernels}", *UNCLOCKED]
+    sim, per_step = _rigid(extra=extra)
     with monkeypatch.context() as m:
         _no_pure(m)
-        ref, ref_steps = _rigid(extra=[f"run.kernels={kernels}"])
+        ref, ref_steps = _rigid(extra=extra)
     a, b = sim.checkpoint_arrays(), ref.checkpoint_arrays()
     for k in b:
         if k != "meta":  # bit for bit (motion_frames holds NaN: unknown about the screw)
@@ -124,6 +134,54 @@ def test_rigid_network_same_bits_fewer_evaluations(monkeypatch, kernels):
     n_new = sum(len(spaces.intersection(n)) for n in per_step)
     n_ref = sum(len(spaces.intersection(n)) for n in ref_steps)
     assert n_new < 0.5 * n_ref, (n_new, n_ref)
+
+
+@pytest.mark.parametrize("network", ["rigid_motion", "rigid_motion_velocity_pairs"])
+def test_rigid_frame_clocks_vote_once_a_frame_with_the_same_frame_ends(monkeypatch, network):
+    """The shipped schedule (issue 14): spin, the (|Omega|, v_Tk) spaces, their finer
+    spaces and the nine-frame sums each vote once a frame, on the frame clock, after what
+    they read settled; at the end of every frame every population holds the bits the
+    unclocked schedule (re-voting whenever a readout moved) ends the frame with."""
+    from netsim.builder.links.constraint import ConstraintLinks
+
+    calls: list[tuple[int, str]] = []
+    votes = ConstraintLinks.votes
+
+    def counting(self, *args, **kwargs):
+        calls.append((sim.n_steps, self.name))
+        return votes(self, *args, **kwargs)
+
+    net = [f"network=../networks/{network}.yaml"]
+    ends = []
+    for extra in ([], UNCLOCKED):
+        sim = netsim.load(ROOT / "configs/experiment2.yaml",
+                          ["stimulus.n_points=150", *net, *extra])
+        calls.clear()
+        states = []
+        with monkeypatch.context() as m:
+            m.setattr(ConstraintLinks, "votes", counting)
+            for _ in range(9):
+                sim.step(7)
+                states.append({n: p.state.copy() for n, p in sim.model.populations.items()})
+        ends.append(states)
+        if not extra:
+            clocked = list(calls)
+        else:
+            unclocked = list(calls)
+    for f, (a, b) in enumerate(zip(*ends)):
+        for name in b:
+            assert a[name].tobytes() == b[name].tobytes(), (f, name)
+    families = ["spin_votes", *(f"T{k}{s}_votes" for s in ("", "_fine", "_frames")
+                                for k in "xyz")]
+    phase = {"spin_votes": 3, **{f"T{k}_votes": 4 for k in "xyz"},
+             **{f"T{k}_fine_votes": 5 for k in "xyz"},
+             **{f"T{k}_frames_votes": 6 for k in "xyz"}}
+    for fam in families:
+        steps = [s for s, n in clocked if n == fam]
+        assert steps == [7 * f + phase[fam] for f in range(9)], (fam, steps)
+    n_clocked = sum(n in families for _, n in clocked)
+    n_unclocked = sum(n in families for _, n in unclocked)
+    assert n_clocked == 10 * 9 < n_unclocked, (n_clocked, n_unclocked)
 
 
 def test_readout_confidence_counts_only_when_the_relation_reads_it():
