@@ -188,7 +188,8 @@ def snapshot(sim, k: int, python: bool = False) -> Frame:
     Read from the ``motion`` population when the network has one fed by a
     ``rigid_estimate`` link (``Frame.source`` ``network:motion``); the nine-frame sums'
     from what ``motion_frames``'s link delivers now (the sums integrate on the frame's
-    last step, so the population itself holds them one step later).  Otherwise (the
+    last step, so the population itself, a ``frame_delay`` on the same phase, holds them
+    at the next frame's last step).  Otherwise (the
     fallback) from the readouts, combined here by :func:`_estimate`; ``python=True``
     takes that path even when the network holds the estimate (to compare the two).
 
@@ -214,7 +215,7 @@ def snapshot(sim, k: int, python: bool = False) -> Frame:
     vf = mf = None
     frames_link = None if python else estimate_link(sim.model, ESTIMATE_FRAMES)
     if frames_link is not None:
-        values = frames_link.value()  # what motion_frames holds after the next step
+        values = frames_link.value()  # what motion_frames holds a frame later
         if values[0] >= 2.0:
             vf, mf = np.asarray(values[20:23], float), np.asarray(values[23:26], float)
     elif all(readouts.get(f"T{c}_frames_star") is not None

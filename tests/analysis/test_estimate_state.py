@@ -121,15 +121,21 @@ def test_the_answer_is_read_from_the_motion_population():
     assert not any(w["kind"] == "estimate" for w in answer(sim)["warnings"])
 
 
-def test_motion_frames_holds_the_nine_frame_estimate_one_step_later():
+def test_motion_frames_holds_the_nine_frame_estimate_a_frame_later():
     """The nine-frame sums integrate on the frame's last step; the snapshot reads what
-    motion_frames's link delivers then, which the population holds after one step."""
+    motion_frames's link delivers then, which the population (a frame_delay on the same
+    phase, issue 14) holds at the next frame's last step, and not before."""
     sim = netsim.load(EXP1, ["stimulus.n_frames=4"])
     sim.step(4 * EVERY)
     f = snapshot(sim, 3)
     pending = estimate_link(sim.model, "motion_frames").value()
     assert pending[0] == 2.0
-    sim.step(1)  # no new frame: the input holds
+    before = _motion(sim, "motion_frames")
+    sim.step(EVERY - 1)  # no new frame: the input holds
+    np.testing.assert_array_equal([before[n] for n in ESTIMATE_FIELDS],  # held until
+                                  [_motion(sim, "motion_frames")[n] for n in ESTIMATE_FIELDS])
+    assert before["found"] != pending[0] or before["vorigin_x"] != pending[20]
+    sim.step(1)
     held = _motion(sim, "motion_frames")
     np.testing.assert_array_equal([held[n] for n in ESTIMATE_FIELDS], pending)
     np.testing.assert_array_equal(f.v_b_frames, [held[f"vorigin_{c}"] for c in "xyz"])
