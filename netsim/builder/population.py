@@ -86,8 +86,18 @@ class Population:
         return view
 
     def axis_centres(self) -> list[np.ndarray]:
-        """Bin centres of each axis (parameter and value populations)."""
-        return [np.linspace(a["range"][0], a["range"][1], int(a["bins"])) for a in self.axes]
+        """Bin centres of each axis (parameter and value populations), read-only.
+
+        Computed once per ``axes`` (a readout asks for them at every read: the rigid
+        network's ten or so readouts, every step)."""
+        held = self.__dict__.get("_centres")
+        if held is None or held[0] is not self.axes:
+            centres = [np.linspace(a["range"][0], a["range"][1], int(a["bins"]))
+                       for a in self.axes]
+            for c in centres:
+                c.flags.writeable = False
+            held = self._centres = (self.axes, centres)
+        return list(held[1])
 
     def swap(self) -> None:
         self.state, self.next = self.next, self.state
