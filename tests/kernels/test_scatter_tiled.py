@@ -127,3 +127,33 @@ def test_tileable():
     assert not scatter.tileable((f, o), (False, False), False, True, 100)
     assert not scatter.tileable((o, o), (False, False), False, True, 100)
     assert not scatter.tileable((r, o), (False, False), False, True, 2**31)
+
+
+def test_tiled_counts_are_flushed_into_the_accumulator_before_they_could_overflow():
+    """The tiled kernel counts votes in int32 bins and adds them into the float64
+    accumulator at the end, and whenever the votes since the last flush could pass 2^31:
+    with that limit lowered to a few votes (the generated source edited, flushing after
+    almost every sample) the accumulator and the count are the one-pass kernel's, into an
+    accumulator that already holds whole numbers (a flush that left its counts behind
+    fails here)."""
+    lay = _layout(True, True, 2, True, True, False, True, True)
+    text = scatter.source(lay)
+    limit = f"if pending > {2 ** 31 - 1 - scatter.TILE}:"
+    assert limit in text
+    small = scatter.load_generated(text.replace(limit, "if pending > 3:"), "test_flush")
+    rng = np.random.default_rng(5)
+    n, k, bins = 2500, 17, np.array([9, 23], np.int64)
+    a = rng.normal(0.0, 5.0, (2, n))
+    b = np.stack([np.ones(k), np.linspace(-1.0, 1.0, k)])
+    row_pts = rng.uniform(-6, 6, k)
+    c0, step, i0 = np.array([0.3, -0.2]), np.array([1.0, 0.7]), np.array([4, 11], np.int64)
+    none = np.zeros((1, 1))
+    args = (np.empty(0, np.int64), 0, n, k, row_pts[None, :], none, none, none, none, a, b,
+            none, np.ones(n), np.ones((1, 1)), c0, step, i0, bins,
+            np.array([bins[1], 1], np.int64), 0.0, 1)
+    start = rng.integers(0, 5, int(np.prod(bins))).astype(np.float64)
+    ref, got = start.copy(), start.copy()
+    one_pass = scatter.kernel(_layout(False, False, 2, True, True, False, True, True))
+    count = one_pass(ref, *args)
+    assert small(got, *args) == count > 1000
+    assert got.tobytes() == ref.tobytes()
