@@ -22,8 +22,10 @@
 # Schedule (input.every = 7 steps per frame; the clocks below must match it):
 #   phase 0 accelerations, 1 omega votes (and the delayed accelerations), 2 omega_fine votes,
 #   3 spin with the settled omega*, 4 T<k> around M*, 5 T<k>_fine; 6 the nine-frame sums
-#   T<k>_frames and the members take the settled readouts (a clock, frame_accumulator),
-#   and motion holds the estimate of the settled readouts (a delay: one step behind them).
+#   T<k>_frames and the members take the settled readouts, and motion and motion_frames
+#   take the estimate of the settled readouts.  From spin on every stage is on the frame
+#   clock (frame_accumulator, frame_delay at its phase), so each space votes once a frame
+#   after what it reads settled; each phase is one step after the stage it reads.
 # Votes may carry a declared velocity noise (params.velocity_noise of spin_votes and
 # member_votes; 0, the paper's exact votes, by default): docs/rigid-body.md.
 # Variants: rigid_motion_great_circle.yaml and rigid_motion_velocity_pairs.yaml extend this
