@@ -398,7 +398,7 @@ def _tiled(lay: Layout, modes: list[str]) -> list[str]:
 
     The votes are counted in int32 bins and the counts added into ``acc`` at the end
     (and whenever one could pass 2^31): sums of ones, the same whole numbers as adding
-    1.0 a vote, 15-20 % faster (an integer add to a bin hit again soon stalls less)."""
+    1.0 a vote, about 15 % faster (an integer add to a bin hit again soon stalls less)."""
     d = lay.kinds.index(OUTER)
     nt = lay.terms[d]
     fixed = [f"f{e}" for e in range(len(modes)) if modes[e] == "rowflat"]
