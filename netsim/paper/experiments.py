@@ -118,7 +118,7 @@ def load_rigid(config: str | Path, overrides=(), *, tracks=None):
                           f"{{bins: {n}, range: [0, {max(n - 1, 1)}]}}",
                           file=str(config), key="populations.members.axis")
     for pop in sim.model.populations.values():  # the clocks must tick with the input
-        if pop.unit is not None and pop.unit.name == "frame_accumulator" \
+        if pop.unit is not None and pop.unit.name in ("frame_accumulator", "frame_delay") \
                 and int(pop.params["every"]) != every:
             from netsim.errors import NetsimError
 

@@ -22,12 +22,13 @@ from netsim.builder.links.readout import ReadoutLinks
 
 def _run(monkeypatch, memo: bool, steps: int = 21):
     calls = {"_read": 0, "_peaks": 0}
+    stepping = [False]  # count the engine's reads, not this test's own below
 
     def counting(name):
         fn = getattr(ReadoutLinks, name)
 
         def wrapped(self, *a, **k):
-            calls[name] += 1
+            calls[name] += stepping[0]
             return fn(self, *a, **k)
         return wrapped
 
@@ -41,7 +42,9 @@ def _run(monkeypatch, memo: bool, steps: int = 21):
         assert len(readouts) >= 5
         answers = []
         for _ in range(steps):
+            stepping[0] = True
             sim.step()
+            stepping[0] = False
             answers.append([(ro.read().values.copy(), ro.read().bins.copy())
                             for ro in readouts])
         states = {n: p.state.copy() for n, p in sim.model.populations.items()}
@@ -61,7 +64,7 @@ def test_the_memo_changes_no_bit_and_saves_comparisons(monkeypatch):
     # (the peaks are searched again only when they differ); with it, the first read of a
     # step does, and the later reads of that step take its answer.
     assert n_memo["_peaks"] == n_ref["_peaks"]
-    assert n_memo["_read"] < 0.6 * n_ref["_read"]  # 816 against 1,611 when written
+    assert n_memo["_read"] < 0.6 * n_ref["_read"], (n_memo, n_ref)
 
 
 def test_within_a_step_one_search_after_the_swap_a_new_one(monkeypatch):
