@@ -26,6 +26,11 @@ stimulus:
   noise_ratio: 1.0
   velocity_noise: 0.0
   rng: 1
+# The measurement noise of the records' velocities, declared once for the data: the
+# quantity velocity_noise that every vote carrying it takes (docs/your-data.md; null:
+# an npz archive's velocity_noise, else 0, the paper's exact votes).  The stimulus's
+# velocity_noise above adds noise to the generated tracks; this says how noisy they are.
+measurement: {velocity_noise: null}
 input: {population: records, fields: [x, y, z, vx, vy, vz, t], every: 7}
 run: {steps: 63, progress: false}
 probes:

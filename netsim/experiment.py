@@ -279,7 +279,7 @@ def sized_experiment(exp: ExperimentSpec) -> ExperimentSpec:
     >>> sized_experiment(exp).network.sized_from_data
     []
     """
-    if not exp.network.sized_from_data:
+    if not (exp.network.sized_from_data or exp.network.params_from_data):
         return exp
     seq = make_stimulus(exp)
     from netsim.stimuli.tracks import Tracks
@@ -309,14 +309,16 @@ def sized_to(exp: ExperimentSpec, stimulus, retina: tuple[int, int] | None
     from netsim.spec.network import resolve_network
     from netsim.stimuli.quantities import stimulus_quantities
 
-    if not exp.network.sized_from_data:
+    if not (exp.network.sized_from_data or exp.network.params_from_data):
         return exp
-    if stimulus is None and retina is None and exp.network.retina is None:
+    if exp.network.sized_from_data and stimulus is None and retina is None \
+            and exp.network.retina is None:
         raise exp.error(("network",), "the network sizes axes from the data "
                         f"({exp.network.sized_from_data[0][0]}) but the config has no "
                         "stimulus")
+    declared = (exp.config.get("measurement") or {}).get("velocity_noise")
     net = resolve_network(exp.network, stimulus_quantities(
-        stimulus, retina or exp.network.retina))
+        stimulus, retina or exp.network.retina, velocity_noise=declared))
     return dataclasses.replace(exp, network=net)
 
 

@@ -24,8 +24,10 @@
 #   3 spin with the settled omega*, 4 T<k> around M*, 5 T<k>_fine; 6 the nine-frame sums
 #   T<k>_frames and the members take the settled readouts (a clock, frame_accumulator),
 #   and motion holds the estimate of the settled readouts (a delay: one step behind them).
-# Votes may carry a declared velocity noise (params.velocity_noise of spin_votes and
-# member_votes; 0, the paper's exact votes, by default): docs/rigid-body.md.
+# Votes carry the declared velocity noise (params.velocity_noise of spin_votes and
+# member_votes: the quantity velocity_noise, declared once for the data by the config's
+# measurement.velocity_noise or the npz archive's; 0, the paper's exact votes, by
+# default): docs/rigid-body.md, docs/your-data.md.
 # Variants: rigid_motion_great_circle.yaml and rigid_motion_velocity_pairs.yaml extend this
 # file with another axis relation.  Each <k> entry is one declaration expanded over x, y, z
 # (foreach); `netsim validate --expand rigid_motion` prints the expanded network.
@@ -146,7 +148,7 @@ links:
     relation: rigid_magnitude_from_velocity_differences
     readouts: [omega_star, omega_fine_star]
     delta: 0.5
-    params: {omega: [omega_star, omega_fine_star], pairs: 4, seed: 0, min_lever: 0.1}
+    params: {omega: [omega_star, omega_fine_star], pairs: 4, seed: 0, min_lever: 0.1, velocity_noise: velocity_noise}
   spin_star: {kind: readout, from: spin, refine: centroid, radius: 1}
   T<k>_votes:
     foreach: *xyz
@@ -198,7 +200,7 @@ links:
     relation: rigid_membership
     readouts: *solution
     delta: 0.5
-    params: {omega: *omega, translation: *translation, translation_fine: *translation_fine, translation_origin: centroid, magnitude: *magnitude, origin0: *origin0, tolerance: 0.02, speed_floor: 0.002}
+    params: {omega: *omega, translation: *translation, translation_fine: *translation_fine, translation_origin: centroid, magnitude: *magnitude, origin0: *origin0, tolerance: 0.02, speed_floor: 0.002, velocity_noise: velocity_noise}
   motion_hold:
     kind: rigid_estimate
     from: records

@@ -6,12 +6,14 @@
 #   omega   <(v_i - v_j), (omega_y, omega_z), rotation_axis_from_velocity_differences>
 #   omega_first  the coarse space held while its maximum stays put (axis_latch): the one
 #                centre of omega_fine, which integrates over frames
-#   omega_fine   voted (with velocity noise declared, weight: member) by the records that
-#                recursive filtering kept in the previous frame (member_gate: backward
-#                masking across frames); a clock, as the gate runs every step
-# Votes carry a declared velocity noise as bands around the great circles (params
-# velocity_noise of omega_votes and omega_fine_votes, with spin_votes and member_votes):
-# docs/rigid-body.md, "Votes that carry their uncertainty".
+#   omega_fine   voted (with velocity noise declared) by the records that recursive
+#                filtering kept in the previous frame (weight: member, a member_gate whose
+#                gate is the declared noise: backward masking across frames, off at 0);
+#                a clock, as the gate runs every step
+# Votes carry the declared velocity noise (the quantity velocity_noise: the config's
+# measurement.velocity_noise or the npz archive's) as bands around the great circles
+# (params velocity_noise of omega_votes and omega_fine_votes, with spin_votes and
+# member_votes): docs/rigid-body.md, "Votes that carry their uncertainty".
 extends: rigid_motion.yaml
 name: rigid_motion_velocity_pairs
 description: Rigid body motion, the axis from velocity differences within a frame (beyond the paper), then (4.7).
@@ -20,7 +22,7 @@ populations:
     kind: retinotopic
     doc: The velocities one step later, so that omega_fine sees them with omega's update, and each record's membership of the body found in the previous frame (backward masking; every record while none is found).
     fields: [vx, vy, vz, member]
-    unit: {function: member_gate}
+    unit: {function: member_gate, gate: velocity_noise}   # masking on with noise declared
     sites: {input: {function: sum}, members: {function: sum}}
   omega_first:
     kind: parameter
@@ -47,7 +49,7 @@ links:
     relation: rotation_axis_from_velocity_differences
     weight: 1.0
     delta: 0.5
-    params: {pairs: 2, seed: 0}
+    params: {pairs: 2, seed: 0, velocity_noise: velocity_noise}
   omega_latch: {kind: one_to_one, from: omega, fields: [potential], to: omega_first.input}
   omega_star: {kind: readout, from: omega_first, refine: none}   # the held bin centre: one centre for omega_fine
   accel_delay: {kind: one_to_one, from: records, fields: [vx, vy, vz], to: accel_late.input}
@@ -56,6 +58,6 @@ links:
     <<: *pairs
     from: accel_late
     to: omega_fine.votes
-    weight: 1.0   # with velocity noise declared: member (the previous frame's members only)
+    weight: member   # the previous frame's members only while noise is declared (gate), else 1
     readouts: [omega_star]
-    params: {pairs: 2, seed: 0, centre: [omega_star], max_band: 0.3}
+    params: {pairs: 2, seed: 0, centre: [omega_star], max_band: 0.3, velocity_noise: velocity_noise}

@@ -72,10 +72,12 @@ MAGNITUDE = List(Scalar("str"), default=[], max_items=1,
                      "when given, the first axis of the (|Omega|, v_Tk) space is relative, "
                      "|Omega| = M* r, M* the signed magnitude it read (with centre: "
                      "offsets dr around r = 1, |Omega| = M* (1 + dr)).")
-VELOCITY_NOISE = Scalar("float", default=0.0, minimum=0.0,
+VELOCITY_NOISE = Scalar("quantity", default=0.0, minimum=0.0,
                         doc="Votes that carry their uncertainty: the per-component standard "
                             "deviation of the velocities as a fraction of the records' RMS "
-                            "speed; 0 (default): the paper's exact votes.")
+                            "speed; 0 (default): the paper's exact votes.  The shipped rigid "
+                            "networks give the quantity velocity_noise, the noise declared "
+                            "once for the data (config measurement.velocity_noise).")
 BAND = Scalar("float", default=2.0, exclusive_minimum=0.0,
               doc="Half-width of a vote band in standard deviations of the noise it "
                   "carries (with velocity_noise > 0).")

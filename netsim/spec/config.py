@@ -73,6 +73,21 @@ CONFIG = Obj(
         "stimulus": Tagged("kind", _stimulus_variants, default=None, nullable=True,
                            doc="The input sequence and its parameters.",
                            tag_doc="A stimulus generator from netsim.stimuli."),
+        "measurement": Obj(
+            {
+                "velocity_noise": Scalar(
+                    "float", default=None, nullable=True, minimum=0.0,
+                    doc="The measurement noise of the records' velocities, declared once: "
+                        "the per-component Gaussian standard deviation as a fraction of "
+                        "the records' RMS speed (noise vectors included).  It is the "
+                        "stimulus quantity velocity_noise, which the shipped rigid "
+                        "networks give to every link whose votes carry it (bands instead "
+                        "of exact lines, docs/rigid-body.md); null: the npz archive's "
+                        "velocity_noise, else 0 (the paper's exact votes)."),
+            },
+            default={}, doc="What is known about the data's measurement noise "
+                            "(docs/your-data.md).",
+        ),
         "input": Obj(
             {
                 "population": Scalar("str", doc="Population whose fields receive frames."),

@@ -228,6 +228,29 @@ class NetworkSpec:
                 for i, a in enumerate(p.axes)
                 if any(isinstance(v, str) for v in a["range"]) or isinstance(a["bins"], str)]
 
+    @property
+    def params_from_data(self) -> list[tuple]:
+        """Key paths of every parameter given as an expression over stimulus quantities
+        (a ``"quantity"`` slot of a unit function, link kind or relation, e.g. a vote's
+        ``velocity_noise: velocity_noise``), still to be resolved (:func:`resolve_network`):
+        ``("populations", name, "unit", key)`` or ``("links", name, key)`` or, for a
+        relation's parameter, ``("links", name, "params", key)``."""
+        out: list[tuple] = []
+        for name, p in self.populations.items():
+            if p.unit is None:
+                continue
+            slots = UNIT_FUNCTIONS[p.unit.function].params
+            out += [("populations", name, "unit", k) for k, v in p.unit.params.items()
+                    if _is_expression(slots.get(k), v)]
+        for name, link in self.links.items():
+            info = LINK_KINDS[link.kind]
+            out += [("links", name, k) for k, v in link.params.items()
+                    if _is_expression(info.params.get(k), v)]
+            nested = getattr(info.cls, "quantity_params", None)  # a relation's (constraint)
+            if nested is not None:
+                out += [("links", name) + tuple(k) for k in nested(link)]
+        return out
+
     def shape_of(self, pop: str, retina: tuple[int, int] | None = None) -> tuple[int, ...]:
         p = self.populations[pop]
         if p.kind == "retinotopic":
@@ -391,13 +414,24 @@ def axis_bins(axis: Mapping[str, Any]) -> int:
     return 1 if isinstance(b, str) else int(b)
 
 
+def _is_expression(node: Any, value: Any) -> bool:
+    """Whether ``value`` in the slot ``node`` is an expression over stimulus quantities
+    still to be resolved (not a number, nor a fraction such as ``"1/6"``)."""
+    from netsim.spec.schema import to_float
+
+    return isinstance(node, Scalar) and node.type in ("quantity", "int_quantity") \
+        and isinstance(value, str) and to_float(value) is None
+
+
 def resolve_network(spec: NetworkSpec, quantities: Mapping[str, float | None]
                     ) -> NetworkSpec:
     """``spec`` with every axis range that names stimulus quantities evaluated for
-    ``quantities`` (:mod:`netsim.spec.quantities`); ``spec`` itself when there are none.
+    ``quantities`` (:mod:`netsim.spec.quantities`), and every parameter given as such an
+    expression (:attr:`NetworkSpec.params_from_data`: a declared ``velocity_noise``
+    carried into each link that votes with it); ``spec`` itself when there are none.
 
     An expression that names a quantity the stimulus lacks, or a range that comes out
-    empty, is a one-line error naming the axis's line.
+    empty, is a one-line error naming the axis's (or the parameter's) line.
 
     Examples
     --------
@@ -412,15 +446,36 @@ def resolve_network(spec: NetworkSpec, quantities: Mapping[str, float | None]
     Traceback (most recent call last):
     ...
     netsim.errors.NetsimError: populations.foe.axes.0.range: sized from the data as ...
+
+    A parameter slot declared as a quantity takes the number the same way:
+
+    >>> spec = network_from_data({"name": "n", "retina": [1, 2], "populations": {
+    ...     "g": {"kind": "retinotopic", "fields": ["a", "member"],
+    ...           "unit": {"function": "member_gate", "gate": "2 * velocity_noise"},
+    ...           "sites": {"input": {}, "members": {}}}}})
+    >>> spec.params_from_data
+    [('populations', 'g', 'unit', 'gate')]
+    >>> resolve_network(spec, {"velocity_noise": 0.01}).populations["g"].unit.params["gate"]
+    0.02
     """
     from netsim.spec.quantities import evaluate, names_in
     from netsim.spec.schema import thawed
 
     todo = spec.sized_from_data
-    if not todo:
+    params = spec.params_from_data
+    if not todo and not params:
         return spec
     data = thawed(spec.declared if spec.declared is not None else spec.raw)
     ctx = Context(spec.lines, spec.file)
+    for path in params:
+        holder = data
+        for key in path[:-1]:
+            holder = holder[key]
+        text = holder[path[-1]]
+        try:
+            holder[path[-1]] = evaluate(text, quantities)
+        except ValueError as exc:
+            raise ctx.error(path, f"given from the data as {text!r}: {exc}") from None
     for pop, i in todo:
         p = spec.populations[pop]
         path = ("populations", pop) + (("axes", i) if p.kind == "parameter" else ("axis",))

@@ -9,6 +9,12 @@ Keeping the bins and scaling the range keeps the *relative* resolution: where th
 coarse, a finer space re-centred on the coarse winner (the paper's rescaling, Figure 7b)
 does the rest in the network.
 
+The same expressions may stand in a parameter slot a unit function, link kind or
+relation declares as a ``"quantity"`` (:class:`netsim.spec.schema.Scalar`), e.g. a vote's
+``velocity_noise: velocity_noise``: the measurement noise is declared once, for the data,
+and every link that carries it takes the number when the network is built
+(:func:`netsim.spec.network.resolve_network`; docs/your-data.md).
+
 An expression is arithmetic (``+ - * / **``, parentheses, ``min``, ``max``, ``abs``,
 ``sqrt``) over numbers and the names of :data:`QUANTITIES`.  Nothing else is evaluated:
 the text is parsed with :mod:`ast` and only those nodes are allowed.
@@ -30,6 +36,10 @@ QUANTITIES: dict[str, str] = {
     "n_records": "3-d flow records (tracks) of a Tracks stimulus",
     "speed_max": "largest record speed |v| over all frames (length units per frame)",
     "distance_max": "largest record distance |x| from the viewer's origin (length units)",
+    "velocity_noise": "the declared measurement noise of the records' velocities: the "
+                      "per-component Gaussian standard deviation as a fraction of the "
+                      "records' RMS speed (config measurement.velocity_noise, else the npz "
+                      "archive's velocity_noise, else 0: exact data)",
 }
 
 _FUNCTIONS = {"min": min, "max": max, "abs": abs, "sqrt": math.sqrt}

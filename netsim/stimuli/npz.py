@@ -4,7 +4,9 @@ Image sequences: ``frames (T, H, W)`` (T >= 2; optional when the network reads f
 ``flow (T-1, H, W, 2)``, ``depth (T, H, W)`` or a static ``(H, W)``, and scalar
 ``focal_length``; NaN in flow or depth marks where they are unknown (a hole in a disparity
 map: no vote there).  Tracks: ``positions (T, N, 3)``,
-``velocities (T, N, 3)``, optional integer ``labels (N,)``.  Any other key is an error, so
+``velocities (T, N, 3)``, optional integer ``labels (N,)`` and scalar ``velocity_noise``
+(the declared measurement noise of the velocities, a fraction of their RMS speed: the
+stimulus quantity the rigid networks' votes carry).  Any other key is an error, so
 that a misspelt ``dpeth`` is reported rather than silently ignored.  ``name`` and ``meta``
 are not stored: a loaded object is named after the file's stem.
 """
@@ -23,7 +25,7 @@ from netsim.stimuli.sequence import ImageSequence
 from netsim.stimuli.tracks import Tracks
 
 SEQUENCE_KEYS = ("frames", "flow", "depth", "focal_length")
-TRACK_KEYS = ("positions", "velocities", "labels")
+TRACK_KEYS = ("positions", "velocities", "labels", "velocity_noise")
 
 PathLike = str | os.PathLike
 
@@ -224,6 +226,11 @@ def load_tracks(path: PathLike) -> Tracks:
     """
     file = os.fspath(path)
     arrays = _read_npz(file, TRACK_KEYS, ("positions", "velocities"))
+    noise = arrays.get("velocity_noise")
+    if noise is not None and noise.shape != ():
+        raise NetsimError(f"key 'velocity_noise' has shape {noise.shape}; expected a scalar "
+                          "(numpy.savez(..., velocity_noise=0.01))", file=file,
+                          key="velocity_noise")
     try:
         return Tracks(
             arrays["positions"],
@@ -231,6 +238,7 @@ def load_tracks(path: PathLike) -> Tracks:
             labels=arrays.get("labels"),
             name=Path(file).stem,
             meta={"path": file},
+            velocity_noise=0.0 if noise is None else float(noise),
         )
     except NetsimError as exc:
         raise exc.located(file=file) from None
@@ -274,4 +282,6 @@ def save_tracks(tracks: Tracks, path: PathLike) -> None:
     arrays = {"positions": tracks.positions, "velocities": tracks.velocities}
     if tracks.labels is not None:
         arrays["labels"] = tracks.labels
+    if tracks.velocity_noise:
+        arrays["velocity_noise"] = np.float64(tracks.velocity_noise)
     atomic.save_npz(path, arrays)

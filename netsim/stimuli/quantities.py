@@ -15,11 +15,20 @@ from netsim.stimuli.tracks import Tracks
 
 
 def stimulus_quantities(stimulus: ImageSequence | Tracks | None,
-                        retina: tuple[int, int] | None) -> dict[str, float | None]:
+                        retina: tuple[int, int] | None,
+                        velocity_noise: float | None = None) -> dict[str, float | None]:
     """Every quantity of :data:`netsim.spec.quantities.QUANTITIES` this stimulus has
     (``None`` for those it lacks).  ``retina`` is the network's ``(H, W)``.
 
     Record speeds and distances ignore non-finite entries (a NaN track is no record).
+    ``velocity_noise`` is the declared measurement noise (config
+    ``measurement.velocity_noise``); ``None``: the stimulus's own declaration (a Tracks's
+    ``velocity_noise``, from an npz archive's key), else 0.
+
+    >>> stimulus_quantities(None, None)["velocity_noise"]
+    0.0
+    >>> stimulus_quantities(None, None, velocity_noise=0.01)["velocity_noise"]
+    0.01
 
     Examples
     --------
@@ -35,6 +44,9 @@ def stimulus_quantities(stimulus: ImageSequence | Tracks | None,
     q: dict[str, float | None] = {name: None for name in (
         "width", "height", "diagonal", "focal_length", "n_frames", "n_records", "speed_max",
         "distance_max")}
+    if velocity_noise is None:
+        velocity_noise = getattr(stimulus, "velocity_noise", None)
+    q["velocity_noise"] = float(velocity_noise or 0.0)
     if retina is not None:
         h, w = retina
         q.update(width=float(w), height=float(h), diagonal=math.hypot(w, h))

@@ -34,6 +34,11 @@ class Tracks:
         Short identifier.
     meta : dict
         Free-form provenance.
+    velocity_noise : float
+        The declared measurement noise of the velocities: the per-component Gaussian
+        standard deviation as a fraction of the records' RMS speed (0: exact).  The
+        stimulus quantity ``velocity_noise`` (docs/your-data.md) unless the config's
+        ``measurement.velocity_noise`` says otherwise.
 
     Arrays become float64 (labels int64) without a copy when they already are, and are
     checked by :meth:`validate` on construction.
@@ -50,6 +55,7 @@ class Tracks:
     labels: np.ndarray | None = None
     name: str = ""
     meta: dict = field(default_factory=dict)
+    velocity_noise: float = 0.0
 
     def __post_init__(self) -> None:
         # frozen dataclass: object.__setattr__ is the sanctioned way to normalise fields.
@@ -103,6 +109,12 @@ expected (T, N, 3) = (2, 5, 3)
             if not np.isfinite(value).all():
                 bad = int(value.size - np.count_nonzero(np.isfinite(value)))
                 raise NetsimError(f"key '{key}' has {bad} non-finite values (NaN or inf)", key=key)
+        noise = self.velocity_noise
+        if isinstance(noise, bool) or not isinstance(noise, (int, float, np.number)) \
+                or not np.isfinite(noise) or noise < 0:
+            raise NetsimError(f"key 'velocity_noise' is {noise!r}; expected a finite number "
+                              ">= 0 (a fraction of the records' RMS speed)",
+                              key="velocity_noise")
         if self.labels is not None:
             if self.labels.shape != (pos.shape[1],):
                 raise NetsimError(

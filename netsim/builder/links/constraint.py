@@ -207,6 +207,20 @@ class ConstraintLinks(LinkFamily):
     """
 
     @staticmethod
+    def quantity_params(link) -> list[tuple[str, str]]:
+        """``("params", key)`` of the relation's parameters given as expressions over
+        stimulus quantities (a ``"quantity"`` slot, e.g. ``velocity_noise:
+        velocity_noise``), which :func:`netsim.spec.network.resolve_network` resolves."""
+        from netsim.spec.network import _is_expression
+
+        info = RELATIONS.get(link.params.get("relation"))
+        given = link.params.get("params") or {}
+        if info is None:
+            return []
+        return [("params", k) for k, v in given.items()
+                if _is_expression(info.params.get(k), v)]
+
+    @staticmethod
     def check_spec(spec, link, error):
         p = link.params
         info = RELATIONS[p["relation"]]
@@ -253,6 +267,15 @@ class ConstraintLinks(LinkFamily):
         self.spec = spec
         self.info = info
         self.params = relation_params(info, p.get("params") or {})
+        unresolved = [k for k, v in self.params.items() if isinstance(v, str)
+                      and isinstance(info.params[k], Scalar)
+                      and info.params[k].type in ("quantity", "int_quantity")]
+        if unresolved:
+            raise NetsimError(f"link '{spec.name}': params.{unresolved[0]} is "
+                              f"{self.params[unresolved[0]]!r}, an expression over stimulus "
+                              "quantities not resolved for a stimulus (build through "
+                              "netsim.experiment, which resolves it)",
+                              key=f"links.{spec.name}.params.{unresolved[0]}")
         self.delta = float(p.get("delta", 0.5))
         self.rounding = p.get("rounding", "half_away")
         self.chunk = int(p.get("chunk", 1_000_000))

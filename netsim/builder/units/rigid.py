@@ -271,7 +271,14 @@ def delay(ctx):
     ctx.out[n:] = ctx.prev[n:]
 
 
-@unit_function("member_gate", sites=("input", "members"), stateless=True, pure=True)
+@unit_function("member_gate", sites=("input", "members"), stateless=True, pure=True,
+               params={"gate": Scalar("quantity", default=1.0, minimum=0.0,
+                                      doc="Masking on when > 0 (the last field is the "
+                                          "membership), off when 0 (1 for every record: "
+                                          "no masking).  May be an expression over "
+                                          "stimulus quantities: the velocity-pairs "
+                                          "network gives velocity_noise, so the masking "
+                                          "follows the declared measurement noise.")})
 def member_gate(ctx):
     """Backward masking across frames (Section 6): a pipeline stage, as ``delay``, whose
     last field is a vote weight, the record's membership of the body found before.
@@ -283,7 +290,8 @@ def member_gate(ctx):
     body found yet: every record votes).  A link that takes it as its ``weight`` lets only
     the body found so far vote: the records that cannot have the found motion (noise
     vectors, other bodies) lose their votes, as the paper sets their confidence to zero
-    before the next transform.  Used by ``networks/rigid_motion_velocity_pairs.yaml``
+    before the next transform.  With ``gate: 0`` the last field is 1 for every record
+    (no masking: the link votes as with ``weight: 1``).  Used by ``networks/rigid_motion_velocity_pairs.yaml``
     (the rescaled omega space): with noisy velocities the pairs of a body point and a
     noise vector lay a background that leans toward the body's axis and shifts the
     rescaled maximum by about a degree (docs/rigid-body.md).
@@ -319,7 +327,8 @@ def member_gate(ctx):
     ctx.out[n:-1] = ctx.prev[n:-1]
     m = ctx.site("members")[0]
     member = np.isfinite(m) & (m > 0)
-    ctx.out[-1] = np.where(member, 1.0, 0.0) if member.any() else 1.0
+    on = float(ctx.params["gate"]) > 0
+    ctx.out[-1] = np.where(member, 1.0, 0.0) if on and member.any() else 1.0
 
 
 @unit_function("axis_latch", fields=("potential", "output"), sites=("input",), stateless=True,
