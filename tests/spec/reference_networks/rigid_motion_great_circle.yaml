@@ -272,6 +272,7 @@ links:
       pairs: 4
       seed: 0
       min_lever: 0.1
+      velocity_noise: velocity_noise
   spin_star: {kind: readout, from: spin, refine: centroid, radius: 1}
   Tx_votes:
     kind: constraint
@@ -444,6 +445,7 @@ links:
       origin0: [0.0, 0.0, 0.0]
       tolerance: 0.02
       speed_floor: 0.002
+      velocity_noise: velocity_noise
   motion_hold:
     kind: rigid_estimate
     from: records

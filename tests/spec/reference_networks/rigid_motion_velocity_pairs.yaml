@@ -23,7 +23,7 @@ populations:
       membership of the body found in the previous frame (backward masking; every record while none is
       found).
     fields: [vx, vy, vz, member]
-    unit: {function: member_gate}
+    unit: {function: member_gate, gate: velocity_noise}
     sites:
       input: {function: sum}
       members: {function: sum}
@@ -272,7 +272,7 @@ links:
     relation: rotation_axis_from_velocity_differences
     weight: 1.0
     delta: 0.5
-    params: {pairs: 2, seed: 0}
+    params: {pairs: 2, seed: 0, velocity_noise: velocity_noise}
   omega_star: {kind: readout, from: omega_first, refine: none}
   accel_delay:
     kind: one_to_one
@@ -286,13 +286,14 @@ links:
     delta: 0.5
     from: accel_late
     to: omega_fine.votes
-    weight: 1.0
+    weight: member
     readouts: [omega_star]
     params:
       pairs: 2
       seed: 0
       centre: [omega_star]
       max_band: 0.3
+      velocity_noise: velocity_noise
   omega_fine_star: {kind: readout, from: omega_fine, refine: centroid, radius: 1}
   spin_votes:
     kind: constraint
@@ -307,6 +308,7 @@ links:
       pairs: 4
       seed: 0
       min_lever: 0.1
+      velocity_noise: velocity_noise
   spin_star: {kind: readout, from: spin, refine: centroid, radius: 1}
   Tx_votes:
     kind: constraint
@@ -479,6 +481,7 @@ links:
       origin0: [0.0, 0.0, 0.0]
       tolerance: 0.02
       speed_floor: 0.002
+      velocity_noise: velocity_noise
   motion_hold:
     kind: rigid_estimate
     from: records
