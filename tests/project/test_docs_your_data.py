@@ -71,6 +71,23 @@ def test_the_tracks_example_finds_the_body(ran):
     assert res["warnings"] == []
 
 
+def test_the_noisy_tracks_example_declares_its_noise(ran):
+    """The archive's velocity_noise reaches the votes (config.resolved.yaml), and the
+    noisy body is found within issue 11's noisy targets (1 deg, 2 %, recall 0.9)."""
+    folder, outputs = ran
+    run = folder / "runs/my_noisy_body"
+    assert "velocity_noise: 0.01" in (run / "config.resolved.yaml").read_text()
+    res = json.loads((run / "result.json").read_text())
+    rigid = res["estimate"]["rigid"]
+    Omega = np.array([0.02, -0.04, 0.03])
+    assert abs(rigid["magnitude"] / np.linalg.norm(Omega) - 1) < 0.02
+    angle = np.degrees(np.arccos(np.clip(abs(np.dot(rigid["omega"],
+                                                    Omega / np.linalg.norm(Omega))), -1, 1)))
+    assert angle < 1.0
+    assert res["errors"]["rigid"]["precision"] >= 0.95
+    assert res["errors"]["rigid"]["recall"] >= 0.9
+
+
 def test_the_frames_example_writes_a_flow_field(ran):
     folder, _ = ran
     assert (folder / "runs/my_flow/flow.png").is_file()

@@ -189,11 +189,10 @@ def test_forty_random_motions_variants(cli, tmp_path, network):
 
 NOISY = {"omega_deg": 1.0, "magnitude_rel": 0.02, "v_rel": 0.02, "precision": 0.95,
          "recall": 0.9}
-DECLARED = ("links.spin_votes.params.velocity_noise=0.01",
-            "links.member_votes.params.velocity_noise=0.01",
-            "links.omega_votes.params.velocity_noise=0.01",
-            "links.omega_fine_votes.params.velocity_noise=0.01",
-            "links.omega_fine_votes.weight=member")
+#: The noise declared with the one setting: every link whose votes carry it takes it, and
+#: the velocity-pairs network's rescaled omega space is masked by the previous frame's
+#: members (tests/rigid/test_declared_noise.py: the same as setting the five by hand).
+DECLARED = ("measurement.velocity_noise=0.01",)
 
 
 @pytest.mark.slow
