@@ -291,10 +291,12 @@ def member_gate(ctx):
     the body found so far vote: the records that cannot have the found motion (noise
     vectors, other bodies) lose their votes, as the paper sets their confidence to zero
     before the next transform.  With ``gate: 0`` the last field is 1 for every record
-    (no masking: the link votes as with ``weight: 1``).  Used by ``networks/rigid_motion_velocity_pairs.yaml``
-    (the rescaled omega space): with noisy velocities the pairs of a body point and a
-    noise vector lay a background that leans toward the body's axis and shifts the
-    rescaled maximum by about a degree (docs/rigid-body.md).
+    (no masking: the link votes as with ``weight: 1``).  Used by
+    ``networks/rigid_motion_velocity_pairs.yaml`` (the rescaled omega space, ``gate:
+    velocity_noise``: masking while measurement noise is declared): with noisy
+    velocities the pairs of a body point and a noise vector lay a background that leans
+    toward the body's axis and shifts the rescaled maximum by about a degree
+    (docs/rigid-body.md).
 
     Examples
     --------
