@@ -435,6 +435,12 @@ CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint 
                      ["network=../networks/rigid_motion_great_circle.yaml"]),
     "velocity_pairs": ("configs/experiment2.yaml",
                        ["network=../networks/rigid_motion_velocity_pairs.yaml"]),
+    # The noise declared once (measurement.velocity_noise): band votes on the axis, spin
+    # and members, and the masking across frames; a small stimulus, three frames.
+    "velocity_pairs_noise": ("configs/experiment2.yaml", [
+        "network=../networks/rigid_motion_velocity_pairs.yaml", "stimulus.n_points=60",
+        "stimulus.n_frames=3", "run.steps=21", "stimulus.velocity_noise=0.01",
+        "measurement.velocity_noise=0.01"]),
     # Horn-Schunck flow then the two Hough levels: 12 of the 205 steps (the slow case
     # below runs them all).
     "foe_motorcycle_hs_short": ("configs/foe_motorcycle_hs.yaml", ["run.steps=12"]),
