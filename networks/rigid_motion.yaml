@@ -26,8 +26,10 @@
 #   take the estimate of the settled readouts.  From spin on every stage is on the frame
 #   clock (frame_accumulator, frame_delay at its phase), so each space votes once a frame
 #   after what it reads settled; each phase is one step after the stage it reads.
-# Votes may carry a declared velocity noise (params.velocity_noise of spin_votes and
-# member_votes; 0, the paper's exact votes, by default): docs/rigid-body.md.
+# Votes carry the declared velocity noise (params.velocity_noise of spin_votes and
+# member_votes: the quantity velocity_noise, declared once for the data by the config's
+# measurement.velocity_noise or the npz archive's; 0, the paper's exact votes, by
+# default): docs/rigid-body.md, docs/your-data.md.
 # Variants: rigid_motion_great_circle.yaml and rigid_motion_velocity_pairs.yaml extend this
 # file with another axis relation.  Each <k> entry is one declaration expanded over x, y, z
 # (foreach); `netsim validate --expand rigid_motion` prints the expanded network.
@@ -148,7 +150,7 @@ links:
     relation: rigid_magnitude_from_velocity_differences
     readouts: [omega_star, omega_fine_star]
     delta: 0.5
-    params: {omega: [omega_star, omega_fine_star], pairs: 4, seed: 0, min_lever: 0.1}
+    params: {omega: [omega_star, omega_fine_star], pairs: 4, seed: 0, min_lever: 0.1, velocity_noise: velocity_noise}
   spin_star: {kind: readout, from: spin, refine: centroid, radius: 1}
   T<k>_votes:
     foreach: *xyz
@@ -200,7 +202,7 @@ links:
     relation: rigid_membership
     readouts: *solution
     delta: 0.5
-    params: {omega: *omega, translation: *translation, translation_fine: *translation_fine, translation_origin: centroid, magnitude: *magnitude, origin0: *origin0, tolerance: 0.02, speed_floor: 0.002}
+    params: {omega: *omega, translation: *translation, translation_fine: *translation_fine, translation_origin: centroid, magnitude: *magnitude, origin0: *origin0, tolerance: 0.02, speed_floor: 0.002, velocity_noise: velocity_noise}
   motion_hold:
     kind: rigid_estimate
     from: records
