@@ -11,4 +11,5 @@ from netsim.builder.units import (  # noqa: F401
     horn_schunck,
     rigid,
     sampling,
+    warping,
 )

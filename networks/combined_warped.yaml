@@ -1,0 +1,39 @@
+# yaml-language-server: $schema=../schemas/network.schema.json
+# combined_velocity_pairs.yaml with Horn-Schunck linearised about a slowly following copy
+# of its own flow (warping, beyond the paper; netsim/builder/units/warping.py).  The
+# bodies of docs/combined.md move 1-2 px per frame, where the first-order constraint
+# f_x u + f_y v + f_t = 0 about u = 0 fails: each gradient<k> now samples frame k + 1 at
+# x + w<k> (bilinear) and writes f_t for the whole flow, f_t^w - f_x w_u - f_y w_v, and
+# w<k> follows flow<k> at rate 0.01 per step (leaky_follow), so warping runs at the same
+# time as the relaxation.  Smaller lambda (3): with warping the data term is trusted
+# further.  The entries below replace the base's entries of the same names.
+extends: combined_velocity_pairs.yaml
+name: combined_warped
+description: The combined network (velocity pairs), Horn-Schunck linearised about a following copy of its flow (warping).
+populations:
+  gradient0: &gradient
+    kind: retinotopic
+    doc: Brightness derivatives (2.9) of frame 0 and frame 1 sampled at x + w0, f_t linearised about w0.
+    fields: [fx, fy, ft, residual]
+    unit: {function: warped_derivatives, variant: modified, sigma: 1.0}
+    sites: {frames: {function: sum}, at: {function: sum}}
+  gradient1: {<<: *gradient, doc: "The same for frames 1-2, about w1."}
+  gradient2: {<<: *gradient, doc: "The same for frames 2-3, about w2."}
+  flow0: &flow
+    kind: retinotopic
+    doc: Horn-Schunck flow (2.16)-(2.17) of frames 0-1 (px per frame), derivatives linearised about w0.
+    fields: [u, v]
+    unit: {function: horn_schunck, lambda: 3.0}
+    sites: {avg: {function: mean}, grad: {function: sum}}
+  flow1: {<<: *flow, doc: Horn-Schunck flow of frames 1-2 about w1.}
+  flow2: {<<: *flow, doc: Horn-Schunck flow of frames 2-3 about w2.}
+  w<k>:
+    foreach: {k: [0, 1, 2]}
+    kind: retinotopic
+    doc: The flow the derivatives of frame pair <k> are linearised about, a slow copy of flow<k>.
+    fields: [u, v]
+    unit: {function: leaky_follow, rate: 0.01}
+    sites: {input: {function: sum}}
+links:
+  w<k>_in: {foreach: {k: [0, 1, 2]}, kind: one_to_one, from: flow<k>, fields: [u, v], to: w<k>.input}
+  warp<k>: {foreach: {k: [0, 1, 2]}, kind: one_to_one, from: w<k>, fields: [u, v], to: gradient<k>.at}
