@@ -15,7 +15,8 @@ relaxation (2.16)-(2.17) is unchanged: it reads these derivatives at its ``grad`
 runs at the same time as the relaxation (no outer loop run to convergence first).
 
 - ``warped_derivatives``: the derivatives (2.9) of frame 0 and frame 1 sampled at
-  ``x + w`` (bilinear, :func:`netsim.builder.units.sampling.sample_at`), ``f_t``
+  ``x + w`` (cubic, :func:`netsim.builder.units.sampling.sample_at`, after the
+  presmoothing), ``f_t``
   linearised about ``w``; and ``residual``, ``|f_t^w|`` (the brightness change left
   after the warp).
 - ``leaky_follow``: ``w <- w + rate (input - w)``, a first-order low-pass of its input.
@@ -28,7 +29,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from netsim.builder.units.horn_schunck import derivatives_modified, derivatives_original
+from scipy import ndimage
+
+from netsim.builder.units.horn_schunck import CENTRAL4, derivatives_original
 from netsim.builder.units.sampling import sample_at
 from netsim.errors import NetsimError
 from netsim.registry import unit_function
@@ -36,32 +39,51 @@ from netsim.spec.schema import Scalar
 
 
 def warped_derivatives_of(f0: np.ndarray, f1: np.ndarray, wu: np.ndarray, wv: np.ndarray,
-                          variant: str = "modified", sigma: float = 1.0
+                          variant: str = "modified", sigma: float = 1.0, order: int = 3
                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """``(f_x, f_y, f_t, f_t^w)``: the derivatives (2.9) of ``f0`` and ``f1`` sampled at
-    ``x + w`` (columns ``wu``, rows ``wv``; bilinear, nearest edge value outside), with
-    ``f_t = f_t^w - f_x w_u - f_y w_v``, the constraint linearised about ``w``.
+    ``x + w`` (columns ``wu``, rows ``wv``; spline of ``order``, nearest edge value
+    outside), with ``f_t = f_t^w - f_x w_u - f_y w_v``, the constraint linearised about
+    ``w``.
+
+    ``modified``: both frames are presmoothed (Gaussian ``sigma``) *before* the second is
+    sampled, so the sampling interpolates a band-limited image; ``f_t^w = g1(x + w) -
+    g0(x)``, ``f_x, f_y`` the 4-point central differences of their mean (as
+    :func:`~netsim.builder.units.horn_schunck.derivatives_modified` with two frames).
+    Sampling the raw frame instead, bilinearly, blurs it by an amount that changes with
+    the fractional part of ``w``, a brightness change of its own: on ``camera_translate``
+    by (0.4, 0.3) px that made warped Horn-Schunck worse than plain (endpoint error
+    0.23 px against 0.026); smoothed first and cubic, 0.014 px.  ``original``: the 2 x 2
+    x 2 stencils on ``f0`` and the sampled ``f1``.
 
     Examples
     --------
     A ramp 10 x + 2 y moved 3 px to the right: the first-order constraint about 0 is
     exact for a ramp, and so is the warped one about any w (here 2.5 px):
 
-    >>> y, x = np.indices((16, 16), dtype=float)
+    >>> y, x = np.indices((32, 32), dtype=float)
     >>> f0 = 10 * x + 2 * y
     >>> f1 = 10 * (x - 3) + 2 * y
-    >>> fx, fy, ft, ftw = warped_derivatives_of(f0, f1, np.full((16, 16), 2.5),
-    ...                                         np.zeros((16, 16)))
-    >>> float(fx[8, 8]), float(fy[8, 8]), float(ftw[8, 8]), float(ft[8, 8])
-    (10.0, 2.0, -5.0, -30.0)
-    >>> float(-ft[8, 8] / fx[8, 8])   # u = 3 satisfies f_x u + f_t = 0 (v = 0)
+    >>> fx, fy, ft, ftw = warped_derivatives_of(f0, f1, np.full((32, 32), 2.5),
+    ...                                         np.zeros((32, 32)))
+    >>> [round(float(a[16, 16]), 3) for a in (fx, fy, ftw, ft)]
+    [10.0, 2.0, -5.0, -30.0]
+    >>> round(float(-ft[16, 16] / fx[16, 16]), 3)   # u = 3: f_x u + f_t = 0 (v = 0)
     3.0
     """
-    (g,), _ = sample_at(np.asarray(f1, float)[None], wu, wv, 1)
+    f0 = np.asarray(f0, float)
+    f1 = np.asarray(f1, float)
     if variant == "original":
-        fx, fy, ftw = derivatives_original(np.asarray(f0, float), g)
+        (g,), _ = sample_at(f1[None], wu, wv, order)
+        fx, fy, ftw = derivatives_original(f0, g)
     else:
-        fx, fy, ftw = derivatives_modified(np.stack([np.asarray(f0, float), g]), sigma, 1.0)
+        g0 = ndimage.gaussian_filter(f0, sigma, mode="nearest")
+        g1 = ndimage.gaussian_filter(f1, sigma, mode="nearest")
+        (g,), _ = sample_at(g1[None], wu, wv, order)
+        mid = 0.5 * (g0 + g)
+        fx = ndimage.correlate1d(mid, CENTRAL4, axis=1, mode="nearest")
+        fy = ndimage.correlate1d(mid, CENTRAL4, axis=0, mode="nearest")
+        ftw = g - g0
     return fx, fy, ftw - fx * wu - fy * wv, ftw
 
 
@@ -76,7 +98,11 @@ def warped_derivatives_of(f0: np.ndarray, f1: np.ndarray, wu: np.ndarray, wv: np
                               "original (2x2x2 first differences) or modified (Gaussian "
                               "presmoothing, 4-point central difference)."),
         "sigma": Scalar("float", default=1.0, exclusive_minimum=0.0,
-                        doc="Spatial Gaussian sigma in px (modified variant)."),
+                        doc="Spatial Gaussian sigma in px (modified variant), applied before "
+                            "the sampling."),
+        "order": Scalar("int", default=3, minimum=1, maximum=5,
+                        doc="Spline order of the sampling of frame t + dt at x + w (3: "
+                            "cubic; 1, bilinear, leaves a brightness change of its own)."),
     },
     stateless=True,
     pure=True,
@@ -86,7 +112,7 @@ def warped_derivatives(ctx):
 
     The ``frames`` site reads two frames (t, t + dt), the ``at`` site a displacement
     ``w`` in pixels (``leaky_follow`` of the flow).  Frame t + dt is sampled at
-    ``x + w`` (bilinear), the derivatives of the pair are taken as
+    ``x + w`` (cubic, after the presmoothing), the derivatives of the pair are taken as
     ``brightness_derivatives`` takes them, and ``f_t`` is written for the whole flow:
     ``f_t = f_t^w - f_x w_u - f_y w_v``, so that a Horn-Schunck population reading
     ``(fx, fy, ft)`` at its ``grad`` site relaxes to the flow that satisfies brightness
@@ -101,7 +127,7 @@ def warped_derivatives(ctx):
     >>> from netsim.builder.builder import build
     >>> from netsim.simulate.simulator import Simulator
     >>> from netsim.spec.network import network_from_data
-    >>> model = build(network_from_data({"name": "w", "retina": [8, 8], "populations": {
+    >>> model = build(network_from_data({"name": "w", "retina": [32, 32], "populations": {
     ...     "image": {"kind": "retinotopic", "fields": ["f0", "f1"]},
     ...     "w": {"kind": "retinotopic", "fields": ["u", "v"]},
     ...     "grad": {"kind": "retinotopic", "fields": ["fx", "fy", "ft", "residual"],
@@ -111,12 +137,12 @@ def warped_derivatives(ctx):
     ...                     "to": "grad.frames"},
     ...               "a": {"kind": "one_to_one", "from": "w", "fields": ["u", "v"],
     ...                     "to": "grad.at"}}}))
-    >>> y, x = np.indices((8, 8), dtype=float)
+    >>> y, x = np.indices((32, 32), dtype=float)
     >>> model.populations["image"].state[:] = [4 * x, 4 * (x - 2)]   # 2 px to the right
     >>> model.populations["w"].state[0] = 2.0                        # w = (2, 0)
     >>> sim = Simulator(model)
     >>> sim.step()
-    >>> [float(sim["grad"].field(f)[4, 4]) for f in ("fx", "ft", "residual")]
+    >>> [round(float(sim["grad"].field(f)[16, 16]), 3) for f in ("fx", "ft", "residual")]
     [4.0, -8.0, 0.0]
     """
     frames = ctx.site("frames")
@@ -128,7 +154,7 @@ def warped_derivatives(ctx):
                           key=f"populations.{ctx.pop.name}.sites")
     p = ctx.params
     fx, fy, ft, ftw = warped_derivatives_of(frames[0], frames[1], at[0], at[1],
-                                            p["variant"], p["sigma"])
+                                            p["variant"], p["sigma"], int(p["order"]))
     ctx.out[ctx.index("fx")] = fx
     ctx.out[ctx.index("fy")] = fy
     ctx.out[ctx.index("ft")] = ft
