@@ -446,6 +446,8 @@ CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint 
     "combined": ("configs/combined_one_body.yaml", [*COMBINED_SMALL, "run.steps=12"]),
     "combined_velocity_pairs": ("configs/combined_one_body.yaml", [
         *COMBINED_SMALL, "run.steps=12", "network=../networks/combined_velocity_pairs.yaml"]),
+    "combined_warped": ("configs/combined_one_body.yaml", [
+        *COMBINED_SMALL, "run.steps=20", "network=../networks/combined_warped.yaml"]),
 }
 
 
