@@ -46,11 +46,15 @@ def test_the_axis_and_the_segmentation_from_warped_flow(one_body):
     # measured: axis 11.1 deg (velocity pairs without warping: 24.6), IoU 0.76 (0.006)
     assert m["axis_deg"] <= 15.0
     assert m["iou"] >= 0.6
+    # and the feedback does it: without it the static wall's fringe wins (62.8 deg, IoU 0)
+    off = one_body["no_feedback"]
+    assert off["axis_deg"] >= 30.0 and off["iou"] <= 0.1
 
 
 ACCEPTANCE_XFAIL = ("measured (docs/combined.md, one_body, 300 steps): axis 11.1 deg, "
                     "|Omega| 10.5 %, v_T 41 % of the RMS point speed, IoU 0.76; band error "
-                    "with feedback against without: see docs/combined.md")
+                    "with feedback against without +1.5 % (target -30 %), interior +8.4 % "
+                    "(target <= +2 %)")
 
 
 @pytest.mark.slow
