@@ -130,7 +130,15 @@ def load_rigid(config: str | Path, overrides=(), *, tracks=None):
 
 def step_rigid(sim, config: str | Path, *, progress: bool = False) -> RigidRun:
     """Step a :func:`load_rigid` simulator frame by frame to the stimulus' end, keeping a
-    snapshot of each frame (:func:`run_rigid` is both)."""
+    snapshot of each frame (:func:`run_rigid` is both).
+
+    Examples
+    --------
+    >>> sim = load_rigid("configs/experiment1.yaml", ["stimulus.n_frames=3"])
+    >>> run = step_rigid(sim, "configs/experiment1.yaml")
+    >>> len(run.frames), sim.n_steps == 3 * int(sim.experiment.config["input"]["every"])
+    (3, True)
+    """
     every = int(sim.experiment.config["input"]["every"])
     n_frames = sim.stimulus.n_frames
     frames: list[Frame] = []

@@ -28,7 +28,6 @@ runs at the same time as the relaxation (no outer loop run to convergence first)
 from __future__ import annotations
 
 import numpy as np
-
 from scipy import ndimage
 
 from netsim.builder.units.horn_schunck import CENTRAL4, derivatives_original
