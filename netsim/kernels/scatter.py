@@ -58,10 +58,9 @@ class Layout:
     sample within a tile (:func:`tileable` says when that gives the same numbers);
     ``narrow``: the accumulator has fewer than 2^31 bins, so a layout with one bin per
     vote rounds in floating point and holds flat indices in int32 (vectorised, the same
-    bins: :func:`_two_pass`).  ``ranged`` (with ``tiled`` and two terms): each source of
-    a tile takes only a range of samples that holds all those whose points can fall
-    inside the axis, where the b-terms are a constant and a near-arithmetic sequence
-    (:func:`_tiled`).
+    bins: :func:`_two_pass`).  ``ranged`` (with ``tiled``): a source at a time, over
+    only the samples whose points fall inside the axis, found by bisection where every
+    point is monotone in the sample (:func:`_ranged`).
     """
 
     kinds: tuple[str, ...]
@@ -190,7 +189,7 @@ def source(lay: Layout) -> str:
             L += [f"        lor{d}[k] = lo{d}", f"        hir{d}[k] = hi{d}",
                   f"        okr{d}[k] = ok{d}"]
     if lay.tiled:
-        L += _tiled(lay, modes)
+        L += _ranged(lay, modes) if lay.ranged else _tiled(lay, modes)
         L.append("    return count")
         return "\n".join(L) + "\n"
     lohi = [d for d in range(nd) if modes[d] in ("row", "col", "point")]
@@ -423,26 +422,6 @@ def _tiled(lay: Layout, modes: list[str]) -> list[str]:
               "        if not np.isfinite(b):", "            filt = False",
               f"        bmin{j} = min(bmin{j}, b)", f"        bmax{j} = max(bmax{j}, b)",
               f"    babs{j} = max(abs(bmin{j}), abs(bmax{j}))"]
-    if lay.ranged and nt == 2:
-        # lin: b0 a constant bc, b1 within dev samples of blin0 + k db (db != 0), so
-        # a source's point a0 bc + a1 b1[k] is inside the axis only for k near where
-        # a1 b1 meets the axis's ends (p_lo, p_hi: the filter's qmin, qmax in p units).
-        L += [f"    tlo = np.empty({TILE}, np.int64)", f"    thi = np.empty({TILE}, np.int64)",
-              f"    slo = np.empty({TILE}, np.int64)", f"    shi = np.empty({TILE}, np.int64)",
-              f"    sa0 = np.empty({TILE})", f"    sa1 = np.empty({TILE})",
-              "    nk = np.zeros(k_pts + 1, np.int64)",
-              "    fk_pts = float(k_pts)",
-              f"    bc = B{d}[0, 0]", f"    blin0 = B{d}[1, 0]",
-              f"    db = (B{d}[1, k_pts - 1] - blin0) / (k_pts - 1) if k_pts > 1 else 0.0",
-              f"    lin = filt and bmin0 == bmax0 and db != 0.0 and np.isfinite(db)",
-              "    dev = 0.0",
-              "    if lin:",
-              "        for k in range(k_pts):",
-              f"            dev = max(dev, abs(B{d}[1, k] - (blin0 + k * db)))",
-              "        dev = dev / abs(db)",
-              "        lin = dev < fk_pts",
-              f"    p_lo = c0_{d} + qmin * step_{d}", f"    p_hi = c0_{d} + qmax * step_{d}",
-              "    if not (np.isfinite(p_lo) and np.isfinite(p_hi)):", "        lin = False"]
     L += [f"    for t0 in range(0, n, {TILE}):",
           f"        t1 = min(n, t0 + {TILE})",
           "        m = 0",
@@ -452,7 +431,7 @@ def _tiled(lay: Layout, modes: list[str]) -> list[str]:
     lo = " + ".join(f"(a{j} * bmin{j} if a{j} >= 0.0 else a{j} * bmax{j})" for j in range(nt))
     hi = " + ".join(f"(a{j} * bmax{j} if a{j} >= 0.0 else a{j} * bmin{j})" for j in range(nt))
     mag = " + ".join(f"abs(a{j}) * babs{j}" for j in range(nt))
-    L += [f"{ind}e = 0.0", f"{ind}if filt:",
+    L += [f"{ind}if filt:",
           f"{ind}    e = 1e-12 * ({mag})",
           f"{ind}    lo = ({lo}) - e",
           f"{ind}    hi = ({hi}) + e"]
@@ -462,73 +441,131 @@ def _tiled(lay: Layout, modes: list[str]) -> list[str]:
         L += [f"{ind}    lo = lo / step_{d}", f"{ind}    hi = hi / step_{d}"]
     L += [f"{ind}    if not (hi >= qmin and lo <= qmax):",
           f"{ind}        continue"]
-    ranged = lay.ranged and nt == 2
-    if ranged:  # the samples that can put the point inside the axis (docstring)
-        i2, i3 = ind + "    ", ind + "        "
-        L += [f"{ind}klo = 0", f"{ind}khi = k_pts",
-              f"{ind}if lin:",
-              f"{i2}a0c = a0 * bc",
-              f"{i2}if a1 != 0.0:",
-              f"{i3}tq1 = (p_lo - e - a0c) / a1",
-              f"{i3}tq2 = (p_hi + e - a0c) / a1",
-              f"{i3}tl = min(tq1, tq2)", f"{i3}th = max(tq1, tq2)",
-              f"{i3}kmar = 2.0 + dev + 1e-12 * (abs(tl) + abs(th) + abs(blin0)) / abs(db)",
-              f"{i3}k1 = (tl - blin0) / db", f"{i3}k2 = (th - blin0) / db",
-              f"{i3}kl = min(k1, k2) - kmar", f"{i3}kh = max(k1, k2) + kmar",
-              f"{i3}if kl > 0.0:", f"{i3}    klo = int(min(kl, fk_pts))",
-              f"{i3}if kh < fk_pts:", f"{i3}    khi = int(max(kh, 0.0)) + 1",
-              f"{ind}if khi <= klo:", f"{ind}    continue",
-              f"{ind}tlo[m] = klo", f"{ind}thi[m] = khi"]
     L += [f"{ind}ta{j}[m] = a{j}" for j in range(nt)]
     L += [f"{ind}m += 1",
-          "        if m == 0:", "            continue"]
-    if ranged:
-        # The tile's sources in order of their first sample (a counting sort); for each
-        # k those from the first not yet finished to the last started are computed
-        # (a superset of the sources whose range holds k: the bounds test stays).
-        L += ["        nk[:] = 0",
-              "        for i in range(m):", "            nk[tlo[i] + 1] += 1",
-              "        for k in range(k_pts):", "            nk[k + 1] += nk[k]",
-              "        for i in range(m):",
-              "            r = nk[tlo[i]]", "            nk[tlo[i]] += 1",
-              *[f"            sa{j}[r] = ta{j}[i]" for j in range(nt)],
-              "            slo[r] = tlo[i]", "            shi[r] = thi[i]",
-              "        s0 = 0", "        s1 = 0",
-              "        for k in range(slo[0], k_pts):",
-              f"{ind}while s1 < m and slo[s1] <= k:", f"{ind}    s1 += 1",
-              f"{ind}while s0 < s1 and shi[s0] <= k:", f"{ind}    s0 += 1",
-              f"{ind}if s0 == s1:",
-              f"{ind}    if s1 == m:", f"{ind}        break",
-              f"{ind}    continue"]
-        src, first, last = "va", "0", "s1 - s0"
-    else:
-        L += ["        for k in range(k_pts):"]
-        src, first, last = "ta", "0", "m"
+          "        if m == 0:", "            continue",
+          "        for k in range(k_pts):"]
     for e in fixed:
         L += [f"{ind}{e} = r{e}[k]", f"{ind}if {e} < 0:", f"{ind}    continue"]
     L.append(f"{ind}fbase = float({' + '.join(fixed) if fixed else '0'})")
     L += [f"{ind}b{d}_{j} = B{d}[{j}, k]" for j in range(nt)]
-    if ranged:  # views: indexed from 0, the loop is vectorised (not so with sa[s0 + i])
-        L += [f"{ind}va{j} = sa{j}[s0:s1]" for j in range(nt)]
-    L.append(f"{ind}for i in range({first}, {last}):")
+    L.append(f"{ind}for i in range(m):")
     ind2 = ind + "    "
     p = f"p{d}"
-    L.append(f"{ind2}{p} = " + " + ".join(f"{src}{j}[i] * b{d}_{j}" for j in range(nt)))
+    L.append(f"{ind2}{p} = " + " + ".join(f"ta{j}[i] * b{d}_{j}" for j in range(nt)))
     L += _rounded(lay, d, p, ind2)
     L += [f"{ind2}ok = (u >= 0.0) & (u < fbins_{d})",
-          f"{ind2}fl[i - {first}] = np.int32(fbase + u * fcs_{d}) if ok else np.int32(-1)",
-          f"{ind}for j in range({last} - {first}):",
+          f"{ind2}fl[i] = np.int32(fbase + u * fcs_{d}) if ok else np.int32(-1)",
+          f"{ind}for j in range(m):",
           f"{ind2}flat = fl[j]",
           f"{ind2}if flat >= 0:",
           f"{ind2}    cnt[flat] += 1",
           f"{ind2}    count += 1",
-          f"{ind}pending += {last} - {first}",
+          f"{ind}pending += m",
           f"{ind}if pending > {2 ** 31 - 1 - TILE}:",
           f"{ind2}pending = 0",
           f"{ind2}for j in range(acc.size):",
           f"{ind2}    if cnt[j]:",
           f"{ind2}        acc[j] += cnt[j]",
           f"{ind2}        cnt[j] = 0",
+          "    for j in range(acc.size):",
+          "        if cnt[j]:",
+          "            acc[j] += cnt[j]"]
+    return L
+
+
+def _ranged(lay: Layout, modes: list[str]) -> list[str]:
+    """The loops of a tiled layout (:func:`tileable`) a source at a time over its
+    samples ``k`` in ``[lo, hi)``: those whose points fall inside the ``OUTER`` axis.
+
+    When every b-term is finite and constant, non-decreasing or non-increasing in k, and
+    the non-constant terms of a source (``a_j b_j``, the direction of ``b_j`` times the
+    sign of ``a_j``) all move one way, the point ``sum_j a_j b_j`` and the bin index
+    :func:`_rounded` makes of it are monotone in k: rounded products, sums, the shift,
+    the division by a positive step and the rounding to a whole number are each monotone
+    (no NaN can arise while ``sum_j |a_j| max_k |b_j|`` is finite, which is checked).  So
+    the samples inside the axis are one run, found by bisection with the very expression
+    the votes use, and the samples outside it are never computed: the same votes as the
+    one-pass loop (``tests/kernels/test_scatter_tiled.py``).  A source with a non-finite
+    a-term (its points all non-finite) votes nowhere; otherwise, and when the b-terms do
+    not qualify, every sample is taken.  The finer (|Omega|, v_Tk) spaces' lines (b-terms
+    1 and the bin centres) mostly cross their window in a short run.  The votes are
+    counted in int32 bins as in :func:`_tiled`."""
+    d = lay.kinds.index(OUTER)
+    nt = lay.terms[d]
+    rows = [e for e in range(len(modes)) if modes[e] == "rowflat"]
+    L = ["    fl = np.empty(k_pts, np.int32)",
+         "    cnt = np.zeros(acc.size, np.int32)",
+         "    pending = 0",
+         f"    fi0_{d} = float(i0_{d})", f"    fbins_{d} = float(bins_{d})",
+         f"    fcs_{d} = float(cs_{d})",
+         f"    mono = step_{d} > 0.0 and k_pts > 0"]
+    for e in rows:
+        L.append(f"    rg{e} = rf{e}.astype(np.float64)")
+    for j in range(nt):
+        # dir: 0 constant, 1 non-decreasing, -1 non-increasing, 2 neither
+        L += [f"    dir{j} = 0", f"    babs{j} = 0.0",
+              "    for k in range(k_pts):", f"        b = B{d}[{j}, k]",
+              "        if not np.isfinite(b):", "            mono = False",
+              f"        babs{j} = max(babs{j}, abs(b))",
+              "        if k > 0:", f"            bp = B{d}[{j}, k - 1]",
+              f"            if b > bp:", f"                dir{j} = 1 if dir{j} in (0, 1) else 2",
+              f"            elif b < bp:", f"                dir{j} = -1 if dir{j} in (0, -1) else 2"]
+    L += ["    for i in range(n):"]
+    ind = "        "
+    L += [f"{ind}a{j} = A{d}[{j}, i]" for j in range(nt)]
+    L += [f"{ind}lo = 0", f"{ind}hi = k_pts", f"{ind}if mono:"]
+    i2 = ind + "    "
+    L.append(f"{i2}if not (" + " and ".join(f"np.isfinite(a{j})" for j in range(nt)) + "):")
+    L.append(f"{i2}    continue")
+    L.append(f"{i2}s = 0")
+    for j in range(nt):
+        L += [f"{i2}dj = 0 if a{j} == 0.0 else (dir{j} if dir{j} == 2 or a{j} > 0.0 else -dir{j})",
+              f"{i2}if dj != 0:", f"{i2}    s = dj if s in (0, dj) else 2"]
+    mag = " + ".join(f"abs(a{j}) * babs{j}" for j in range(nt))
+    L += [f"{i2}if s != 2 and ({mag}) < np.inf:"]
+    i3 = i2 + "    "
+
+    def u_at(kk: str, ind_: str) -> list[str]:
+        out = [f"{ind_}p = " + " + ".join(f"a{j} * B{d}[{j}, {kk}]" for j in range(nt))]
+        return out + _rounded(lay, d, "p", ind_)
+
+    def first(cond: str, start: str, name: str) -> list[str]:
+        """``name`` = the first k in [start, k_pts) where ``cond`` (false, then true) holds."""
+        i4 = i3 + "    "
+        return [f"{i3}{name} = {start}", f"{i3}top = k_pts", f"{i3}while {name} < top:",
+                f"{i4}mid = ({name} + top) >> 1", *u_at("mid", i4),
+                f"{i4}if {cond}:", f"{i4}    top = mid", f"{i4}else:",
+                f"{i4}    {name} = mid + 1"]
+
+    L += [f"{i3}if s == 0:", *u_at("0", i3 + "    "),
+          f"{i3}    if not ((u >= 0.0) & (u < fbins_{d})):", f"{i3}        continue",
+          f"{i3}elif s == 1:",
+          *["    " + x for x in first("u >= 0.0", "0", "lo")],
+          *["    " + x for x in first(f"not (u < fbins_{d})", "lo", "hi")],
+          f"{i3}else:",
+          *["    " + x for x in first(f"u < fbins_{d}", "0", "lo")],
+          *["    " + x for x in first("not (u >= 0.0)", "lo", "hi")]]
+    L += [f"{ind}if hi <= lo:", f"{ind}    continue",
+          f"{ind}for k in range(lo, hi):"]
+    base = " + ".join(["0.0", *(f"g{e}" for e in rows)])
+    ok = ["(u >= 0.0)", f"(u < fbins_{d})", *(f"(g{e} >= 0.0)" for e in rows)]
+    L += [f"{i2}g{e} = rg{e}[k]" for e in rows]
+    L += u_at("k", i2)
+    L += [f"{i2}fl[k - lo] = np.int32({base} + u * fcs_{d}) if {' & '.join(ok)} "
+          "else np.int32(-1)",
+          f"{ind}for j in range(hi - lo):",
+          f"{i2}flat = fl[j]",
+          f"{i2}if flat >= 0:",
+          f"{i2}    cnt[flat] += 1",
+          f"{i2}    count += 1",
+          f"{ind}pending += hi - lo",
+          f"{ind}if pending > 2147483647 - k_pts:",
+          f"{i2}pending = 0",
+          f"{i2}for j in range(acc.size):",
+          f"{i2}    if cnt[j]:",
+          f"{i2}        acc[j] += cnt[j]",
+          f"{i2}        cnt[j] = 0",
           "    for j in range(acc.size):",
           "        if cnt[j]:",
           "            acc[j] += cnt[j]"]

@@ -60,17 +60,11 @@ def _compare(n, k, terms, shift, scale, outer_first, half_away, spread, seed, sp
     b = np.stack([np.linspace(-1.0, 1.0, k) if j % 2 else rng.normal(size=k)
                   for j in range(terms)])
     b[0] = np.round(b[0] * 4) / 4  # ties
-    if monotone:  # b0 a constant, b1 an arithmetic sequence (the ranged kernel's case):
-        # the rigid lines' (1, bin centres) exactly (1), rising or falling by steps with
-        # plateaus (2, -2: far from arithmetic), or a sequence with small jitter (3)
-        b[0] = 1.0 if monotone == 1 else 0.7
-        if terms > 1:
-            lin = np.linspace(-1.0, 1.0, k) * rng.uniform(0.01, 10.0) + rng.normal()
-            if monotone in (2, -2):
-                lin = np.sort(np.round(b[1] * 8) / 8)[::monotone // 2]
-            elif monotone == 3:
-                lin = lin + rng.normal(0.0, 1e-3, k)
-            b[1] = lin
+    if monotone:  # every point monotone in k (the ranged kernel bisects): the rigid lines
+        # (b = 1 and the bin centres), a sorted term, a term falling, plateaus (ties)
+        b[0] = 1.0 if monotone == 1 else np.sort(b[0])[::monotone // abs(monotone)]
+        for j in range(1, terms):
+            b[j] = np.sort(np.round(b[j] * 8) / 8)[::1 if j % 2 else -1]
     for s in specials:
         a[int(rng.integers(terms)), int(rng.integers(n))] = s
     if b_special is not None:
@@ -89,7 +83,7 @@ def _compare(n, k, terms, shift, scale, outer_first, half_away, spread, seed, sp
 cases = dict(n=st.sampled_from([1, 3, 1023, 1025, 2500]), k=st.integers(1, 40),
              spread=st.floats(0.01, 100.0), seed=st.integers(0, 2**31),
              specials=st.lists(values, max_size=6), b_special=st.one_of(st.none(), values),
-             monotone=st.sampled_from([0, 1, 2, -2, 3]))
+             monotone=st.sampled_from([0, 1, 2, -2]))
 
 
 @settings(max_examples=60, deadline=None, derandomize=True)
