@@ -697,7 +697,7 @@ PARALLEL_PER_BIN = 8
 #: over only the samples inside the computed axis, found by bisection where the points are
 #: monotone in the sample (:func:`netsim.kernels.scatter._ranged`): the same votes, the
 #: samples outside never computed.  False: tile by tile over every sample.
-RANGED = False
+RANGED = True
 _POOL: list = []
 
 
