@@ -58,9 +58,7 @@ class Layout:
     sample within a tile (:func:`tileable` says when that gives the same numbers);
     ``narrow``: the accumulator has fewer than 2^31 bins, so a layout with one bin per
     vote rounds in floating point and holds flat indices in int32 (vectorised, the same
-    bins: :func:`_two_pass`).  ``ranged`` (with ``tiled``): a source at a time, over
-    only the samples whose points fall inside the axis, found by bisection where every
-    point is monotone in the sample (:func:`_ranged`).
+    bins: :func:`_two_pass`).
     """
 
     kinds: tuple[str, ...]
@@ -75,7 +73,6 @@ class Layout:
     check_finite: bool
     tiled: bool = False
     narrow: bool = False
-    ranged: bool = False
 
 
 def _quantise(d: int, lay: Layout, p: str, ind: str, i: str, k: str) -> list[str]:
@@ -189,7 +186,7 @@ def source(lay: Layout) -> str:
             L += [f"        lor{d}[k] = lo{d}", f"        hir{d}[k] = hi{d}",
                   f"        okr{d}[k] = ok{d}"]
     if lay.tiled:
-        L += _ranged(lay, modes) if lay.ranged else _tiled(lay, modes)
+        L += _tiled(lay, modes)
         L.append("    return count")
         return "\n".join(L) + "\n"
     lohi = [d for d in range(nd) if modes[d] in ("row", "col", "point")]
@@ -468,104 +465,6 @@ def _tiled(lay: Layout, modes: list[str]) -> list[str]:
           f"{ind2}    if cnt[j]:",
           f"{ind2}        acc[j] += cnt[j]",
           f"{ind2}        cnt[j] = 0",
-          "    for j in range(acc.size):",
-          "        if cnt[j]:",
-          "            acc[j] += cnt[j]"]
-    return L
-
-
-def _ranged(lay: Layout, modes: list[str]) -> list[str]:
-    """The loops of a tiled layout (:func:`tileable`) a source at a time over its
-    samples ``k`` in ``[lo, hi)``: those whose points fall inside the ``OUTER`` axis.
-
-    When every b-term is finite and constant, non-decreasing or non-increasing in k, and
-    the non-constant terms of a source (``a_j b_j``, the direction of ``b_j`` times the
-    sign of ``a_j``) all move one way, the point ``sum_j a_j b_j`` and the bin index
-    :func:`_rounded` makes of it are monotone in k: rounded products, sums, the shift,
-    the division by a positive step and the rounding to a whole number are each monotone
-    (no NaN can arise while ``sum_j |a_j| max_k |b_j|`` is finite, which is checked).  So
-    the samples inside the axis are one run, found by bisection with the very expression
-    the votes use, and the samples outside it are never computed: the same votes as the
-    one-pass loop (``tests/kernels/test_scatter_tiled.py``).  A source with a non-finite
-    a-term (its points all non-finite) votes nowhere; otherwise, and when the b-terms do
-    not qualify, every sample is taken.  The finer (|Omega|, v_Tk) spaces' lines (b-terms
-    1 and the bin centres) mostly cross their window in a short run.  The votes are
-    counted in int32 bins as in :func:`_tiled`."""
-    d = lay.kinds.index(OUTER)
-    nt = lay.terms[d]
-    rows = [e for e in range(len(modes)) if modes[e] == "rowflat"]
-    L = ["    fl = np.empty(k_pts, np.int32)",
-         "    cnt = np.zeros(acc.size, np.int32)",
-         "    pending = 0",
-         f"    fi0_{d} = float(i0_{d})", f"    fbins_{d} = float(bins_{d})",
-         f"    fcs_{d} = float(cs_{d})",
-         f"    mono = step_{d} > 0.0 and k_pts > 0"]
-    for e in rows:
-        L.append(f"    rg{e} = rf{e}.astype(np.float64)")
-    for j in range(nt):
-        # dir: 0 constant, 1 non-decreasing, -1 non-increasing, 2 neither
-        L += [f"    dir{j} = 0", f"    babs{j} = 0.0",
-              "    for k in range(k_pts):", f"        b = B{d}[{j}, k]",
-              "        if not np.isfinite(b):", "            mono = False",
-              f"        babs{j} = max(babs{j}, abs(b))",
-              "        if k > 0:", f"            bp = B{d}[{j}, k - 1]",
-              f"            if b > bp:", f"                dir{j} = 1 if dir{j} in (0, 1) else 2",
-              f"            elif b < bp:", f"                dir{j} = -1 if dir{j} in (0, -1) else 2"]
-    L += ["    for i in range(n):"]
-    ind = "        "
-    L += [f"{ind}a{j} = A{d}[{j}, i]" for j in range(nt)]
-    L += [f"{ind}lo = 0", f"{ind}hi = k_pts", f"{ind}if mono:"]
-    i2 = ind + "    "
-    L.append(f"{i2}if not (" + " and ".join(f"np.isfinite(a{j})" for j in range(nt)) + "):")
-    L.append(f"{i2}    continue")
-    L.append(f"{i2}s = 0")
-    for j in range(nt):
-        L += [f"{i2}dj = 0 if a{j} == 0.0 else (dir{j} if dir{j} == 2 or a{j} > 0.0 else -dir{j})",
-              f"{i2}if dj != 0:", f"{i2}    s = dj if s in (0, dj) else 2"]
-    mag = " + ".join(f"abs(a{j}) * babs{j}" for j in range(nt))
-    L += [f"{i2}if s != 2 and ({mag}) < np.inf:"]
-    i3 = i2 + "    "
-
-    def u_at(kk: str, ind_: str) -> list[str]:
-        out = [f"{ind_}p = " + " + ".join(f"a{j} * B{d}[{j}, {kk}]" for j in range(nt))]
-        return out + _rounded(lay, d, "p", ind_)
-
-    def first(cond: str, start: str, name: str) -> list[str]:
-        """``name`` = the first k in [start, k_pts) where ``cond`` (false, then true) holds."""
-        i4 = i3 + "    "
-        return [f"{i3}{name} = {start}", f"{i3}top = k_pts", f"{i3}while {name} < top:",
-                f"{i4}mid = ({name} + top) >> 1", *u_at("mid", i4),
-                f"{i4}if {cond}:", f"{i4}    top = mid", f"{i4}else:",
-                f"{i4}    {name} = mid + 1"]
-
-    L += [f"{i3}if s == 0:", *u_at("0", i3 + "    "),
-          f"{i3}    if not ((u >= 0.0) & (u < fbins_{d})):", f"{i3}        continue",
-          f"{i3}elif s == 1:",
-          *["    " + x for x in first("u >= 0.0", "0", "lo")],
-          *["    " + x for x in first(f"not (u < fbins_{d})", "lo", "hi")],
-          f"{i3}else:",
-          *["    " + x for x in first(f"u < fbins_{d}", "0", "lo")],
-          *["    " + x for x in first("not (u >= 0.0)", "lo", "hi")]]
-    L += [f"{ind}if hi <= lo:", f"{ind}    continue",
-          f"{ind}for k in range(lo, hi):"]
-    base = " + ".join(["0.0", *(f"g{e}" for e in rows)])
-    ok = ["(u >= 0.0)", f"(u < fbins_{d})", *(f"(g{e} >= 0.0)" for e in rows)]
-    L += [f"{i2}g{e} = rg{e}[k]" for e in rows]
-    L += u_at("k", i2)
-    L += [f"{i2}fl[k - lo] = np.int32({base} + u * fcs_{d}) if {' & '.join(ok)} "
-          "else np.int32(-1)",
-          f"{ind}for j in range(hi - lo):",
-          f"{i2}flat = fl[j]",
-          f"{i2}if flat >= 0:",
-          f"{i2}    cnt[flat] += 1",
-          f"{i2}    count += 1",
-          f"{ind}pending += hi - lo",
-          f"{ind}if pending > 2147483647 - k_pts:",
-          f"{i2}pending = 0",
-          f"{i2}for j in range(acc.size):",
-          f"{i2}    if cnt[j]:",
-          f"{i2}        acc[j] += cnt[j]",
-          f"{i2}        cnt[j] = 0",
           "    for j in range(acc.size):",
           "        if cnt[j]:",
           "            acc[j] += cnt[j]"]

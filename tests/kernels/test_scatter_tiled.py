@@ -22,12 +22,11 @@ scatter = pytest.importorskip("netsim.kernels.scatter")  # needs numba
 
 
 def _layout(tiled: bool, narrow: bool, terms: int, shift: bool, scale: bool,
-            outer_first: bool, half_away: bool, check_finite: bool, ranged: bool = False):
+            outer_first: bool, half_away: bool, check_finite: bool):
     kinds = (scatter.OUTER, scatter.ROW) if outer_first else (scatter.ROW, scatter.OUTER)
     tv = (terms, 0) if outer_first else (0, terms)
     return scatter.Layout(kinds, tv, (False, False), (False, False), (shift, shift),
-                          (scale, scale), False, True, half_away, check_finite, tiled, narrow,
-                          ranged)
+                          (scale, scale), False, True, half_away, check_finite, tiled, narrow)
 
 
 def _run(lay, n, k, row_pts, a, b, c0, step, i0, bins, outer_first):
@@ -47,7 +46,7 @@ values = st.sampled_from([0.0, -0.0, 0.5, -0.5, 1.5, 2.5, 1e-300, 1e300, np.nan,
 
 
 def _compare(n, k, terms, shift, scale, outer_first, half_away, spread, seed, specials,
-             b_special, monotone=0):
+             b_special):
     rng = np.random.default_rng(seed)
     bins = np.array([int(rng.integers(1, 30)), int(rng.integers(1, 30))], np.int64)
     step = np.array([rng.uniform(0.1, 2.0) if scale else 1.0 for _ in range(2)])
@@ -60,11 +59,6 @@ def _compare(n, k, terms, shift, scale, outer_first, half_away, spread, seed, sp
     b = np.stack([np.linspace(-1.0, 1.0, k) if j % 2 else rng.normal(size=k)
                   for j in range(terms)])
     b[0] = np.round(b[0] * 4) / 4  # ties
-    if monotone:  # every point monotone in k (the ranged kernel bisects): the rigid lines
-        # (b = 1 and the bin centres), a sorted term, a term falling, plateaus (ties)
-        b[0] = 1.0 if monotone == 1 else np.sort(b[0])[::monotone // abs(monotone)]
-        for j in range(1, terms):
-            b[j] = np.sort(np.round(b[j] * 8) / 8)[::1 if j % 2 else -1]
     for s in specials:
         a[int(rng.integers(terms)), int(rng.integers(n))] = s
     if b_special is not None:
@@ -73,28 +67,25 @@ def _compare(n, k, terms, shift, scale, outer_first, half_away, spread, seed, sp
     args = (n, k, row_pts, a, b, c0, step, i0, bins, outer_first)
     flags = (terms, shift, scale, outer_first, half_away, True)
     ref, count = _run(_layout(False, False, *flags), *args)
-    for tiled, narrow, ranged in ((False, True, False), (True, True, False),
-                                  (True, True, True)):
-        got, got_count = _run(_layout(tiled, narrow, *flags, ranged), *args)
-        assert got_count == count, (tiled, narrow, ranged)
-        assert got.tobytes() == ref.tobytes(), (tiled, narrow, ranged)
+    for tiled, narrow in ((False, True), (True, True)):
+        got, got_count = _run(_layout(tiled, narrow, *flags), *args)
+        assert got_count == count, (tiled, narrow)
+        assert got.tobytes() == ref.tobytes(), (tiled, narrow)
 
 
 cases = dict(n=st.sampled_from([1, 3, 1023, 1025, 2500]), k=st.integers(1, 40),
              spread=st.floats(0.01, 100.0), seed=st.integers(0, 2**31),
-             specials=st.lists(values, max_size=6), b_special=st.one_of(st.none(), values),
-             monotone=st.sampled_from([0, 1, 2, -2]))
+             specials=st.lists(values, max_size=6), b_special=st.one_of(st.none(), values))
 
 
 @settings(max_examples=60, deadline=None, derandomize=True)
 @given(outer_first=st.booleans(), **cases)
 def test_tiled_and_narrow_kernels_equal_the_one_pass_kernel(outer_first, n, k, spread,
-                                                            seed, specials, b_special,
-                                                            monotone):
+                                                            seed, specials, b_special):
     """The layouts of the benchmarks (two terms, a step; the rigid network's lines with
     the computed axis last, the line transform's first and shifted)."""
     _compare(n, k, 2, outer_first, True, outer_first, True, spread, seed, specials,
-             b_special, monotone)
+             b_special)
 
 
 @pytest.mark.slow
@@ -103,10 +94,10 @@ def test_tiled_and_narrow_kernels_equal_the_one_pass_kernel(outer_first, n, k, s
        outer_first=st.booleans(), half_away=st.booleans(), **cases)
 def test_tiled_and_narrow_kernels_equal_the_one_pass_kernel_every_layout(
         terms, shift, scale, outer_first, half_away, n, k, spread, seed, specials,
-        b_special, monotone):
+        b_special):
     """Every layout flag (each combination compiles three kernels: slow the first time)."""
     _compare(n, k, terms, shift, scale, outer_first, half_away, spread, seed, specials,
-             b_special, monotone)
+             b_special)
 
 
 def test_a_tile_leaves_out_only_sources_that_cannot_vote():

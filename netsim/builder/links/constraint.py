@@ -692,12 +692,6 @@ PARALLEL_MIN = 100_000
 #: times (the 2,000-pixel line transform of bench/hough.py, 1.4 votes a bin, was 1.25x
 #: slower on two threads than on one on a quiet machine).
 PARALLEL_PER_BIN = 8
-
-#: A tiled layout (:func:`netsim.kernels.scatter.tileable`) is taken a source at a time
-#: over only the samples inside the computed axis, found by bisection where the points are
-#: monotone in the sample (:func:`netsim.kernels.scatter._ranged`): the same votes, the
-#: samples outside never computed.  False: tile by tile over every sample.
-RANGED = True
 _POOL: list = []
 
 
@@ -904,8 +898,7 @@ class _Scatter:
                             tuple(bool(c != 0.0) for c in self.c0),
                             tuple(bool(st != 1.0) for st in self.step), weighted, distinct,
                             fam.rounding == "half_away", not votes.finite,
-                            self._tiled(kinds, widen, weighted, distinct), self.size < 2 ** 31,
-                            RANGED)
+                            self._tiled(kinds, widen, weighted, distinct), self.size < 2 ** 31)
         acc = totals.get(order)
         direct = acc is None or (self.integral[order] and not weighted)
         if acc is None:
