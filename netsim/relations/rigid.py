@@ -46,6 +46,7 @@ from netsim.rigid.filtering import consistent, velocity_spread
 from netsim.rigid.motion import rigid_velocity, screw_axis
 from netsim.rigid.rotation import fold_hemisphere, pair_axes, plane_to_omega
 from netsim.rigid.translation import resolve_sign
+from netsim.rigid.vec import cross3
 from netsim.spec.schema import List, Scalar
 
 __all__ = [
@@ -296,7 +297,7 @@ def slope_weights(omega: np.ndarray, rho: np.ndarray) -> np.ndarray:
     >>> slope_weights(np.array([0.0, 0.0, 1.0]), np.array([[1.0, 0, 0], [-1.0, 0, 0]]))
     array([0., 1., 0.])
     """
-    return np.var(np.cross(np.asarray(omega, float), np.asarray(rho, float)), axis=0)
+    return np.var(cross3(np.asarray(omega, float), np.asarray(rho, float)), axis=0)
 
 
 def estimate_from_readouts(readouts: Mapping[str, ReadoutValue], omega: Sequence[str],
@@ -1002,14 +1003,16 @@ def _estimate(src: Sources, params: dict
     if _ESTIMATES and _ESTIMATES[0][0] == key and _ESTIMATES[0][1] is whole \
             and _ESTIMATES[0][2] is src.readouts:
         return _ESTIMATES[0][3]
-    rho = _records(whole)[0] - np.asarray(params["origin0"], float)
+    # rho from the three position columns alone (the velocities are not needed here):
+    # the same stack and difference as _records(whole)[0] - origin0.
+    rho = np.stack(whole.values[0:3], axis=-1) - np.asarray(params["origin0"], float)
     centroid = params.get("translation_origin", "fixed") == "centroid"
     origin = records_centroid(src) if centroid else None
     est = estimate_from_readouts(src.readouts, params["omega"], params["translation"],
                                  params["translation_fine"], rho=rho,
                                  magnitude=params.get("magnitude", ()), origin=origin,
                                  origin0=params["origin0"])
-    t_all = _records(whole)[2]
+    t_all = whole.values[6]
     time = float(np.max(t_all)) if t_all.size else None  # the frame's time: of all records
     result = (est, whole, rho, time)
     _ESTIMATES[:] = [(key, whole, src.readouts, result)]

@@ -28,6 +28,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from netsim.rigid.vec import cross3, norm3
+
 __all__ = [
     "DEFAULT_TOLERANCE",
     "consistent",
@@ -51,8 +53,8 @@ def rigid_residuals(
     """
     x = np.asarray(x, dtype=np.float64)
     v = np.asarray(v, dtype=np.float64)
-    predicted = np.asarray(v_b, float) + np.cross(np.asarray(Omega, float), x - np.asarray(x_b))
-    return np.linalg.norm(v - predicted, axis=-1)
+    predicted = np.asarray(v_b, float) + cross3(np.asarray(Omega, float), x - np.asarray(x_b))
+    return norm3(v - predicted)
 
 
 def consistent(
@@ -94,8 +96,8 @@ def consistent(
     """
     x = np.asarray(x, dtype=np.float64)
     v = np.asarray(v, dtype=np.float64)
-    predicted = np.asarray(v_b, float) + np.cross(np.asarray(Omega, float), x - np.asarray(x_b))
-    residual = np.linalg.norm(v - predicted, axis=-1)
+    predicted = np.asarray(v_b, float) + cross3(np.asarray(Omega, float), x - np.asarray(x_b))
+    residual = norm3(v - predicted)  # np.linalg.norm(..., axis=-1), the same bits
     valid = np.ones(residual.shape, bool) if confidence is None else np.asarray(confidence) > 0
     if scale is None:
         scale = velocity_spread(predicted[valid])

@@ -25,6 +25,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
+from netsim.rigid.vec import cross3
+
 __all__ = [
     "Poses",
     "ScrewAxis",
@@ -66,7 +68,7 @@ def rigid_velocity(x: ArrayLike, x_b: ArrayLike, v_b: ArrayLike, Omega: ArrayLik
     """
     x, x_b, v_b, Omega = (_vec(a, n) for a, n in ((x, "x"), (x_b, "x_b"), (v_b, "v_b"),
                                                    (Omega, "Omega")))
-    return v_b + np.cross(Omega, x - x_b)
+    return v_b + cross3(Omega, x - x_b)  # np.cross, the same bits
 
 
 def rigid_acceleration(

@@ -52,6 +52,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
+from netsim.rigid.vec import cross3, norm3
+
 __all__ = [
     "accelerations",
     "axial_mean",
@@ -122,9 +124,9 @@ def pair_axes(a1: ArrayLike, a2: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     (array([0., 0., 1.]), 0.707107)
     """
     a1, a2 = _as3(a1, "a1"), _as3(a2, "a2")
-    cross = np.cross(a1, a2)
-    norm = np.linalg.norm(cross, axis=-1)
-    lengths = np.linalg.norm(a1, axis=-1) * np.linalg.norm(a2, axis=-1)
+    cross = cross3(a1, a2)  # np.cross and np.linalg.norm, the same bits, faster
+    norm = norm3(cross)
+    lengths = norm3(a1) * norm3(a2)
     good = norm > 0
     with np.errstate(invalid="ignore", divide="ignore"):
         omega = np.where(good[..., None], cross / norm[..., None], 0.0)

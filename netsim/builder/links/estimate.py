@@ -38,6 +38,7 @@ import numpy as np
 from netsim.builder.links.base import IncomingLink, LinkFamily
 from netsim.errors import closest
 from netsim.registry import link_kind
+from netsim.rigid.vec import cross3
 from netsim.spec.schema import List, Scalar
 
 #: What a ``rigid_estimate`` family delivers, in this order.  ``found``: 0 nothing, 1 the
@@ -394,7 +395,7 @@ def reconcile(omega: np.ndarray, rho: np.ndarray, magnitudes: np.ndarray, v_T: n
     >>> round(m, 4), np.round(v, 4).tolist()
     (0.1013, [0.0101, 0.0135, 0.0])
     """
-    s = -np.cross(np.asarray(omega, float), np.asarray(rho, float))
+    s = -cross3(np.asarray(omega, float), np.asarray(rho, float))  # np.cross's bits
     mean, var = s.mean(axis=0), s.var(axis=0)
     weights = var / (mean ** 2 + np.asarray(aspect, float) ** 2)
     mags = np.asarray(magnitudes, float)

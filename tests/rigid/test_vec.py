@@ -1,0 +1,46 @@
+"""cross3 and norm3 give np.cross and np.linalg.norm(axis=-1) bit for bit (netsim/rigid/vec.py).
+
+Random 3-vectors at every scale (underflow and overflow of the products), with NaN,
+infinities and signed zeros, broadcast as the rigid code calls them: one vector against
+many, many against many, and stacked leading axes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from netsim.rigid.vec import cross3, norm3
+
+special = st.sampled_from([0.0, -0.0, np.nan, np.inf, -np.inf, 1e-310, 1e300])
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**31), n=st.integers(1, 300),
+       scale=st.sampled_from([1e-200, 1e-3, 1.0, 1e3, 1e160]),
+       specials=st.lists(special, max_size=8))
+def test_cross3_and_norm3_equal_numpy_bit_for_bit(seed, n, scale, specials):
+    rng = np.random.default_rng(seed)
+    a = rng.normal(size=(n, 3)) * scale
+    b = rng.normal(size=(n, 3)) * rng.choice([scale, 1.0])
+    for s in specials:
+        (a if rng.random() < 0.5 else b)[rng.integers(n), rng.integers(3)] = s
+    with np.errstate(all="ignore"):
+        for x, y in ((a, b), (a[0], b), (a, b[-1]), (a[0], b[-1]),
+                     (a[:, None, :], b[None, : min(n, 7), :])):
+            want, got = np.cross(x, y), cross3(x, y)
+            assert got.shape == want.shape and got.dtype == want.dtype
+            assert got.tobytes() == want.tobytes()
+        for x in (a, b, a[0], a.reshape(n, 1, 3)):
+            want, got = np.linalg.norm(x, axis=-1), norm3(x)
+            assert np.shape(got) == np.shape(want)
+            assert np.asarray(got).tobytes() == np.asarray(want).tobytes()
+
+
+def test_a_reordered_sum_would_be_seen():
+    """The bit comparison is strict enough to tell another order of the same sum."""
+    x = np.random.default_rng(3).normal(size=(1000, 3))
+    other = np.sqrt(x[:, 2] * x[:, 2] + x[:, 1] * x[:, 1] + x[:, 0] * x[:, 0])
+    assert norm3(x).tobytes() == np.linalg.norm(x, axis=-1).tobytes()
+    assert (other != np.linalg.norm(x, axis=-1)).any()
