@@ -29,5 +29,9 @@ def _is_the_command() -> bool:
     return arg0 == "-m" or os.path.basename(arg0) in ("netsim", "netsim.exe")
 
 
-if _is_the_command() and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+#: Whether this process is the ``netsim`` command (decided at import: under ``python -m``
+#: sys.argv[0] later becomes the module's path).
+IS_COMMAND = _is_the_command()
+
+if IS_COMMAND and signal.getsignal(signal.SIGINT) is signal.default_int_handler:
     signal.signal(signal.SIGINT, _interrupted_while_importing)

@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 
 from netsim import shipped
-from netsim.cli import INTERRUPTED, _interrupted_while_importing
+from netsim.cli import INTERRUPTED, IS_COMMAND, _interrupted_while_importing
 from netsim.errors import NetsimError
 
 
@@ -241,7 +241,18 @@ def main(argv: list[str] | None = None) -> int:
         # is caught here, and under ``python -m`` the process then dies of SIGINT (-2)
         # instead of exiting 1.  Every string exec clears the flag at its start.
         exec("")  # noqa: S102 - an empty string: resets the flag, runs nothing
+        if IS_COMMAND:
+            # An object whose constructor the Ctrl-C cut short (numba's and llvmlite's
+            # compiler objects, while a kernel is loaded or compiled) can fail in its
+            # __del__ when the interpreter exits, and Python would print "Exception ignored
+            # in ..." with a traceback after the one line: the user interrupted, so that is
+            # noise.  Only in the command's own process; a library caller keeps its hook.
+            sys.unraisablehook = _ignore_unraisable
         return 1
+
+
+def _ignore_unraisable(unraisable) -> None:  # pragma: no cover - runs at interpreter exit
+    pass
 
 
 #: Environment variable naming plugin modules to import (``:`` or ``,`` between them).

@@ -116,3 +116,19 @@ def test_sigkill_at_random_moments_resumes_bit_for_bit(tmp_path):
         _no_half_files(run)  # the resumed run removed the killed writer's temp files
         assert json.loads((run / "result.json").read_text())["steps"] == STEPS
     assert killed_mid_run >= 3  # the kills did fall inside runs
+
+
+def test_an_object_cut_short_by_the_ctrl_c_prints_nothing_at_exit(tmp_path):
+    """A Ctrl-C inside a constructor (numba's compiler objects, while a kernel loads) can
+    leave an object whose ``__del__`` fails at interpreter exit; after the one line the
+    command prints nothing more.  Here a plugin makes such an object and is interrupted."""
+    (tmp_path / "cut_short.py").write_text(
+        "class Half:\n"
+        "    def __del__(self):\n"
+        "        self.missing_attribute\n"
+        "KEEP = Half()\n"
+        "raise KeyboardInterrupt\n")
+    proc = subprocess.run([*NETSIM, "validate", "horn_schunck", "--import", "cut_short.py"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 1, proc.stderr
+    assert proc.stderr == "netsim: interrupted (Ctrl-C); no file was left half-written\n"
