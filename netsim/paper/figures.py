@@ -625,11 +625,25 @@ class FigureDrawer:
         return self
 
     def __exit__(self, kind, exc, tb) -> None:
+        import signal
+
+        # Workers still drawing (a Ctrl-C, or another figure failed): a SIGINT lets each
+        # remove its temporary file on the way out (atomic.replacing); one that does not
+        # stop in time is killed, and what it left is removed here.
+        for proc, _ in self._running.values():
+            if proc.is_alive():
+                os.kill(proc.pid, signal.SIGINT)
         for conn, (proc, number) in self._running.items():
-            proc.kill()
-            proc.join()
+            proc.join(timeout=5.0)
+            if proc.is_alive():
+                proc.kill()
+                proc.join()
             conn.close()
-            (self.out / f"figure{number}.png").unlink(missing_ok=True)
+            name = f"figure{number}.png"
+            (self.out / name).unlink(missing_ok=True)
+            for temp in self.out.glob(f".{name}.*"):
+                if ".tmp" in temp.name:
+                    temp.unlink(missing_ok=True)
         self._running = {}
         if self._bar is not None:
             self._bar.close()
@@ -654,16 +668,19 @@ class FigureDrawer:
 
         while self._running:
             for conn in wait(list(self._running)):
-                proc, number = self._running.pop(conn)
+                # A worker stays in _running until its figure is in paths, so that an
+                # interruption anywhere here leaves the figure for __exit__ to remove.
+                proc, number = self._running[conn]
                 try:
                     status, value = conn.recv()
                 except EOFError:  # killed, or died before it could say
                     status, value = "error", f"figure {number}'s worker died"
-                conn.close()
                 proc.join()
                 if status != "ok":
                     raise RuntimeError(f"drawing figure {number} failed:\n{value}")
                 self._done(number, Path(value))
+                del self._running[conn]
+                conn.close()
             self._start()
         return dict(sorted(self.paths.items()))
 
@@ -691,8 +708,14 @@ def _draw_in_child(conn, job, path: Path) -> None:
     import traceback
 
     try:
-        conn.send(("ok", str(job(path))))
+        result = ("ok", str(job(path)))
+    except KeyboardInterrupt:  # the parent is stopping (and says so): leave quietly
+        os._exit(1)
     except BaseException:  # noqa: BLE001 - reported to the parent, which raises
-        conn.send(("error", traceback.format_exc()))
+        result = ("error", traceback.format_exc())
+    try:
+        conn.send(result)
+    except OSError:  # the parent has gone
+        pass
     finally:
         conn.close()

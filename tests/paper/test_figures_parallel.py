@@ -64,3 +64,28 @@ def test_a_failing_figure_leaves_nothing_behind(tmp_path, workers):
             drawer.submit([(1, good), (2, bad), (3, good)])
             drawer.wait()
     assert not out.exists()  # the drawer made it, and removed it with what it held
+
+
+@pytest.mark.skipif("fork" not in mp.get_all_start_methods(), reason="needs fork")
+def test_a_ctrl_c_while_workers_write_leaves_no_temporary_file(tmp_path):
+    import time
+
+    from netsim import atomic
+    from netsim.paper.figures import FigureDrawer
+
+    def slow(path):
+        with atomic.replacing(path, suffix=".png") as tmp:
+            tmp.write_bytes(b"half a figure")
+            time.sleep(30)  # interrupted here, its temporary file on disk
+        return path
+
+    out = tmp_path / "figs"
+    with pytest.raises(KeyboardInterrupt):
+        with FigureDrawer(out, workers=2) as drawer:
+            drawer.submit([(1, slow), (2, slow)])
+            deadline = time.time() + 20
+            while len(list(out.glob(".*.tmp*"))) < 2 and time.time() < deadline:
+                time.sleep(0.02)
+            assert len(list(out.glob(".*.tmp*"))) == 2  # both are mid-write
+            raise KeyboardInterrupt
+    assert not out.exists()
