@@ -103,15 +103,23 @@ def accelerations(ctx):
     out[i["valid"]] = ok.astype(out.dtype)
 
 
-@unit_function(
-    "frame_accumulator",
-    fields=("potential", "output"),
-    params={
+def _clock(what: str) -> dict:
+    """The frame clock's parameters (frame_accumulator, frame_delay): ``every`` and
+    ``phase``, the step of each frame at which ``what``."""
+    return {
         "every": Scalar("int", exclusive_minimum=0,
                         doc="Steps per input frame: must equal the config's input.every."),
         "phase": Scalar("int", default=0, minimum=0,
                         doc="Step of each frame (0 .. every-1, counted from the step after "
-                            "the frame arrived) at which the votes are taken."),
+                            f"the frame arrived) at which {what}."),
+    }
+
+
+@unit_function(
+    "frame_accumulator",
+    fields=("potential", "output"),
+    params={
+        **_clock("the votes are taken"),
         "mode": Scalar("str", default="integrate", choices=("integrate", "replace"),
                        doc="integrate: H <- (1 - decay) H + votes; replace: H <- votes."),
         "decay": Scalar("float", default=0.0, minimum=0.0, maximum=1.0,
@@ -168,11 +176,7 @@ def frame_accumulator(ctx):
     "frame_delay",
     sites=("input",),
     params={
-        "every": Scalar("int", exclusive_minimum=0,
-                        doc="Steps per input frame: must equal the config's input.every."),
-        "phase": Scalar("int", default=0, minimum=0,
-                        doc="Step of each frame (0 .. every-1, counted from the step after "
-                            "the frame arrived) at which the input is taken."),
+        **_clock("the input is taken"),
     },
 )
 def frame_delay(ctx):
