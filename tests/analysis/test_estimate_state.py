@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _estimate_networks import estimate_network
 from _rigid_motions import overrides, random_motion
 from conftest import ROOT, write
 
@@ -234,24 +235,9 @@ def _small(origin: str, combine: str = "ridge", origin0=(0.5, 0.0, -1.0)):
     """Axis (1, 0, 0), every (|Omega|, v_Tk) space's peak at (0.3, 0.2), four records at t = 2."""
     from netsim.builder.builder import build
     from netsim.simulate.simulator import Simulator
-    from netsim.spec.network import network_from_data
 
-    ax = lambda n: {"name": n, "range": [-1, 1], "bins": 21}  # noqa: E731
-    pops = {"records": {"kind": "retinotopic", "fields": ["x", "y", "z", "t"]},
-            "w": {"kind": "parameter", "axes": [ax("omega_y"), ax("omega_z")]},
-            "motion": {"kind": "value", "axis": {"name": "e", "range": [0, 1], "bins": 1},
-                       "fields": list(ESTIMATE_FIELDS), "unit": {"function": "delay"},
-                       "sites": {"input": {}}}}
-    links = {"w_star": {"kind": "readout", "from": "w", "refine": "none"}}
-    for k in "xyz":
-        pops[f"T{k}"] = {"kind": "parameter", "axes": [ax("m"), ax("v")]}
-        links[f"T{k}_star"] = {"kind": "readout", "from": f"T{k}", "refine": "none"}
-    links["est"] = {"kind": "rigid_estimate", "from": "records", "to": "motion.input",
-                    "readouts": ["w_star", "Tx_star", "Ty_star", "Tz_star"],
-                    "omega": ["w_star"], "translation": ["Tx_star", "Ty_star", "Tz_star"],
-                    "origin0": list(origin0), "origin": origin, "combine": combine}
-    model = build(network_from_data({"name": "e", "retina": [1, 4], "populations": pops,
-                                     "links": links}))
+    model = build(estimate_network(["x", "y", "z", "t"], origin0, origin=origin,
+                                   combine=combine))
     P = model.populations
     P["w"].state[P["w"].index["output"], 10, 10] = 1.0
     for k in "xyz":

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _estimate_networks import estimate_network
 
 from netsim.builder.builder import build
 from netsim.builder.context import UnitContext
@@ -173,22 +174,7 @@ def test_reconcile_slides_ridge_maxima_to_the_crossing(seed):
 
 
 def _estimate_network(record_fields, origin0=(0.0, 0.0, 0.0)):
-    ax = lambda n: {"name": n, "range": [-1, 1], "bins": 21}  # noqa: E731
-    pops = {"records": {"kind": "retinotopic", "fields": record_fields},
-            "w": {"kind": "parameter", "axes": [ax("omega_y"), ax("omega_z")]},
-            "motion": {"kind": "value", "axis": {"name": "e", "range": [0, 1], "bins": 1},
-                       "fields": list(ESTIMATE_FIELDS), "unit": {"function": "delay"},
-                       "sites": {"input": {}}}}
-    links = {"w_star": {"kind": "readout", "from": "w", "refine": "none"}}
-    for k in "xyz":
-        pops[f"T{k}"] = {"kind": "parameter", "axes": [ax("m"), ax("v")]}
-        links[f"T{k}_star"] = {"kind": "readout", "from": f"T{k}", "refine": "none"}
-    links["est"] = {"kind": "rigid_estimate", "from": "records", "to": "motion.input",
-                    "readouts": ["w_star", "Tx_star", "Ty_star", "Tz_star"],
-                    "omega": ["w_star"], "translation": ["Tx_star", "Ty_star", "Tz_star"],
-                    "origin0": list(origin0)}
-    return network_from_data({"name": "e", "retina": [1, 4], "populations": pops,
-                              "links": links})
+    return estimate_network(record_fields, origin0)
 
 
 def test_rigid_estimate_sends_the_readouts_motion_to_every_unit():
