@@ -281,14 +281,8 @@ def _two_pass(lay: Layout, modes: list[str], d: int, fixed: list[str]) -> list[s
         L.append(f"{ind}b{d} = int(np.rint({q})) + i0_{d}")
     ok += [f"(b{d} >= 0)", f"(b{d} < bins_{d})"]
     base = " + ".join([*fixed, f"b{d} * cs_{d}"])
-    L += [f"{ind}fl[k] = {base} if {' & '.join(ok)} else -1",
-          "        for k in range(k_pts):",
-          f"{ind}flat = fl[k]",
-          f"{ind}if flat >= 0:"]
-    L.append(f"{ind}    acc[flat] += ws * vote_weight[i, k]" if lay.weighted
-             else f"{ind}    acc[flat] += 1.0")
-    L.append(f"{ind}    count += 1")
-    return L
+    L.append(f"{ind}fl[k] = {base} if {' & '.join(ok)} else -1")
+    return L + _add_flats(lay, ind)
 
 
 def _shift_scale(lay: Layout, d: int, p: str, ind: str, L: list[str]) -> str:
@@ -341,15 +335,20 @@ def _two_pass_narrow(lay: Layout, modes: list[str], d: int, fixed: list[str]) ->
     L.append(f"{ind}{p} = {_point(d, lay, 'i', 'k')}")
     L += _rounded(lay, d, p, ind)
     ok += ["(u >= 0.0)", f"(u < fbins_{d})"]
-    L += [f"{ind}fl[k] = np.int32({base} + u * fcs_{d}) if {' & '.join(ok)} "
-          "else np.int32(-1)",
-          "        for k in range(k_pts):",
-          f"{ind}flat = fl[k]",
-          f"{ind}if flat >= 0:"]
-    L.append(f"{ind}    acc[flat] += ws * vote_weight[i, k]" if lay.weighted
-             else f"{ind}    acc[flat] += 1.0")
-    L.append(f"{ind}    count += 1")
-    return L
+    L.append(f"{ind}fl[k] = np.int32({base} + u * fcs_{d}) if {' & '.join(ok)} "
+             "else np.int32(-1)")
+    return L + _add_flats(lay, ind)
+
+
+def _add_flats(lay: Layout, ind: str) -> list[str]:
+    """The second loop over a source's samples: add each flat bin index ``fl[k]`` that is
+    not -1 (a vote outside the space) into the accumulator, and count it."""
+    return ["        for k in range(k_pts):",
+            f"{ind}flat = fl[k]",
+            f"{ind}if flat >= 0:",
+            f"{ind}    acc[flat] += ws * vote_weight[i, k]" if lay.weighted
+            else f"{ind}    acc[flat] += 1.0",
+            f"{ind}    count += 1"]
 
 
 def tileable(kinds: tuple[str, ...], widen: tuple[bool, ...], weighted: bool,
