@@ -140,23 +140,17 @@ def test_python_api_returns_dicts_or_a_record_array(tmp_path):
 
 
 def test_ctrl_c_stops_a_serial_sweep_after_the_running_point(tmp_path):
-    import threading
-
-    path = sweep_file(tmp_path, sleep=0.4, scales=(1.0,), seeds=(0, 1, 2, 3, 4, 5))
+    # The second point (seed 1) sends its own process SIGINT mid-sleep, once: a Ctrl-C that lands
+    # inside a point, at the same place on any machine at any load.  (A timer thread raising
+    # it once the first point was done missed the point under load, and a SIGINT that lands
+    # in pytest-xdist's own code breaks the worker's bookkeeping.)
+    path = sweep_file(tmp_path, sleep=0.4, scales=(1.0,), seeds=(0, 1, 2, 3, 4, 5),
+                      ctrl_c_once=str(tmp_path / "interrupted"))
     done = []
-    timer = threading.Timer(0.15, signal.raise_signal, args=(signal.SIGINT,))
-
-    def on_point(d):  # Ctrl-C while the second point sleeps
-        done.append(d["record"]["status"])
-        if len(done) == 1:
-            timer.start()
-
-    try:
-        res = run_sweep(path, tmp_path / "out", workers=1, progress=False, on_point=on_point)
-    finally:
-        timer.cancel()
+    res = run_sweep(path, tmp_path / "out", workers=1, progress=False,
+                    on_point=lambda d: done.append(d["record"]["status"]))
+    assert done == ["ok", "interrupted"]
     assert res["interrupted"] and res["ran"] == 1
-    assert done[:-1] == ["ok"] * (len(done) - 1) and done[-1] == "interrupted"
     assert [r["status"] for r in res["rows"]].count("ok") == res["ran"]
     assert len(list((tmp_path / "out" / "points").iterdir())) == res["ran"]
     again = run_sweep(path, tmp_path / "out", workers=1, progress=False)
