@@ -13,6 +13,7 @@ network's estimate is checked against the truth so that a fast wrong answer is s
 
     python bench/rigid.py                  # 10^5 records, numba and numpy kernels
     python bench/rigid.py --records 20000 --kernels numpy --json /tmp/rigid.json
+    python bench/rigid.py --kernels numba --threads 1,0   # one thread against one per core
 """
 
 from __future__ import annotations
@@ -32,14 +33,15 @@ from _common import REPO, best_of, machine, print_machine, table, write_json  # 
 GOAL = 5.0
 
 
-def run_network(overrides: list[str], kernels: str) -> dict:
-    """Step experiment 2 frame by frame under ``kernels``; time and score it."""
+def run_network(overrides: list[str], kernels: str, threads: int = 0) -> dict:
+    """Step experiment 2 frame by frame under ``kernels`` with ``run.threads`` = ``threads``;
+    time and score it."""
     import netsim
     from netsim.analysis.rigid import motion_errors, snapshot
 
     t0 = time.perf_counter()
     sim = netsim.load(REPO / "configs" / "experiment2.yaml",
-                      [*overrides, f"run.kernels={kernels}"])
+                      [*overrides, f"run.kernels={kernels}", f"run.threads={threads}"])
     build = time.perf_counter() - t0
     every = int(sim.experiment.config["input"]["every"])
     times, cpu = [], []
@@ -52,7 +54,7 @@ def run_network(overrides: list[str], kernels: str) -> dict:
     # Score the network's answer (as netsim.paper.experiments.run_rigid does).
     frame = snapshot(sim, sim.stimulus.n_frames - 1)
     err = motion_errors(frame, sim.stimulus)
-    return {"kernels": kernels, "build_s": build, "frames_s": times,
+    return {"kernels": kernels, "threads": sim.threads, "build_s": build, "frames_s": times,
             "s_per_frame": float(np.median(times[2:])),  # frames 3..9: every stage votes
             # CPU seconds of the process (all its threads): less moved by other jobs
             "cpu_per_frame": float(np.median(cpu[2:])),
@@ -71,6 +73,9 @@ def main(argv=None) -> int:
     p.add_argument("--kernels", default="numba,numpy" if numba_available() else "numpy",
                    help="comma-separated kernels to time the network with (default: numba "
                         "and numpy when numba is installed)")
+    p.add_argument("--threads", default="0",
+                   help="comma-separated run.threads to time the network with (0: one per "
+                        "core, the default; 1: the populations of a step one after another)")
     p.add_argument("--json", default=None)
     args = p.parse_args(argv)
 
@@ -81,10 +86,12 @@ def main(argv=None) -> int:
     overrides = [f"stimulus.n_points={n_body}", "stimulus.noise_ratio=1.0",
                  f"populations.members.axis.bins={n}",
                  f"populations.members.axis.range=[0, {n - 1}]"]
-    runs = [run_network(overrides, k.strip()) for k in args.kernels.split(",") if k.strip()]
+    runs = [run_network(overrides, k.strip(), int(t)) for k in args.kernels.split(",")
+            if k.strip() for t in args.threads.split(",") if t.strip()]
     x, v = runs[0]["x"], runs[0]["v"]
     lstsq = best_of(lambda: least_squares_motion(x, v), args.repeats)
-    rows = [{"what": f"network ({r['kernels']}), one frame", "records": n,
+    rows = [{"what": f"network ({r['kernels']}, {r['threads']} threads), one frame",
+             "records": n,
              "seconds": r["s_per_frame"], "ratio": r["s_per_frame"] / lstsq} for r in runs]
     rows.append({"what": "lstsq (4.6), one frame", "records": n, "seconds": lstsq,
                  "ratio": 1.0})
@@ -93,7 +100,7 @@ def main(argv=None) -> int:
                  ("seconds", "s/frame", ".4f"), ("ratio", "x lstsq", ".1f")])
     for r in runs:
         err = r["errors"]
-        print(f"\n{r['kernels']}: build {r['build_s']:.2f} s; frames (s): "
+        print(f"\n{r['kernels']}, {r['threads']} threads: build {r['build_s']:.2f} s; frames (s): "
               + ", ".join(f"{s:.2f}" for s in r["frames_s"])
               + f"; CPU s/frame (all threads, median of frames 3..9) {r['cpu_per_frame']:.4f}")
         print(f"  network estimate: omega {err['omega_deg']:.4f} deg, |Omega| "
@@ -101,8 +108,8 @@ def main(argv=None) -> int:
               f"speed, precision {err['precision']:.4f}, recall {err['recall']:.4f}")
     for r in runs:
         ratio = r["s_per_frame"] / lstsq
-        print(f"goal ({r['kernels']}): network <= {GOAL:g}x least squares per frame: "
-              f"{ratio:.1f}x ({'met' if ratio <= GOAL else 'NOT met'})")
+        print(f"goal ({r['kernels']}, {r['threads']} threads): network <= {GOAL:g}x least "
+              f"squares per frame: {ratio:.1f}x ({'met' if ratio <= GOAL else 'NOT met'})")
     print(f"load average: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     if args.json:
         write_json(args.json, {"machine": info, "records": n, "lstsq_s": lstsq, "runs": [

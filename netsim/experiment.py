@@ -243,7 +243,8 @@ def simulator_for(exp: ExperimentSpec) -> Simulator:
             raise exp.error(("input", "population"), f"frames are {list(fshape)}"
                             f" but population '{inputs.population}' is {list(shape)}")
     probes = [(p["population"], p["fields"], p["every"]) for p in cfg["probes"]]
-    sim = Simulator(model, seed=cfg["seed"], inputs=inputs, probes=probes)
+    sim = Simulator(model, seed=cfg["seed"], inputs=inputs, probes=probes,
+                    threads=cfg["run"]["threads"])
     sim.experiment = exp
     sim.stimulus = seq
     return sim

@@ -31,6 +31,7 @@ import importlib.util
 import os
 import sys
 import tempfile
+import threading
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -574,6 +575,16 @@ def load_generated(text: str, prefix: str, function: str = "kernel"):
     >>> f(21)
     42
     """
+    with _GENERATING:  # populations evaluated on several threads may ask at once
+        return _load_generated(text, prefix, function)
+
+
+#: One kernel generated and imported at a time in this process (numba compiles under
+#: its own lock; this one keeps two threads from writing one source file).
+_GENERATING = threading.RLock()
+
+
+def _load_generated(text: str, prefix: str, function: str):
     name = prefix + "_" + hashlib.sha1(text.encode()).hexdigest()[:16]
     path = None
     for folder in (cache_dir(), Path(tempfile.gettempdir()) / "netsim-kernels"):
@@ -581,7 +592,7 @@ def load_generated(text: str, prefix: str, function: str = "kernel"):
             folder.mkdir(parents=True, exist_ok=True)
             path = folder / f"{name}.py"
             if not path.exists() or path.read_text() != text:
-                tmp = folder / f".{name}.{os.getpid()}.tmp"
+                tmp = folder / f".{name}.{os.getpid()}.{threading.get_ident()}.tmp"
                 tmp.write_text(text)
                 os.replace(tmp, path)  # whole or absent, whichever process wins
             break

@@ -172,7 +172,8 @@ def _with_tracks(sim, tracks):
                            stacked=True)
     cfg = sim.experiment.config
     probes = [(p["population"], p["fields"], p["every"]) for p in cfg["probes"]]
-    new = Simulator(sim.model, seed=cfg["seed"], inputs=inputs, probes=probes)
+    new = Simulator(sim.model, seed=cfg["seed"], inputs=inputs, probes=probes,
+                    threads=sim.threads)
     new.experiment = sim.experiment
     new.stimulus = tracks
     return new

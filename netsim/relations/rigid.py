@@ -955,8 +955,9 @@ def _omega_once(readouts, names) -> np.ndarray | None:
     """:func:`omega_from_readouts`, computed once for the readouts of one family call
     (the same dict for all its chunks) and reused for the other chunks."""
     names = tuple(names)
-    if _OMEGAS and _OMEGAS[0][0] is readouts and _OMEGAS[0][1] == names:
-        return _OMEGAS[0][2]
+    hit = _OMEGAS[0] if _OMEGAS else None  # one read: another thread may replace it
+    if hit is not None and hit[0] is readouts and hit[1] == names:
+        return hit[2]
     omega = omega_from_readouts(readouts, names)
     _OMEGAS[:] = [(readouts, names, omega)]
     return omega
@@ -980,8 +981,9 @@ def records_centroid(src: Sources) -> np.ndarray:
     [1.0, 2.0, 0.0]
     """
     whole, _ = src.everyone()
-    if _CENTROIDS and _CENTROIDS[0][0] is whole:
-        return _CENTROIDS[0][1]
+    hit = _CENTROIDS[0] if _CENTROIDS else None  # one read: another thread may replace it
+    if hit is not None and hit[0] is whole:
+        return hit[1]
     x = np.stack(whole.values[0:3], axis=-1)
     x = x[np.all(np.isfinite(x), axis=1)]
     c = x.mean(axis=0) if len(x) else np.zeros(3)
@@ -1002,9 +1004,9 @@ def _estimate(src: Sources, params: dict
     key = (id(whole), id(src.readouts), tuple(params["origin0"]), tuple(params["omega"]),
            tuple(params["translation"]), tuple(params["translation_fine"]),
            tuple(params.get("magnitude", ())), params.get("translation_origin", "fixed"))
-    if _ESTIMATES and _ESTIMATES[0][0] == key and _ESTIMATES[0][1] is whole \
-            and _ESTIMATES[0][2] is src.readouts:
-        return _ESTIMATES[0][3]
+    hit = _ESTIMATES[0] if _ESTIMATES else None  # one read: another thread may replace it
+    if hit is not None and hit[0] == key and hit[1] is whole and hit[2] is src.readouts:
+        return hit[3]
     # rho from the three position columns alone (the velocities are not needed here):
     # the same stack and difference as _records(whole)[0] - origin0.
     rho = np.stack(whole.values[0:3], axis=-1) - np.asarray(params["origin0"], float)

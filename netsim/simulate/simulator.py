@@ -18,6 +18,7 @@ No population sees another's update from the same step.
 from __future__ import annotations
 
 import json
+import threading
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -160,6 +161,81 @@ def staggered_zeros_like(a: np.ndarray, offset: int = 2048) -> np.ndarray:
     return raw[start:start + a.nbytes].view(a.dtype).reshape(a.shape)
 
 
+#: Sources (units) of a constraint or rigid-estimate family from which its target is
+#: worth a thread of its own (:func:`_evaluate`): below, a thread's start costs more than
+#: the overlap gives.
+THREAD_MIN_SOURCES = 10_000
+_POP_POOL: list = []  # (threads, ThreadPoolExecutor), created on first use
+_POP_POOL_LOCK = threading.Lock()
+
+
+def _pop_pool(n: int):
+    from concurrent.futures import ThreadPoolExecutor
+
+    with _POP_POOL_LOCK:
+        if not _POP_POOL or _POP_POOL[0][0] != n:
+            _POP_POOL[:] = [(n, ThreadPoolExecutor(max_workers=n - 1,
+                                                   thread_name_prefix="netsim-units"))]
+        return _POP_POOL[0][1]
+
+
+def _heavy(pop) -> bool:
+    """Whether ``pop`` reads a family whose evaluation is worth a thread: votes or a
+    rigid estimate over at least :data:`THREAD_MIN_SOURCES` source units."""
+    from netsim.builder.links.constraint import ConstraintLinks
+    from netsim.builder.links.estimate import RigidEstimateLinks
+
+    return any(isinstance(ln, (ConstraintLinks, RigidEstimateLinks))
+               and ln.source.size >= THREAD_MIN_SOURCES
+               for site in pop.sites.values() for ln in site.links)
+
+
+def _evaluate(pops: list, heavy: set[str], threads: int, rng, n_steps: int,
+              changed: set[str]) -> None:
+    """Evaluate the unit functions of ``pops`` (one step's).
+
+    Each reads only the current state and writes only its own next state (the
+    synchronous contract), so they are independent: with ``threads`` > 1 and at least
+    two ``heavy`` ones among them, they are taken by this thread and ``threads - 1``
+    others, each taking the next when it is free (numpy and the compiled kernels release
+    the GIL).  The bits are the same as one after another (``tests/simulate/
+    test_threads.py``); each thread runs in a copy of this one's context, so a readout's
+    peaks are still computed once in the step (:func:`one_step`)."""
+    if threads <= 1 or sum(p.name in heavy for p in pops) < 2:
+        for pop in pops:
+            pop.unit.fn(UnitContext(pop, rng, n_steps, changed))
+        return
+    import contextvars
+    import itertools
+
+    order = sorted(pops, key=lambda p: p.name not in heavy)  # the heavy ones first
+    nxt = itertools.count()  # next() of a count is atomic under the GIL
+    failed: list[BaseException] = []
+
+    def work() -> None:
+        while not failed and (j := next(nxt)) < len(order):
+            pop = order[j]
+            try:
+                pop.unit.fn(UnitContext(pop, rng, n_steps, changed))
+            except BaseException as exc:  # noqa: BLE001 - re-raised by the caller's thread
+                failed.append(exc)
+                raise
+
+    n = min(threads, sum(p.name in heavy for p in pops))
+    futures = [_pop_pool(threads).submit(contextvars.copy_context().run, work)
+               for _ in range(n - 1)]
+    try:
+        work()
+    finally:
+        for f in futures:
+            try:
+                f.result()
+            except BaseException:  # noqa: BLE001, S110 - the first failure is raised below
+                pass
+    if failed:
+        raise failed[0]
+
+
 class Simulator:
     """Steps a built :class:`~netsim.builder.builder.Model`.
 
@@ -173,6 +249,12 @@ class Simulator:
         Stimulus frames and the schedule on which they advance.
     probes : sequence of (population, fields or None, every)
         Fields to record every k steps.
+    threads : int
+        Threads that evaluate the populations of one step together (config
+        ``run.threads``): 0, as many as :func:`netsim.kernels.threads` (the cores, or
+        ``$NETSIM_THREADS``); 1, one after another.  Only a step with two or more
+        populations reading a constraint or rigid-estimate family of at least
+        :data:`THREAD_MIN_SOURCES` sources is spread.  The numbers are the same.
 
     Examples
     --------
@@ -183,8 +265,11 @@ class Simulator:
     """
 
     def __init__(self, model: Model, *, seed: int = 0, inputs: InputSchedule | None = None,
-                 probes=()) -> None:
+                 probes=(), threads: int = 0) -> None:
+        from netsim.kernels import threads as cores
+
         self.model = model
+        self.threads = int(threads) if threads else cores()
         for pop in model.populations.values():
             if pop.next.nbytes >= STAGGER_MIN:
                 pop.next = staggered_zeros_like(pop.state)
@@ -195,6 +280,7 @@ class Simulator:
         self.frame = inputs.start if inputs else 0
         self.probes = Probes(model, probes)
         self._order = list(model.populations.values())
+        self._heavy = {p.name for p in self._order if p.unit is not None and _heavy(p)}
         self._changed: set[str] = set(model.populations)  # everything is new at step 0
         # Populations that must run in the next step even when stateless with quiescent
         # sources: all of them at step 0, and the targets of masks whose bits changed.
@@ -284,8 +370,9 @@ class Simulator:
                             _same_readouts(self._seen.get(pop.name), readouts):
                         continue  # it runs to the bits it holds: nothing to compute or swap
                     self._seen[pop.name] = readouts
-                info.fn(UnitContext(pop, self.rng, self.n_steps, changed))
                 evaluated.append(pop)
+            _evaluate(evaluated, self._heavy, self.threads, self.rng, self.n_steps,
+                      changed)
             self.evaluated += len(evaluated)
             self.last_evaluated = tuple(p.name for p in evaluated)
             for mask in self.model.masks:

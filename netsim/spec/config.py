@@ -126,6 +126,14 @@ CONFIG = Obj(
                                       "reference), numba (compiled; pip install "
                                       "'netsim[fast]') or auto (numba when installed). "
                                       "The numbers are the same."),
+                "threads": Scalar("int", default=0, minimum=0,
+                                  doc="Threads evaluating the populations of one step "
+                                      "together (each reads only the previous state, so "
+                                      "they are independent): 0, one per core "
+                                      "($NETSIM_THREADS when set); 1, one after another. "
+                                      "Only steps with two or more populations reading "
+                                      "votes or a rigid estimate of at least 10,000 "
+                                      "sources are spread. The numbers are the same."),
             },
             default={}, doc="The schedule.",
         ),
