@@ -93,3 +93,18 @@ def test_a_unit_failing_on_another_thread_raises_in_the_caller(monkeypatch):
 def test_run_threads_is_checked():
     with pytest.raises(NetsimError, match="threads"):
         netsim.load(ROOT / "configs" / "experiment2.yaml", ["run.threads=-1"])
+
+
+@pytest.mark.parametrize("network", ["combined.yaml", "combined_warped.yaml"])
+def test_threads_change_no_bit_on_the_combined_networks(monkeypatch, network):
+    # Flow, warping, 3-d flow, the axis space, consistency units and the masks back onto
+    # the smoothing links and the votes: every population counts as heavy.
+    from netsim.paper.combined import SMALL
+
+    monkeypatch.setattr(simulator_module, "THREAD_MIN_SOURCES", 0)
+    cfg = [*SMALL, f"network=../networks/{network}"]
+    _, serial, _ = _frames("combined_one_body.yaml", cfg, 1, 40, 4)
+    sim, threaded, where = _frames("combined_one_body.yaml", cfg, 2, 40, 4)
+    assert sim.model.masks
+    assert set().union(*where.values()) - {threading.main_thread().ident}
+    _same(serial, threaded)
