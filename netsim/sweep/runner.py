@@ -232,9 +232,13 @@ def _clean_temps(out: Path) -> None:
 
 
 def _ignore_sigint() -> None:
+    """A pool worker's start: Ctrl-C is the parent's to handle, and the worker's points
+    run on one thread (``$NETSIM_THREADS`` = 1 unless set: the pool already has a process
+    per core, and more threads would only contend for them; the numbers are the same)."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    os.environ.setdefault("NETSIM_THREADS", "1")
 
 
 def _bar(total: int, initial: int, name: str, progress: bool):

@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pytest
 from _sweepfiles import sweep_file
 from conftest import NETSIM, ROOT
 
@@ -174,3 +175,18 @@ def test_a_killed_pool_worker_loses_no_point_and_duplicates_none(tmp_path):
     assert full["ran"] == 12
     assert (tmp_path / "out" / "results.csv").read_bytes() == \
         (tmp_path / "ref" / "out" / "results.csv").read_bytes()
+
+
+@pytest.mark.parametrize("env, want", [(None, "1"), ("3", "3")])
+def test_a_pool_worker_runs_its_points_on_one_thread_unless_told(env, want):
+    # The pool has a process per core: a worker's units and kernels on more threads would
+    # only contend for the cores (run.threads 0 and the kernels follow $NETSIM_THREADS).
+    code = ("import signal; from netsim.sweep.runner import _ignore_sigint; "
+            "from netsim.kernels import threads; _ignore_sigint(); "
+            "print(threads(), signal.getsignal(signal.SIGINT) is signal.SIG_IGN)")
+    environ = {k: v for k, v in os.environ.items() if k != "NETSIM_THREADS"}
+    if env is not None:
+        environ["NETSIM_THREADS"] = env
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=ROOT, env=environ, timeout=60)
+    assert proc.stdout.split() == [want, "True"], proc.stderr
