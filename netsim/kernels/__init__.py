@@ -26,7 +26,11 @@ True
 
 from __future__ import annotations
 
+import contextlib
+import contextvars
 import os
+import threading
+from collections.abc import Iterator
 from functools import lru_cache
 
 from netsim.errors import NetsimError
@@ -84,9 +88,15 @@ def resolve(kernels: str) -> str:
     return kernels
 
 
+#: True while every thread is taken by work split at a higher level (the populations of
+#: one step on several threads): the kernels inside then run on their caller's thread.
+_TAKEN: contextvars.ContextVar = contextvars.ContextVar("netsim_threads_taken", default=False)
+
+
 def threads() -> int:
     """How many threads the compiled kernels may use: ``$NETSIM_THREADS`` when set (1
-    turns threading off), else the cores this process may run on.
+    turns threading off), else the cores this process may run on; 1 inside
+    :func:`threads_taken`.
 
     Threads split only work whose result does not depend on the split (votes that each
     add exactly 1, whose sums in float64 are exact in any order), so the numbers are the
@@ -102,6 +112,11 @@ def threads() -> int:
     >>> threads() >= 1
     True
     """
+    return 1 if _TAKEN.get() else _cores()
+
+
+def _cores() -> int:
+    """``$NETSIM_THREADS`` when set, else the cores this process may run on."""
     env = os.environ.get("NETSIM_THREADS", "").strip()
     if env:
         try:
@@ -115,4 +130,52 @@ def threads() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-__all__ = ["KERNELS", "numba_available", "resolve", "threads"]
+@contextlib.contextmanager
+def threads_taken() -> Iterator[None]:
+    """Within this block (and in threads started with a copy of its context),
+    :func:`threads` is 1: the caller has already put every core to work, and a kernel
+    splitting its own work as well would only add threads that contend for them.
+
+    Examples
+    --------
+    >>> with threads_taken():
+    ...     print(threads())
+    1
+    """
+    token = _TAKEN.set(True)
+    try:
+        yield
+    finally:
+        _TAKEN.reset(token)
+
+
+_POOL: list = []  # (workers, ThreadPoolExecutor), created on first use
+_POOL_LOCK = threading.Lock()
+
+
+def pool():
+    """The process's one pool of ``threads() - 1`` helper threads, shared by everything
+    that splits work between threads (the populations of one step,
+    :mod:`netsim.simulate.simulator`; a constraint family's votes,
+    :mod:`netsim.builder.links.constraint`).
+
+    One pool keeps the threads at one per core: a helper that finishes its populations
+    takes the next queued task (part of another family's votes, say), and the thread that
+    queued a task never waits for one that has not started (it does the work itself), so
+    no task waits on a task behind it.
+
+    Examples
+    --------
+    >>> pool() is pool(), pool().submit(sum, [1, 2]).result()
+    (True, 3)
+    """
+    from concurrent.futures import ThreadPoolExecutor
+
+    n = max(1, _cores() - 1)
+    with _POOL_LOCK:
+        if not _POOL or _POOL[0][0] != n:
+            _POOL[:] = [(n, ThreadPoolExecutor(max_workers=n, thread_name_prefix="netsim"))]
+        return _POOL[0][1]
+
+
+__all__ = ["KERNELS", "numba_available", "pool", "resolve", "threads", "threads_taken"]

@@ -18,7 +18,6 @@ No population sees another's update from the same step.
 from __future__ import annotations
 
 import json
-import threading
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -165,18 +164,6 @@ def staggered_zeros_like(a: np.ndarray, offset: int = 2048) -> np.ndarray:
 #: worth a thread of its own (:func:`_evaluate`): below, a thread's start costs more than
 #: the overlap gives.
 THREAD_MIN_SOURCES = 10_000
-_POP_POOL: list = []  # (threads, ThreadPoolExecutor), created on first use
-_POP_POOL_LOCK = threading.Lock()
-
-
-def _pop_pool(n: int):
-    from concurrent.futures import ThreadPoolExecutor
-
-    with _POP_POOL_LOCK:
-        if not _POP_POOL or _POP_POOL[0][0] != n:
-            _POP_POOL[:] = [(n, ThreadPoolExecutor(max_workers=n - 1,
-                                                   thread_name_prefix="netsim-units"))]
-        return _POP_POOL[0][1]
 
 
 def _heavy(pop) -> bool:
@@ -222,16 +209,21 @@ def _evaluate(pops: list, heavy: set[str], threads: int, rng, n_steps: int,
                 raise
 
     n = min(threads, sum(p.name in heavy for p in pops))
-    futures = [_pop_pool(threads).submit(contextvars.copy_context().run, work)
-               for _ in range(n - 1)]
-    try:
-        work()
-    finally:
-        for f in futures:
-            try:
-                f.result()
-            except BaseException:  # noqa: BLE001, S110 - the first failure is raised below
-                pass
+    from netsim.kernels import pool, threads_taken
+
+    # Every core has a population: the kernels inside run on their caller's thread (a
+    # family splitting its votes as well measured 10-15 % slower on the rigid network).
+    with threads_taken():
+        futures = [pool().submit(contextvars.copy_context().run, work)
+                   for _ in range(n - 1)]
+        try:
+            work()
+        finally:
+            for f in futures:
+                try:
+                    f.result()
+                except BaseException:  # noqa: BLE001, S110 - the first failure is raised below
+                    pass
     if failed:
         raise failed[0]
 

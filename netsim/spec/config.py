@@ -129,8 +129,9 @@ CONFIG = Obj(
                 "threads": Scalar("int", default=0, minimum=0,
                                   doc="Threads evaluating the populations of one step "
                                       "together (each reads only the previous state, so "
-                                      "they are independent): 0, one per core "
-                                      "($NETSIM_THREADS when set); 1, one after another. "
+                                      "they are independent), at most one per core "
+                                      "($NETSIM_THREADS when set): 0, as many as that; 1, "
+                                      "one after another. "
                                       "Only steps with two or more populations reading "
                                       "votes or a rigid estimate of at least 10,000 "
                                       "sources are spread. The numbers are the same."),

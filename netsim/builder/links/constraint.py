@@ -715,19 +715,12 @@ PARALLEL_MIN = 100_000
 #: times (the 2,000-pixel line transform of bench/hough.py, 1.4 votes a bin, was 1.25x
 #: slower on two threads than on one on a quiet machine).
 PARALLEL_PER_BIN = 8
-_POOL: list = []
-
-
 def _pool():
-    """The threads of the compiled scatter (created on first use)."""
-    from concurrent.futures import ThreadPoolExecutor
+    """The threads of the compiled scatter: the process's shared pool
+    (:func:`netsim.kernels.pool`, also the one the populations of a step share)."""
+    from netsim.kernels import pool
 
-    from netsim.kernels import threads
-
-    n = threads()
-    if not _POOL or _POOL[0][0] != n:
-        _POOL[:] = [(n, ThreadPoolExecutor(max_workers=n, thread_name_prefix="netsim"))]
-    return _POOL[0][1]
+    return pool()
 
 
 def _parts(shape: tuple[int, int], weighted: bool, distinct: bool, size: int = 0
