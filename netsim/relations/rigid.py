@@ -766,6 +766,15 @@ def _fine_band(unit, s, rows, centre: np.ndarray, space: Space, band: float, pro
                               doc="Partners per record (each pair gives one great circle)."),
               "seed": Scalar("int", default=0, minimum=0,
                              doc="Seed of the fixed random pairing of the records."),
+              "radius": Scalar("float", default=0.0, minimum=0.0,
+                               doc="Partners within this many pixels of the record "
+                                   "(retinotopic records: a seeded offset per pixel, "
+                                   "uniform over the disc's area, the partner the voting "
+                                   "record at that pixel, no pair where none votes); 0 "
+                                   "(default): partners over all voting records, a "
+                                   "seeded permutation.  A neighbourhood in which the "
+                                   "records are mostly of one body, so that pairs do not "
+                                   "straddle bodies."),
               "oversample": Scalar("float", default=1.0, minimum=1.0,
                                    doc="Samples per bin along the circle (>= 1)."),
               "rim_weight": Scalar("bool", default=False,
@@ -802,10 +811,16 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
     v_all = np.stack(whole.values[0:3], axis=-1)
     v = v_all[position]
     diffs = []
-    for perm in _partners(int(params["seed"]), len(v_all), int(params["pairs"])):
+    radius = float(params.get("radius", 0.0))
+    if radius > 0:
+        partners = _near_partners(int(params["seed"]), whole.coords, int(params["pairs"]),
+                                  radius)
+    else:
+        partners = _partners(int(params["seed"]), len(v_all), int(params["pairs"]))
+    for perm in partners:
         partner = perm[position]
-        d = v - v_all[partner]
-        d[partner == position] = 0.0
+        d = v - v_all[np.maximum(partner, 0)]
+        d[(partner == position) | (partner < 0)] = 0.0
         diffs.append(d)
     sigma = float(params.get("velocity_noise", 0.0)) * _rms_speed(whole, v_all)
     if sigma > 0:
@@ -934,6 +949,62 @@ def _partners(seed: int, n: int, pairs: int) -> tuple[np.ndarray, ...]:
     for p in perms:
         p.flags.writeable = False
     return perms
+
+
+def _pixel_uniform(seed: int, draw: int, x: np.ndarray, y: np.ndarray, salt: int
+                   ) -> np.ndarray:
+    """A uniform number in [0, 1) for each pixel (x, y), a hash (splitmix64's finaliser)
+    of the seed, the draw, the pixel and ``salt``: the same for a pixel whatever else is
+    in the call."""
+    with np.errstate(over="ignore"):
+        z = (np.uint64(seed) * np.uint64(0x9E3779B97F4A7C15)
+             + np.uint64(draw * 4 + salt) * np.uint64(0xD1B54A32D192ED03)
+             + x.astype(np.uint64) * np.uint64(0xAEF17502108EF2D9)
+             + y.astype(np.uint64) * np.uint64(0x94D049BB133111EB))
+        z = (z ^ (z >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+        z = (z ^ (z >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+        z = z ^ (z >> np.uint64(31))
+    return (z >> np.uint64(11)).astype(np.float64) * 2.0 ** -53
+
+
+def _near_partners(seed: int, coords: tuple[np.ndarray, ...], pairs: int, radius: float
+                   ) -> list[np.ndarray]:
+    """For each of the records at pixel positions ``coords`` ((x, y) = (column, row)),
+    ``pairs`` partners: the record at the pixel a seeded offset away, uniform over the
+    area of the disc of ``radius`` px (rounded to a pixel, never (0, 0)), -1 where no
+    record stands there.  The offsets belong to the pixels (a hash of the seed, the draw
+    and the pixel, :func:`_pixel_uniform`), not to the records, so which records vote
+    does not move the others' partners.
+
+    Examples
+    --------
+    >>> y, x = (a.ravel().astype(float) for a in np.indices((4, 4)))
+    >>> p, = _near_partners(0, (x, y), 1, 1.5)
+    >>> bool(np.all(np.maximum(np.abs(x[p] - x), np.abs(y[p] - y))[p >= 0] <= 1))
+    True
+    >>> bool(np.all(p != np.arange(16))), bool(np.any(p < 0)), bool(np.all(p < 16))
+    (True, True, True)
+    """
+    cx = np.rint(np.asarray(coords[0], float)).astype(np.int64)
+    cy = np.rint(np.asarray(coords[1], float)).astype(np.int64)
+    if cx.size == 0:
+        return [np.zeros(0, np.int64) for _ in range(pairs)]
+    h, w = int(cy.max()) + 1, int(cx.max()) + 1
+    where = np.full((h, w), -1, np.int64)
+    where[cy, cx] = np.arange(cx.size)
+    out = []
+    for k in range(pairs):
+        r = radius * np.sqrt(_pixel_uniform(seed, k, cx, cy, 0))
+        a = 2.0 * np.pi * _pixel_uniform(seed, k, cx, cy, 1)
+        dx, dy = np.rint(r * np.cos(a)).astype(np.int64), np.rint(r * np.sin(a)).astype(np.int64)
+        zero = (dx == 0) & (dy == 0)
+        dx[zero] = np.where(np.cos(a[zero]) >= 0, 1, -1)  # the nearest pixel off centre
+        px, py = cx + dx, cy + dy
+        inside = (px >= 0) & (px < w) & (py >= 0) & (py < h)
+        p = np.full(cx.size, -1, np.int64)
+        p[inside] = where[py[inside], px[inside]]
+        out.append(p)
+    return out
 
 
 # ------------------------------------------------------------------- magnitude and v_T
