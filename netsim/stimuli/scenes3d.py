@@ -400,7 +400,10 @@ def one_body(shape: str = "box", size: float | Sequence[float] = (0.9, 0.7, 0.8)
 
     The body's centre starts 4 units in front of the centre of projection on the optical
     axis; the plane is 8 units away.  Defaults: 0.0616 rad (3.5 deg) of rotation per
-    frame, brick texture on the body, the camera picture on the wall.
+    frame, brick texture on the body, the camera picture on the wall.  ``texture``: the
+    body's (names of :data:`TEXTURES`); the brick box's faces are nearly flat at this
+    scale (median brightness gradient about 1.8 grey levels per px on the body at
+    128 x 128, gravel's 7.6; docs/combined.md).
 
     Examples
     --------
@@ -416,10 +419,24 @@ def one_body(shape: str = "box", size: float | Sequence[float] = (0.9, 0.7, 0.8)
                         name="one_body")
 
 
+def _textured(bodies: list[dict], textures: Sequence[str] | None) -> list[dict]:
+    """``bodies`` with their ``texture`` replaced by ``textures`` in order (None: kept)."""
+    if textures is None:
+        return bodies
+    if len(textures) != len(bodies):
+        raise NetsimError(f"textures: {len(textures)} given for {len(bodies)} bodies",
+                          key="textures")
+    return [dict(b, texture=str(t)) for b, t in zip(bodies, textures)]
+
+
 def two_bodies(n_frames: int = 3, image_size: Sequence[int] = (128, 128),
-               focal_length: float = 128.0) -> ImageSequence:
+               focal_length: float = 128.0, textures: Sequence[str] | None = None
+               ) -> ImageSequence:
     """Two bodies with different motions overlapping in the image: a gravel sphere in
     front of (and partly hiding) a brick box, before the camera-picture wall.
+    ``textures``: the bodies' textures in order (names of :data:`TEXTURES`; default
+    brick, gravel).  The brick box's faces are nearly flat at this scale (median
+    brightness gradient about 1.8 grey levels per px, gravel's 7.6).
 
     Examples
     --------
@@ -435,14 +452,16 @@ def two_bodies(n_frames: int = 3, image_size: Sequence[int] = (128, 128),
          "angular_velocity": [-0.05, 0.0, 0.04], "v_b": [-0.015, 0.01, 0.0],
          "texture": "gravel"},
     ]
-    return render_scene(bodies, n_frames=n_frames, image_size=image_size,
-                        focal_length=focal_length, name="two_bodies")
+    return render_scene(_textured(bodies, textures), n_frames=n_frames,
+                        image_size=image_size, focal_length=focal_length, name="two_bodies")
 
 
 def three_bodies(n_frames: int = 3, image_size: Sequence[int] = (128, 128),
-                 focal_length: float = 128.0) -> ImageSequence:
+                 focal_length: float = 128.0, textures: Sequence[str] | None = None
+                 ) -> ImageSequence:
     """Three bodies with different motions, each partly overlapping another: a box, a
     sphere and an ellipsoid (brick, gravel, grass) before the camera-picture wall.
+    ``textures``: the bodies' textures in order (default brick, gravel, grass).
 
     Examples
     --------
@@ -462,8 +481,8 @@ def three_bodies(n_frames: int = 3, image_size: Sequence[int] = (128, 128),
          "angular_velocity": [0.0, -0.03, 0.05], "v_b": [0.0, -0.01, 0.015],
          "texture": "grass"},
     ]
-    return render_scene(bodies, n_frames=n_frames, image_size=image_size,
-                        focal_length=focal_length, name="three_bodies")
+    return render_scene(_textured(bodies, textures), n_frames=n_frames,
+                        image_size=image_size, focal_length=focal_length, name="three_bodies")
 
 
 def random_bodies(n_bodies: int, rng=None, *, spread: float = 1.0) -> list[dict]:
