@@ -3,10 +3,16 @@
 # of its own flow (warping, beyond the paper; netsim/builder/units/warping.py).  The
 # bodies of docs/combined.md move 1-2 px per frame, where the first-order constraint
 # f_x u + f_y v + f_t = 0 about u = 0 fails: each gradient<k> now samples frame k + 1 at
-# x + w<k> (bilinear) and writes f_t for the whole flow, f_t^w - f_x w_u - f_y w_v, and
+# x + w<k> (cubic, after the presmoothing) and writes f_t for the whole flow, f_t^w - f_x w_u - f_y w_v, and
 # w<k> follows flow<k> at rate 0.01 per step (leaky_follow), so warping runs at the same
 # time as the relaxation.  Smaller lambda (3): with warping the data term is trusted
-# further.  The entries below replace the base's entries of the same names.
+# further.  The axis votes are rim-weighted (rim_weight: the coarse (omega_y, omega_z)
+# disc's bins near its rim span more of the sphere, so random circles cross them more
+# often and pull a blurred body peak outward: on one_body with the gravel texture the
+# axis error falls from 12.3 to 0.2 deg, docs/combined.md).  radius (partners within that
+# many pixels) is 0, over the whole image: 12 finds two_bodies' sphere, but loses
+# one_body's accuracy (docs/combined.md, "Partners within a radius").
+# The entries below replace the base's entries of the same names.
 extends: combined_velocity_pairs.yaml
 name: combined_warped
 description: The combined network (velocity pairs), Horn-Schunck linearised about a following copy of its flow (warping).
@@ -35,5 +41,14 @@ populations:
     unit: {function: leaky_follow, rate: 0.01}
     sites: {input: {function: sum}}
 links:
+  omega_votes:
+    kind: constraint
+    from: rec0
+    fields: [vx, vy, vz]
+    to: omega.votes
+    relation: rotation_axis_from_velocity_differences
+    weight: confidence
+    delta: 0.5
+    params: {pairs: 2, seed: 0, rim_weight: true, radius: 0.0}
   w<k>_in: {foreach: {k: [0, 1, 2]}, kind: one_to_one, from: flow<k>, fields: [u, v], to: w<k>.input}
   warp<k>: {foreach: {k: [0, 1, 2]}, kind: one_to_one, from: w<k>, fields: [u, v], to: gradient<k>.at}

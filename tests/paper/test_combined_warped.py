@@ -18,7 +18,19 @@ from netsim.paper.combined import FEEDBACK_OFF, flow_errors, motion_errors, segm
 
 ONE = "configs/combined_one_body.yaml"
 WARPED = "network=../networks/combined_warped.yaml"
+GRAVEL = "stimulus.texture=gravel"   # the richer texture on the box (docs/combined.md)
 STEPS = 300
+
+
+def _runs(extra: list[str]) -> dict:
+    r = {}
+    for key, more in (("feedback", []), ("no_feedback", [FEEDBACK_OFF])):
+        sim = netsim.load(ONE, [WARPED] + extra + more)
+        sim.step(STEPS)
+        r[key] = dict(flow_errors(sim), iou=segmentation_iou(sim), **motion_errors(sim))
+    r["band_change"] = r["feedback"]["band"] / r["no_feedback"]["band"] - 1.0
+    r["interior_change"] = r["feedback"]["interior"] / r["no_feedback"]["interior"] - 1.0
+    return r
 
 
 @pytest.fixture(scope="module")
