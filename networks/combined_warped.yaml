@@ -12,6 +12,12 @@
 # axis error falls from 12.3 to 0.2 deg, docs/combined.md).  radius (partners within that
 # many pixels) is 0, over the whole image: 12 finds two_bodies' sphere, but loses
 # one_body's accuracy (docs/combined.md, "Partners within a radius").
+# The smoothing cut reads segment, the gate's marks (the members, 1 everywhere with the
+# feedback switch off) grown up to 3 px over continuous depth (grow_marks): the records
+# that satisfy (4.6) stop 1-3 px inside the occluding boundary (the flow and v_z there
+# are the edge's), so the members' own cut lay inside the body (84-91 % of its deleted
+# links) and left the fringe; grown, it lies on the depth discontinuity (docs/combined.md).
+# The votes stay the members'.
 # The entries below replace the base's entries of the same names.
 extends: combined_velocity_pairs.yaml
 name: combined_warped
@@ -40,6 +46,12 @@ populations:
     fields: [u, v]
     unit: {function: leaky_follow, rate: 0.01}
     sites: {input: {function: sum}}
+  segment:
+    kind: retinotopic
+    doc: "The smoothing cut's marks: the gate's marks grown up to reach px to neighbours of continuous depth (to the occluding boundary), holes filled."
+    fields: [output]
+    unit: {function: grow_marks, reach: 3, tolerance: 0.1}
+    sites: {marks: {function: sum}, depth: {function: sum}}
 links:
   omega_votes:
     kind: constraint
@@ -52,3 +64,6 @@ links:
     params: {pairs: 2, seed: 0, rim_weight: true, radius: 0.0}
   w<k>_in: {foreach: {k: [0, 1, 2]}, kind: one_to_one, from: flow<k>, fields: [u, v], to: w<k>.input}
   warp<k>: {foreach: {k: [0, 1, 2]}, kind: one_to_one, from: w<k>, fields: [u, v], to: gradient<k>.at}
+  segment_in: {kind: one_to_one, from: gate, fields: [marks], to: segment.marks}
+  segment_depth: {kind: one_to_one, from: image, fields: [z0], to: segment.depth}
+  cut<k>: {foreach: {k: [0, 1, 2]}, kind: mask, from: segment, field: output, to: avg<k>, rule: same}

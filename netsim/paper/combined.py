@@ -105,8 +105,9 @@ def _estimate(sim):
     rec = sim.model.populations["rec0"]
     x = np.stack([rec.state[rec.index[c]].ravel() for c in "xyz"], -1)
     ok = rec.state[rec.index["confidence"]].ravel() > 0
-    return estimate_from_readouts(ro, ["omega_star"], ["Tx_star", "Ty_star", "Tz_star"],
-                                  rho=x[ok])
+    # the fine omega space around the coarse maximum, where the network declares one
+    omega = ["omega_star"] + (["omega_fine_star"] if "omega_fine_star" in ro else [])
+    return estimate_from_readouts(ro, omega, ["Tx_star", "Ty_star", "Tz_star"], rho=x[ok])
 
 
 def motion_errors(sim, body: int = 1) -> dict:
@@ -212,8 +213,16 @@ def oracle_cut(sim, body: int | None = None) -> None:
         gate.state[gate.index[f]] = value
         gate.next[gate.index[f]] = value
     gate.unit = None
+    fixed = [gate]
+    # combined_warped.yaml: the cut reads segment, the gate's marks grown over the depth
+    segment = sim.model.populations.get("segment")
+    if segment is not None:
+        segment.state[segment.index["output"]] = marks
+        segment.next[segment.index["output"]] = marks
+        segment.unit = None
+        fixed.append(segment)
     for mask in sim.model.masks:
-        if mask.source is gate:
+        if any(mask.source is p for p in fixed):
             mask.apply()
             sim._dirty.add(mask.family.target.name)
 

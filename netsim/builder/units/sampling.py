@@ -281,3 +281,76 @@ def open_until_marked(ctx):
     for i, name in enumerate(ctx.pop.fields):
         if name not in ("output", "marks", "closed"):
             ctx.out[i] = ctx.prev[i]
+
+
+#: The 8 neighbours (row, column) a mark grows to.
+_NEIGHBOURS = ((-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1))
+
+
+def grow_within_surfaces(marks: np.ndarray, depth: np.ndarray, reach: int,
+                         tolerance: float) -> np.ndarray:
+    """``marks`` grown ``reach`` times to the 8 neighbours across which the depth changes
+    by at most ``tolerance`` (a geodesic dilation that stops at depth discontinuities:
+    the occluding boundaries, the depth being given).
+
+    Examples
+    --------
+    >>> z = np.array([[4.0, 4.0, 4.1, 8.0, 8.0]])
+    >>> m = np.array([[1, 0, 0, 0, 0]], bool)
+    >>> grow_within_surfaces(m, z, 1, 0.2).astype(int).tolist()
+    [[1, 1, 0, 0, 0]]
+    >>> grow_within_surfaces(m, z, 5, 0.2).astype(int).tolist()   # not across 4.1 -> 8
+    [[1, 1, 1, 0, 0]]
+    """
+    cur = np.asarray(marks, bool).copy()
+    depth = np.asarray(depth, float)
+    h, w = cur.shape
+    pad_z = np.pad(depth, 1, mode="edge")
+    links = []
+    for dy, dx in _NEIGHBOURS:
+        zn = pad_z[1 + dy:1 + dy + h, 1 + dx:1 + dx + w]
+        links.append(np.abs(zn - depth) <= tolerance)
+    for _ in range(int(reach)):
+        pad = np.pad(cur, 1)
+        new = cur.copy()
+        for (dy, dx), ok in zip(_NEIGHBOURS, links):
+            new |= pad[1 + dy:1 + dy + h, 1 + dx:1 + dx + w] & ok
+        if np.array_equal(new, cur):
+            break
+        cur = new
+    return cur
+
+
+@unit_function(
+    "grow_marks",
+    fields=("output",),
+    sites=("marks", "depth"),
+    params={
+        "threshold": Scalar("float", default=0.5, doc="A unit is marked at >= threshold."),
+        "reach": Scalar("int", default=3, minimum=0,
+                        doc="Steps of growth (px, chessboard) per update: how far inside "
+                            "the true boundary the marks may stop and still be grown to it."),
+        "tolerance": Scalar("float", default=0.1, minimum=0.0,
+                            doc="A mark grows across a link whose two ends' depths differ "
+                                "by at most this (length units)."),
+    },
+    stateless=True,
+    pure=True,
+)
+def grow_marks(ctx):
+    """Marks grown up to ``reach`` px over continuous depth (:func:`grow_within_surfaces`):
+    the records that satisfy (4.6) stop a few pixels inside an occluding boundary (the
+    flow and v_z there are corrupted by the edge), so a cut between them and the rest
+    lies inside the body; grown over the given depth (Section 4 assumes it), the marks
+    reach the depth discontinuity and the cut lies on the occluding boundary.  Holes of
+    unmarked records within a marked surface are filled.  ``output`` is 1 at the grown
+    marks.  Beyond the paper (recursive filtering's Figure 5 cuts at the membership's
+    edge).
+
+    Example network: ``networks/combined_warped.yaml``.
+    """
+    p = ctx.params
+    marks = ctx.site("marks")[0] >= p["threshold"]
+    depth = ctx.site("depth")[0]
+    ctx.out[ctx.index("output")] = grow_within_surfaces(marks, depth, int(p["reach"]),
+                                                        float(p["tolerance"]))
