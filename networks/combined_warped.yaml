@@ -11,7 +11,7 @@
 # often and pull a blurred body peak outward: on one_body with the gravel texture the
 # axis error falls from 12.3 to 0.2 deg, docs/combined.md).  radius (partners within that
 # many pixels) is 0, over the whole image: 12 finds two_bodies' sphere, but loses
-# one_body's accuracy (docs/combined.md, "Partners within a radius").
+# one_body's accuracy (docs/combined.md, "Closer to the acceptance").
 # The smoothing cut reads segment, the gate's marks (the members, 1 everywhere with the
 # feedback switch off) grown up to 3 px over continuous depth (grow_marks): the records
 # that satisfy (4.6) stop 1-3 px inside the occluding boundary (the flow and v_z there

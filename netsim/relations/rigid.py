@@ -795,7 +795,10 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
     differences in time).  Each record is paired with ``pairs`` partners by a fixed random
     permutation (seeded), so pairs mixing bodies or noise are spread evenly; only one
     difference of the velocities is taken, where the pair method takes two differences
-    and a cross product.
+    and a cross product.  With ``radius`` > 0 (retinotopic records) each partner is
+    the voting record at a seeded offset within ``radius`` pixels instead
+    (:func:`_near_partners`): on an image of several bodies, pairs then seldom straddle
+    two bodies (docs/combined.md, "Closer to the acceptance").
 
     With ``velocity_noise`` > 0 (``sigma``, that fraction of the records' RMS speed, per
     component) a pair's circle is uncertain by ``s = sqrt(2) sigma / |v_i - v_j|``

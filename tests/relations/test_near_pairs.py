@@ -1,5 +1,5 @@
 """Velocity-pair partners within a radius (``rotation_axis_from_velocity_differences``'s
-``radius``, docs/combined.md "Partners within a radius"): on a retina with two rigid
+``radius``, docs/combined.md "Closer to the acceptance"): on a retina with two rigid
 bodies side by side, partners drawn over the whole image pair the bodies with each other
 (their velocity differences fix neither axis), partners within a few pixels pair each
 record with its own body.
