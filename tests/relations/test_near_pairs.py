@@ -8,7 +8,6 @@ record with its own body.
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from netsim.builder.builder import build
 from netsim.relations.rigid import _near_partners
