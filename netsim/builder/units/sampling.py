@@ -348,6 +348,29 @@ def grow_marks(ctx):
     edge).
 
     Example network: ``networks/combined_warped.yaml``.
+
+    Examples
+    --------
+    One row of five records: the first is marked; the depth is 4 on a surface of three
+    records and 8 beyond an occluding edge, so two steps of growth stop at the edge.
+
+    >>> from netsim.builder.builder import build
+    >>> from netsim.simulate.simulator import Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "g", "retina": [1, 5], "populations": {
+    ...     "m": {"kind": "retinotopic", "fields": ["mark", "z"]},
+    ...     "seg": {"kind": "retinotopic", "fields": ["output"],
+    ...             "unit": {"function": "grow_marks", "reach": 2},
+    ...             "sites": {"marks": {}, "depth": {}}}},
+    ...     "links": {
+    ...         "a": {"kind": "one_to_one", "from": "m", "fields": ["mark"], "to": "seg.marks"},
+    ...         "b": {"kind": "one_to_one", "from": "m", "fields": ["z"], "to": "seg.depth"}}}))
+    >>> model.populations["m"].state[0] = [[1.0, 0.0, 0.0, 0.0, 0.0]]
+    >>> model.populations["m"].state[1] = [[4.0, 4.0, 4.05, 8.0, 8.0]]
+    >>> sim = Simulator(model)
+    >>> sim.step()
+    >>> sim["seg"].field("output")[0].tolist()
+    [1.0, 1.0, 1.0, 0.0, 0.0]
     """
     p = ctx.params
     marks = ctx.site("marks")[0] >= p["threshold"]
