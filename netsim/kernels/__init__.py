@@ -174,8 +174,47 @@ def pool():
     n = max(1, _cores() - 1)
     with _POOL_LOCK:
         if not _POOL or _POOL[0][0] != n:
-            _POOL[:] = [(n, ThreadPoolExecutor(max_workers=n, thread_name_prefix="netsim"))]
+            executor = ThreadPoolExecutor(max_workers=n, thread_name_prefix="netsim")
+            _start_all(executor, n)
+            _POOL[:] = [(n, executor)]
         return _POOL[0][1]
+
+
+def _forget_pool() -> None:
+    # A forked child has none of the parent's threads: its first pool() makes its own
+    # (the parent's executor there would queue work no thread ever takes).
+    global _POOL_LOCK
+    _POOL.clear()
+    _POOL_LOCK = threading.Lock()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_forget_pool)
+
+
+def _start_all(executor, n: int) -> None:
+    """Start all ``n`` threads of ``executor`` now, with Ctrl-C held back meanwhile.
+
+    A ThreadPoolExecutor starts a thread inside ``submit`` when none is idle; a
+    KeyboardInterrupt there can leave a started thread the executor never registered,
+    which nothing wakes at exit and the interpreter then waits for forever.  Started here,
+    all at once with SIGINT blocked in this thread (its threads inherit the mask, so the
+    signal always goes to the main thread), no later ``submit`` starts one."""
+    import signal
+
+    blocking = threading.current_thread() is threading.main_thread() and \
+        hasattr(signal, "pthread_sigmask")
+    if blocking:
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        gate = threading.Barrier(n + 1)
+        started = [executor.submit(gate.wait) for _ in range(n)]
+        gate.wait()  # every thread is up and waiting at the barrier
+        for f in started:
+            f.result()
+    finally:
+        if blocking:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)  # a held Ctrl-C is raised now
 
 
 __all__ = ["KERNELS", "numba_available", "pool", "resolve", "threads", "threads_taken"]

@@ -209,6 +209,8 @@ def _evaluate(pops: list, heavy: set[str], threads: int, rng, n_steps: int,
                 raise
 
     n = min(threads, sum(p.name in heavy for p in pops))
+    from concurrent.futures import wait
+
     from netsim.kernels import pool, threads_taken
 
     # Every core has a population: the kernels inside run on their caller's thread (a
@@ -218,12 +220,17 @@ def _evaluate(pops: list, heavy: set[str], threads: int, rng, n_steps: int,
                    for _ in range(n - 1)]
         try:
             work()
+        except BaseException as exc:  # a Ctrl-C here: no thread takes another population
+            if not failed:
+                failed.append(exc)
+            raise
         finally:
-            for f in futures:
-                try:
-                    f.result()
-                except BaseException:  # noqa: BLE001, S110 - the first failure is raised below
-                    pass
+            try:
+                wait(futures)  # a unit's exception is in failed, raised below
+            except BaseException as exc:  # a Ctrl-C while waiting: the same, once they
+                failed.append(exc)       # are done (none then writes during a later step)
+                wait(futures)
+                raise
     if failed:
         raise failed[0]
 

@@ -108,3 +108,61 @@ def test_threads_change_no_bit_on_the_combined_networks(monkeypatch, network):
     assert sim.model.masks
     assert set().union(*where.values()) - {threading.main_thread().ident}
     _same(serial, threaded)
+
+
+def test_a_ctrl_c_on_the_stepping_thread_waits_for_the_others(monkeypatch):
+    # A KeyboardInterrupt in the stepping thread's unit leaves step() only once the other
+    # threads' units are done (none may write a next state during a later step), and no
+    # thread takes another population meanwhile.
+    import time
+
+    monkeypatch.setattr(simulator_module, "THREAD_MIN_SOURCES", 0)
+    sim = netsim.load(ROOT / "configs" / "experiment2.yaml", ["run.threads=2"])
+    ended, started = [], []
+    main = threading.main_thread()
+
+    def unit(ctx):
+        if threading.current_thread() is main:
+            time.sleep(0.05)  # the other thread has started its population
+            raise KeyboardInterrupt
+        started.append(ctx.pop.name)
+        time.sleep(0.3)
+        ended.append(time.perf_counter())
+
+    for name in sim._heavy:
+        pop = sim.model.populations[name]
+        pop.unit = dataclasses.replace(pop.unit, fn=unit, stateless=False)
+        sim._pure.pop(name, None)
+    with pytest.raises(KeyboardInterrupt):
+        sim.step()
+    back = time.perf_counter()
+    assert len(started) == 1 and len(ended) == 1 and ended[0] <= back
+
+
+
+@pytest.mark.skipif("fork" not in __import__("multiprocessing").get_all_start_methods(),
+                    reason="needs fork")
+def test_a_forked_child_steps_on_threads_of_its_own():
+    # The parent's pool threads do not exist in a forked child: its steps must not wait
+    # on the parent's executor (they would wait forever).
+    import multiprocessing as mp
+
+    from netsim.kernels import pool
+
+    assert pool().submit(sum, [1, 2]).result() == 3  # the parent's threads are running
+    ctx = mp.get_context("fork")
+    queue = ctx.Queue()
+
+    def child():
+        sim = netsim.load(ROOT / "configs" / "experiment2.yaml", [*RECORDS, "run.threads=2"])
+        sim.step(35)
+        queue.put(float(np.ravel(sim["motion"].field("found"))[0]))
+
+    proc = ctx.Process(target=child)
+    proc.start()
+    try:
+        assert queue.get(timeout=120) == 2.0
+    finally:
+        proc.join(timeout=10)
+        if proc.is_alive():
+            proc.kill()
