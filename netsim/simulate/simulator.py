@@ -188,7 +188,8 @@ def _evaluate(pops: list, heavy: set[str], threads: int, rng, n_steps: int,
     the GIL).  The bits are the same as one after another (``tests/simulate/
     test_threads.py``); each thread runs in a copy of this one's context, so a readout's
     peaks are still computed once in the step (:func:`one_step`)."""
-    if threads <= 1 or sum(p.name in heavy for p in pops) < 2:
+    n = min(threads, sum(p.name in heavy for p in pops))  # threads to use
+    if n < 2:
         for pop in pops:
             pop.unit.fn(UnitContext(pop, rng, n_steps, changed))
         return
@@ -208,7 +209,6 @@ def _evaluate(pops: list, heavy: set[str], threads: int, rng, n_steps: int,
                 failed.append(exc)
                 raise
 
-    n = min(threads, sum(p.name in heavy for p in pops))
     from concurrent.futures import wait
 
     from netsim.kernels import pool, threads_taken
@@ -268,7 +268,8 @@ class Simulator:
         from netsim.kernels import threads as cores
 
         self.model = model
-        self.threads = int(threads) if threads else cores()
+        # At most the kernels' pool's threads plus this one (one per core in all).
+        self.threads = min(int(threads), cores()) if threads else cores()
         for pop in model.populations.values():
             if pop.next.nbytes >= STAGGER_MIN:
                 pop.next = staggered_zeros_like(pop.state)

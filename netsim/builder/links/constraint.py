@@ -715,14 +715,6 @@ PARALLEL_MIN = 100_000
 #: times (the 2,000-pixel line transform of bench/hough.py, 1.4 votes a bin, was 1.25x
 #: slower on two threads than on one on a quiet machine).
 PARALLEL_PER_BIN = 8
-def _pool():
-    """The threads of the compiled scatter: the process's shared pool
-    (:func:`netsim.kernels.pool`, also the one the populations of a step share)."""
-    from netsim.kernels import pool
-
-    return pool()
-
-
 def _parts(shape: tuple[int, int], weighted: bool, distinct: bool, size: int = 0
            ) -> list[tuple[int, int]]:
     """Row ranges of one kernel call for the threads: several only for unweighted,
@@ -754,7 +746,7 @@ def _shared(run, n_parts: int, target: np.ndarray, size: int):
     import itertools
     import threading
 
-    from netsim.kernels import threads
+    from netsim.kernels import pool, threads
 
     nxt = itertools.count()  # next() of a count is atomic under the GIL
     lock = threading.Lock()
@@ -774,7 +766,7 @@ def _shared(run, n_parts: int, target: np.ndarray, size: int):
             started.append(acc)
         return acc, work(acc)
 
-    futures = [_pool().submit(helper) for _ in range(threads() - 1)]
+    futures = [pool().submit(helper) for _ in range(threads() - 1)]
     count = work(target)
     with lock:
         closed[0] = True
