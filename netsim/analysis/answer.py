@@ -170,6 +170,7 @@ def answer(sim, min_votes: float = DEFAULT_MIN_VOTES) -> dict:
             and int(w["population"].rsplit("_", 1)[-1]) > last)]
     if "rigid" in estimate:
         warnings += coverage_warnings(sim.model, estimate["rigid"], sim.stimulus.n_points)
+        warnings += noise_warnings(sim.model)
     warnings += notes
     return {"estimate": estimate, "errors": errors, "warnings": warnings}
 
@@ -239,6 +240,53 @@ def coverage_warnings(model, rigid_estimate: dict, n_records: int) -> list[dict]
                    f"{origin}); widen populations.T<k>.axes (and the T<k>_frames "
                    f"spaces) with --set, or check that the records are 3-d flow of one "
                    f"rigid body"}]
+
+
+#: The populations that hold a rigid network's axis space (coarse and rescaled).
+AXIS_SPACES = ("omega", "omega_fine")
+
+
+def noise_warnings(model) -> list[dict]:
+    """Velocity noise declared (``measurement.velocity_noise``, or the archive's
+    ``velocity_noise``) to a network whose axis votes (4.5) are the paper's exact votes,
+    which carry no band: the pair and great-circle methods difference the velocities twice,
+    and at 1 % noise they miss most motions (docs/rigid-body.md, "Where each breaks").
+
+    Examples
+    --------
+    >>> import netsim
+    >>> noisy = ["measurement={velocity_noise: 0.01}"]
+    >>> noise_warnings(netsim.load("configs/experiment2.yaml", noisy).model)[0]["kind"]
+    'noise'
+    >>> noise_warnings(netsim.load("configs/experiment2.yaml").model)
+    []
+    >>> noise_warnings(netsim.load("configs/experiment2.yaml",
+    ...                            noisy + ["network=rigid_motion_velocity_pairs"]).model)
+    []
+    """
+    declared = [float(v) for link in model.links.values()
+                for k, v in (getattr(link, "params", None) or {}).items()
+                if k == "velocity_noise" and isinstance(v, (int, float))]
+    noise = max(declared, default=0.0)
+    if noise <= 0:
+        return []
+    exact = sorted(name for name, link in model.links.items()
+                   if getattr(getattr(link, "target", None), "name", None) in AXIS_SPACES
+                   and getattr(link, "info", None) is not None
+                   and "velocity_noise" not in link.info.params)
+    if not exact:
+        return []
+    relations = sorted({model.links[n].info.name for n in exact})
+    return [{
+        "kind": "noise", "readout": None,
+        "population": min((model.links[n].target.name for n in exact), key=AXIS_SPACES.index),
+        "axis": None,
+        "message": f"velocity noise {noise:g} of the RMS speed is declared, but the axis "
+                   f"votes ({', '.join(exact)}: {', '.join(relations)}) are the paper's exact "
+                   f"votes, with no band; this method differences the velocities twice and "
+                   f"misses most motions at 1 % noise (docs/rigid-body.md, 'Where each "
+                   f"breaks'); use --set network=rigid_motion_velocity_pairs, whose axis "
+                   f"votes carry the noise"}]
 
 
 def format_answer(ans: dict) -> list[str]:

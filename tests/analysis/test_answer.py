@@ -92,3 +92,25 @@ def test_a_space_left_empty_gets_the_empty_warning(cli, tmp_path):
     assert "foe_star: no winner" in out
     kinds = [(w["kind"], w["population"]) for w in _result(tmp_path / "r")["warnings"]]
     assert ("empty", "foe_fine") in kinds
+
+
+@pytest.mark.parametrize("network, warned", [("rigid_motion", True),
+                                             ("rigid_motion_great_circle", True),
+                                             ("rigid_motion_velocity_pairs", False)])
+def test_noise_declared_to_an_exact_axis_method_is_a_warning(cli, tmp_path, network, warned):
+    """Experiment 2's tracks with 1 % velocity noise declared: the pair and great-circle
+    networks' axis votes carry no band, so the run warns and names the network that does
+    (docs/rigid-body.md: 1 and 5 of 40 noisy motions against the velocity pairs' 38)."""
+    out = tmp_path / network
+    rc, stdout, err = cli("run", "experiment2", "--out", out, "--no-progress",
+                          "--set", f"network={network}",
+                          "--set", "measurement.velocity_noise=0.01",
+                          "--set", "stimulus.n_points=60")
+    assert rc == 0, err
+    noise = [w for w in _result(out)["warnings"] if w["kind"] == "noise"]
+    assert bool(noise) == warned
+    if warned:
+        assert noise[0]["population"] == "omega"
+        assert "network=rigid_motion_velocity_pairs" in noise[0]["message"]
+        assert "omega_votes" in noise[0]["message"]
+        assert "velocity noise 0.01" in err + stdout
