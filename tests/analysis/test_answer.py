@@ -94,23 +94,22 @@ def test_a_space_left_empty_gets_the_empty_warning(cli, tmp_path):
     assert ("empty", "foe_fine") in kinds
 
 
-@pytest.mark.parametrize("network, warned", [("rigid_motion", True),
-                                             ("rigid_motion_great_circle", True),
-                                             ("rigid_motion_velocity_pairs", False)])
-def test_noise_declared_to_an_exact_axis_method_is_a_warning(cli, tmp_path, network, warned):
-    """Experiment 2's tracks with 1 % velocity noise declared: the pair and great-circle
-    networks' axis votes carry no band, so the run warns and names the network that does
-    (docs/rigid-body.md: 1 and 5 of 40 noisy motions against the velocity pairs' 38)."""
-    out = tmp_path / network
+def test_noise_declared_to_the_pair_method_is_a_warning(cli, tmp_path):
+    """Experiment 2's tracks with 1 % velocity noise declared to the pair network, whose
+    axis votes carry no band: the run warns on the terminal and in result.json and names
+    the network that carries it (docs/rigid-body.md: 1 of 40 noisy motions against the
+    velocity pairs' 38; noise_warnings' examples check all three networks)."""
+    out = tmp_path / "r"
     rc, stdout, err = cli("run", "experiment2", "--out", out, "--no-progress",
-                          "--set", f"network={network}",
                           "--set", "measurement.velocity_noise=0.01",
                           "--set", "stimulus.n_points=60")
     assert rc == 0, err
     noise = [w for w in _result(out)["warnings"] if w["kind"] == "noise"]
-    assert bool(noise) == warned
-    if warned:
-        assert noise[0]["population"] == "omega"
-        assert "network=rigid_motion_velocity_pairs" in noise[0]["message"]
-        assert "omega_votes" in noise[0]["message"]
-        assert "velocity noise 0.01" in err + stdout
+    assert len(noise) == 1 and noise[0]["population"] == "omega"
+    assert "network=rigid_motion_velocity_pairs" in noise[0]["message"]
+    assert "omega_votes" in noise[0]["message"]
+    assert "velocity noise 0.01" in err + stdout
+    rc, _, err = cli("run", "experiment2", "--out", tmp_path / "exact", "--no-progress",
+                     "--set", "stimulus.n_points=60")
+    assert rc == 0, err
+    assert not [w for w in _result(tmp_path / "exact")["warnings"] if w["kind"] == "noise"]
