@@ -71,9 +71,13 @@ def test_the_wheel_carries_networks_and_configs(tmp_path):
     dist, target, src = tmp_path / "dist", tmp_path / "site", tmp_path / "src"
     # From a clean copy: setuptools reuses a build/ folder left in the tree, which would
     # hide a package that the configuration leaves out.
+    # A virtual environment made inside the checkout (`python -m venv venv`, as many users
+    # do) is hundreds of megabytes that the wheel never reads.
     def ignore(folder, names):
         top = {".git", "build", "dist", "out", "runs", ".hypothesis"} if \
             Path(folder) == ROOT else set()
+        if Path(folder) == ROOT:
+            top |= {n for n in names if (ROOT / n / "pyvenv.cfg").is_file()}
         return [n for n in names if n in top or n == "__pycache__" or n.endswith(".egg-info")]
 
     shutil.copytree(ROOT, src, ignore=ignore)
