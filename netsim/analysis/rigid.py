@@ -314,7 +314,21 @@ def motion_errors(frame: Frame, stimulus) -> dict:
     (True, 0.044, 1.0)
     >>> np.round(err["truth"]["omega"], 5).tolist()  # the config's (0.03, 0.05, 0.04), unit
     [0.42426, 0.70711, 0.56569]
+
+    A stimulus without the generator's truth (a user's own tracks) gets the same keys,
+    every error NaN and ``truth`` None, the estimate, and precision and recall when the
+    tracks carry labels:
+
+    >>> from netsim.stimuli.tracks import Tracks
+    >>> own = Tracks(sim.stimulus.positions, sim.stimulus.velocities, sim.stimulus.labels)
+    >>> err = motion_errors(snapshot(sim, 2), own)
+    >>> err["truth"], float(err["omega_deg"]), float(err["precision"])
+    (None, nan, 1.0)
+    >>> round(err["estimate"]["magnitude"], 4)
+    0.0707
     """
+    if not has_truth(stimulus):
+        return _errors_without_truth(frame, stimulus)
     truth = stimulus.meta["truth"]
     k = frame.index
     W = np.asarray(truth["Omega"][k], float)
@@ -358,6 +372,29 @@ def motion_errors(frame: Frame, stimulus) -> dict:
         out["magnitude_frames_rel"] = float(
             np.mean(np.abs(frame.magnitude_frames)) / np.linalg.norm(W) - 1.0)
     if frame.members is not None and stimulus.labels is not None:
+        p, r = precision_recall(frame.members > 0.5, stimulus.labels)
+        out["precision"], out["recall"] = p, r
+    return out
+
+
+def _errors_without_truth(frame: Frame, stimulus) -> dict:
+    """:func:`motion_errors` for tracks with no generator truth: NaN errors, the estimate,
+    precision and recall against the labels when there are labels."""
+    vel = np.asarray(stimulus.velocities[min(frame.index, stimulus.n_frames - 1)], float)
+    out = {"omega_deg": np.nan, "sign_ok": False, "magnitude_rel": np.nan, "v_T_rel": np.nan,
+           "x_b_error": np.nan, "screw_distance": np.nan, "screw_translation_error": np.nan,
+           "precision": np.nan, "recall": np.nan,
+           "rms_speed": float(np.sqrt(np.nanmean((vel ** 2).sum(-1)))), "truth": None}
+    est = frame.estimate
+    if est.Omega is not None and frame.v_b is not None:
+        screw = screw_axis(frame.x_b, frame.v_b, est.Omega)
+        out["estimate"] = {"omega": est.omega.tolist(), "magnitude": est.magnitude,
+                           "magnitudes": est.magnitudes.tolist(), "x_b": frame.x_b.tolist(),
+                           "v_b": frame.v_b.tolist(), "screw_point": screw.point.tolist(),
+                           "screw_translation": float(screw.translation)}
+    elif est.omega is not None:
+        out["estimate"] = {"omega": est.omega.tolist()}
+    if frame.members is not None and getattr(stimulus, "labels", None) is not None:
         p, r = precision_recall(frame.members > 0.5, stimulus.labels)
         out["precision"], out["recall"] = p, r
     return out

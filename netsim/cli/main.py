@@ -665,9 +665,19 @@ def cmd_figures(args) -> int:
     combined = errs.pop("combined", None)
     print(f"figure 4: FOE error {foe['error_px']:.3f} px")
     for name, e in errs.items():
+        pr = f"precision/recall {e['precision']:.3f}/{e['recall']:.3f}"
+        if e.get("truth") is None:  # tracks of the user's own: the estimate, not scored
+            est = e.get("estimate", {})
+            found = "no motion found" if "magnitude" not in est else (
+                "omega (" + ", ".join(f"{x:.4f}" for x in est["omega"]) + "), |Omega| "
+                f"{est['magnitude']:.6g} rad/frame")
+            print(f"{name}: {found} (no truth to score against), "
+                  + (pr + " against the labels" if e["precision"] == e["precision"]
+                     else "no labels"))
+            continue
         print(f"{name}: omega {e['omega_deg']:.4f} deg, |Omega| "
               f"{100 * e['magnitude_rel']:+.3f} %, v_T {100 * e['v_T_rel']:.3f} % of RMS "
-              f"speed, precision/recall {e['precision']:.3f}/{e['recall']:.3f}")
+              f"speed, {pr}")
     if combined is not None:
         from netsim.paper.combined_report import summary_line
 

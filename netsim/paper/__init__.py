@@ -94,13 +94,12 @@ def make_paper(out: str | Path = "out/paper", *, progress: bool = True,
     from netsim.paper.figures import FigureDrawer, figure_jobs
     from netsim.paper.foe import find_foe_config, run_foe
     from netsim.paper.html import write_html
-    from netsim.paper.report import require_truth, write_report
+    from netsim.paper.report import write_report
 
     start = time.perf_counter()
     out = Path(out)
     found = find_configs(configs)
     sims = {name: load_rigid(cfg) for name, cfg in found.items()}
-    require_truth(sims, found)  # before anything is written
     foe_config = find_foe_config(found["experiment1"].parent)
     # Each run's figures are drawn (in forked workers) while the next run goes on.
     with FigureDrawer(out, progress=progress, total=8) as drawer:

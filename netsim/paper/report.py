@@ -10,7 +10,6 @@ import numpy as np
 
 from netsim import __version__, atomic
 from netsim.analysis.rigid import has_truth
-from netsim.errors import NetsimError
 from netsim.paper.experiments import RigidRun
 
 __all__ = ["ACCEPTANCE", "CAPTIONS", "summary_rows", "write_report"]
@@ -76,6 +75,8 @@ def summary_rows(err: dict) -> list[tuple[str, str, str, str]]:
     >>> summary_rows(motion_errors(run.frames[1], run.stimulus))[0][3]  # no axis yet
     'nan deg [not found]'
     """
+    if err.get("truth") is None:
+        return _rows_without_truth(err)
     t, e = err["truth"], err.get("estimate", {})
     rows = [
         ("omega (axis, sign resolved)", _vec(t["omega"]), _vec(e.get("omega", [np.nan] * 3)),
@@ -104,6 +105,30 @@ def summary_rows(err: dict) -> list[tuple[str, str, str, str]]:
     return rows
 
 
+def _rows_without_truth(err: dict) -> list[tuple[str, str, str, str]]:
+    """:func:`summary_rows` for tracks without the generator's truth: the estimate, no
+    error; recursive filtering scored against the labels when the tracks have them."""
+    e = err.get("estimate", {})
+    none = "no truth"
+    rows = [
+        ("omega (axis, sign resolved)", none, _vec(e.get("omega", [np.nan] * 3)), "not scored"),
+        ("abs(Omega) (rad/frame)", none, f"{e.get('magnitude', np.nan):.6f}", "not scored"),
+        ("v_T at the (4.2) origin", none, _vec(e.get("v_b", [np.nan] * 3)), "not scored"),
+        ("origin x_b (4.2) at the last frame", none, _vec(e.get("x_b", [np.nan] * 3)),
+         "not scored"),
+        ("screw axis point (nearest x_b)", none, _vec(e.get("screw_point", [np.nan] * 3)),
+         "not scored"),
+        ("screw translation along the axis", none,
+         f"{e.get('screw_translation', np.nan):+.6f}", "not scored"),
+    ]
+    if np.isfinite(err.get("precision", np.nan)):
+        rows.append(("recursive filtering precision / recall", "the labels",
+                     f"{err['precision']:.4f} / {err['recall']:.4f}",
+                     f"[{_ok(err['precision'], 'precision')} / "
+                     f"{_ok(err['recall'], 'recall')}]"))
+    return rows
+
+
 def _scored(rows) -> str:
     """How many of the rows scored against the targets met them."""
     scored = [row[3] for row in rows if "[" in row[3]]
@@ -119,7 +144,7 @@ def _table(rows) -> str:
 
 
 def _choices(run: RigidRun) -> str:
-    st = run.stimulus.meta
+    st = run.stimulus.meta or {}
     cfg = run.sim.experiment.config
     net = run.sim.model.populations
     ax = {n: net[n].axes for n in ("omega", "omega_fine", "Tx", "Tx_fine") if n in net}
@@ -130,14 +155,24 @@ def _choices(run: RigidRun) -> str:
 
     links = run.sim.model.links
     cond = links["omega_votes"].params
+    if has_truth(run.stimulus):
+        stimulus = [
+            f"- body: {st['shape']} of radius {st['size']}, {st['n_body']} points, centre "
+            f"{_vec(st['centre'])} (paper convention, eye at z = 1); noise vectors: "
+            f"{st['n_noise']} (ratio {st['noise_ratio']:g}), Gaussian velocity noise "
+            f"{st['velocity_noise']:g} of the RMS speed {st['rms_speed']:.4f}",
+            f"- motion: origin at the viewer at t = 0 (4.2), v_b = "
+            f"{_vec(st['truth']['v_b'][0])}, Omega = {_vec(st['truth']['Omega'][0])}, "
+            f"dt = {st['dt']:g}, {run.stimulus.n_frames} frames, sampling {st['sampling']}"]
+    else:
+        labels = run.stimulus.labels
+        stimulus = [
+            f"- tracks: {run.stimulus.n_points} records over {run.stimulus.n_frames} frames"
+            + (f" from `{st['path']}`" if "path" in st else "") + "; no generator truth"
+            + ("" if labels is None else
+               f"; labels: {int((np.asarray(labels) == 0).sum())} records of body 0")]
     return "\n".join([
-        f"- body: {st['shape']} of radius {st['size']}, {st['n_body']} points, centre "
-        f"{_vec(st['centre'])} (paper convention, eye at z = 1); noise vectors: "
-        f"{st['n_noise']} (ratio {st['noise_ratio']:g}), Gaussian velocity noise "
-        f"{st['velocity_noise']:g} of the RMS speed {st['rms_speed']:.4f}",
-        f"- motion: origin at the viewer at t = 0 (4.2), v_b = "
-        f"{_vec(st['truth']['v_b'][0])}, Omega = {_vec(st['truth']['Omega'][0])}, "
-        f"dt = {st['dt']:g}, {run.stimulus.n_frames} frames, sampling {st['sampling']}",
+        *stimulus,
         f"- omega space: {axis_text('omega')}; rescaled: {axis_text('omega_fine')} "
         f"(gnomonic tangent coordinates around the coarse maximum); pair conditioning kept "
         f"in [{cond.get('min_conditioning', 0):g}, {cond.get('max_conditioning', 1):g}]",
@@ -174,8 +209,8 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
     ['experiment1', 'experiment2']
     """
     out = Path(out)
-    require_truth(runs)
     errs = {name: run.errors() for name, run in runs.items()}
+    own = [name for name, run in runs.items() if not has_truth(run.stimulus)]
     e1, e2 = errs["experiment1"], errs["experiment2"]
     r1, r2 = runs["experiment1"], runs["experiment2"]
     first = next((f for f in r1.frames if f.estimate.omega_folded is not None), r1.frames[-1])
@@ -189,10 +224,15 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
         f"Written by `netsim figures` (netsim {__version__}, Python "
         f"{platform.python_version()})" + (f" in {seconds:.1f} s" if seconds else "") + ".",
         "Experiments 1 and 2 run through `networks/rigid_motion.yaml` (configs "
-        "`configs/experiment1.yaml`, `configs/experiment2.yaml`); every number below is "
+        f"`{_shown(r1.config)}`, `{_shown(r2.config)}`); every number below is "
         "read from the network's readouts at the last frame.",
+        *(["", f"The stimuli of {', '.join(own)} carry no generator truth (tracks of your "
+            "own): their estimates are reported and not scored against the paper's "
+            "targets; recursive filtering is scored against the tracks' labels where "
+            "they have them."] if own else []),
         "",
-        "## Summary: Experiment 1 (noise-free, nine frames)",
+        "## Summary: Experiment 1 " + ("(noise-free, nine frames)" if "experiment1" not in own
+                                        else f"(your tracks: {_records(r1)})"),
         "",
         "Paper: the parameters of a rigid body fixed a priori are detected from its 3-d "
         "flow: a single maximum in H(omega) (Figure 7), then |Omega| and v_T by the "
@@ -201,7 +241,9 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
         "",
         _table(summary_rows(e1)),
         "",
-        "## Summary: Experiment 2 (1:1 random noise vectors, nine frames)",
+        "## Summary: Experiment 2 " + ("(1:1 random noise vectors, nine frames)"
+                                        if "experiment2" not in own
+                                        else f"(your tracks: {_records(r2)})"),
         "",
         "Paper: with about as many noise vectors as the body's, 'the techniques are "
         "extremely noise insensitive', and recursive filtering selects a noise vector "
@@ -239,8 +281,8 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
         "Paper: a single maximum after the first three frames (7a); after nine frames, with "
         "the space rescaled to be finer around the maximum (7b).  Measured: after TIME = "
         f"{first.index + 1} the maximum holds {100 * f7a:.1f} % of all votes (C at the "
-        "peak; noise-free pairs agree exactly, the corrected (4.4) gives one bin); the "
-        f"rescaled space puts the axis {e1['omega_deg']:.4f} deg from the truth.",
+        "peak; noise-free pairs agree exactly, the corrected (4.4) gives one bin); "
+        + _axis_sentence(e1),
         "",
         _image(figures, 7),
         "",
@@ -249,11 +291,7 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
         "Paper: the four-parameter space as three two-parameter spaces (|Omega|, v_Tx), "
         "(|Omega|, v_Ty), (|Omega|, v_Tz), at the third frame with omega known (8a) and "
         "over nine frames (8b).  Measured: the three |Omega| agree to "
-        f"{_spread(e1):.2e} rad/frame; |Omega| error {100 * e1['magnitude_rel']:+.3f} %, "
-        f"v_T error {100 * e1['v_T_rel']:.3f} % of the RMS speed.  The nine-frame coarse "
-        "sums (8b, origin advanced by (4.2) so that every frame votes for the same v_b) "
-        f"put v_b {100 * e1.get('v_T_frames_rel', np.nan):.2f} % of the RMS speed from "
-        "the truth: that is their bin size; the numbers above come from the finer spaces.",
+        f"{_spread(e1):.2e} rad/frame; " + _translation_sentence(e1),
         "",
         _image(figures, 8),
         "",
@@ -262,11 +300,9 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
         "Paper: noise vectors about as many as the body's; the techniques are 'extremely "
         "noise insensitive' (no numbers given); Figure 10 overexposed to show the noise's "
         "singleton rotation directions, Figure 11 spurious (|Omega|, v_T) values.  "
-        f"Measured: {r2.stimulus.meta['n_noise']} noise vectors per frame beside "
-        f"{r2.stimulus.meta['n_body']} body points; the coarse omega maximum still holds "
-        f"{100 * (1 - e2_noise_votes):.1f} % of the votes after nine frames; omega error "
-        f"{e2['omega_deg']:.4f} deg, |Omega| {100 * e2['magnitude_rel']:+.3f} %, v_T "
-        f"{100 * e2['v_T_rel']:.3f} % of the RMS speed.",
+        f"Measured: {_records(r2)}; the coarse omega maximum still holds "
+        f"{100 * (1 - e2_noise_votes):.1f} % of the votes after nine frames; "
+        + _errors_sentence(e2),
         "",
         _image(figures, 9),
         "",
@@ -280,8 +316,10 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
         "noise vector could be selected in this manner, but the probability of this "
         "happening is very low'.  Measured at the last frame: the network's `members` "
         f"population keeps {n_kept} of {len(f12.members) if f12.members is not None else 0}"
-        f" vectors: precision {e2['precision']:.4f}, recall {e2['recall']:.4f} against "
-        "the generator's labels.",
+        " vectors" + (f": precision {e2['precision']:.4f}, recall {e2['recall']:.4f} "
+                      "against the " + ("generator's" if e2.get("truth") else "tracks'")
+                      + " labels." if np.isfinite(e2.get("precision", np.nan))
+                      else " (the tracks have no labels to score them against)."),
         "",
         _image(figures, 12),
         "",
@@ -299,6 +337,56 @@ def write_report(runs: dict[str, RigidRun], figures: dict, out: Path,
     atomic.write_text(path, "\n".join(text))
     atomic.write_text(out / "results.json", json.dumps(_plain(results), indent=2) + "\n")
     return path
+
+
+def _shown(config: str) -> str:
+    """A config's path as the report shows it: from the shipped folder as
+    ``configs/NAME.yaml``, else as given."""
+    path = Path(config)
+    return f"configs/{path.name}" if path.parent.name == "configs" and \
+        path.parent.parent.joinpath("networks").is_dir() else str(config)
+
+
+def _axis_sentence(err: dict) -> str:
+    """Figure 7's measured axis: its error, or the estimate when there is no truth."""
+    if err.get("truth") is not None:
+        return f"the rescaled space puts the axis {err['omega_deg']:.4f} deg from the truth."
+    omega = err.get("estimate", {}).get("omega")
+    return ("the rescaled space found no axis." if omega is None else
+            f"the rescaled space puts the axis at {_vec(omega)} (no truth to score it).")
+
+
+def _translation_sentence(err: dict) -> str:
+    """Figure 8's measured |Omega| and v_T: errors, or the estimate without truth."""
+    if err.get("truth") is not None:
+        return (f"|Omega| error {100 * err['magnitude_rel']:+.3f} %, v_T error "
+                f"{100 * err['v_T_rel']:.3f} % of the RMS speed.  The nine-frame coarse sums "
+                "(8b, origin advanced by (4.2) so that every frame votes for the same v_b) "
+                f"put v_b {100 * err.get('v_T_frames_rel', np.nan):.2f} % of the RMS speed "
+                "from the truth: that is their bin size; the numbers above come from the "
+                "finer spaces.")
+    e = err.get("estimate", {})
+    if "magnitude" not in e:
+        return "no motion was found."
+    return (f"|Omega| = {e['magnitude']:.6f} rad/frame, v_b = {_vec(e['v_b'])} per frame "
+            f"at x_b = {_vec(e['x_b'])} (no truth to score them).")
+
+
+def _errors_sentence(err: dict) -> str:
+    """Experiment 2's measured errors, or its estimate without truth."""
+    if err.get("truth") is not None:
+        return (f"omega error {err['omega_deg']:.4f} deg, |Omega| "
+                f"{100 * err['magnitude_rel']:+.3f} %, v_T {100 * err['v_T_rel']:.3f} % of "
+                "the RMS speed.")
+    return _translation_sentence(err)
+
+
+def _records(run: RigidRun) -> str:
+    """What the run's stimulus holds per frame, in words."""
+    meta = run.stimulus.meta or {}
+    if "n_noise" in meta and "n_body" in meta:
+        return f"{meta['n_noise']} noise vectors per frame beside {meta['n_body']} body points"
+    return f"{run.stimulus.n_points} records per frame"
 
 
 def _foe_section(foe, figures: dict) -> list[str]:
@@ -345,28 +433,6 @@ def _scene(meta: dict) -> str:
 def _axis(a: dict) -> str:
     lo, hi, n = float(a["range"][0]), float(a["range"][1]), int(a["bins"])
     return f"[{lo:.4g}, {hi:.4g}] {a.get('units', '')} in {n} bins ({(hi - lo) / (n - 1):.3g})"
-
-
-def require_truth(runs: dict, configs: dict | None = None) -> None:
-    """The report scores the paper's claims, so every run's stimulus must carry the
-    generator's truth; a user's own tracks get a one-line error that says what to run.
-
-    ``runs``: {name: a :class:`RigidRun`, or a simulator not yet stepped
-    (:func:`~netsim.paper.experiments.load_rigid`) with ``configs[name]`` its config}.
-
-    Examples
-    --------
-    >>> require_truth({})  # nothing to check
-    """
-    for name, run in runs.items():
-        config = run.config if configs is None else configs[name]
-        if not has_truth(run.stimulus):
-            raise NetsimError("this config's stimulus has no rigid-motion truth (an npz of "
-                              "your own tracks?); netsim figures scores the paper's "
-                              "experiments against their truth. For your own data run "
-                              f"netsim run {config}: it prints the estimate (and "
-                              "precision and recall when the archive has labels)",
-                              file=str(config), key="stimulus")
 
 
 def _spread(err: dict) -> float:

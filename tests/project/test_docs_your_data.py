@@ -93,3 +93,21 @@ def test_the_frames_example_writes_a_flow_field(ran):
     assert (folder / "runs/my_flow/flow.png").is_file()
     with np.load(folder / "runs/my_flow/checkpoint.npz") as z:
         assert "state/flow" in z.files and np.isfinite(z["state/flow"]).all()
+
+
+def test_the_figures_example_reports_the_estimate_unscored(ran):
+    """`netsim figures --configs DIR` on the page's own tracks: every figure, the report,
+    the estimate printed and saved (the tracks' |Omega| within 0.5 %), nothing scored
+    against a truth the archive lacks, the members against its labels."""
+    folder, outputs = ran
+    out = folder / "out/my_figures"
+    for n in (4, 6, 7, 8, 9, 10, 11, 12):
+        assert (out / f"figure{n}.png").is_file()
+    assert "carry no generator truth" in (out / "report.md").read_text(encoding="utf-8")
+    res = json.loads((out / "results.json").read_text())["experiment2"]
+    Omega = np.array([0.02, -0.04, 0.03])
+    assert res["truth"] is None and res["omega_deg"] is None
+    assert abs(res["estimate"]["magnitude"] / np.linalg.norm(Omega) - 1) < 0.005
+    assert res["precision"] >= 0.99 and res["recall"] >= 0.99
+    assert "(no truth to score against), precision/recall 1.000/1.000 against the labels" \
+        in outputs[-1]
