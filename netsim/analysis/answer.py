@@ -298,7 +298,7 @@ def format_answer(ans: dict) -> list[str]:
     ...                     "units": ["px", "px"], "confidence": 0.9}},
     ...        "errors": {"foe_star": {"error_norm": 0.0017}}, "warnings": []}
     >>> print("\\n".join(format_answer(ans)))
-    foe_star: foe_x = 70.0012 px, foe_y = 57.9988 px (error 0.0017 against the truth)
+    foe_star: foe_x = 70.0012 px, foe_y = 57.9988 px (error 0.0017 px against the truth)
     """
     lines = []
     for name, est in ans["estimate"].items():
@@ -316,7 +316,10 @@ def format_answer(ans: dict) -> list[str]:
         vals = ", ".join(f"{a} = {_num(v)}{' ' + u if u else ''}"
                          for (a, v), u in zip(est["values"].items(), est["units"]))
         err = ans["errors"].get(name)
-        tail = f" (error {_num(err['error_norm'])} against the truth)" if err else ""
+        # The error is the Euclidean norm over the axes: it has their unit when they share one.
+        unit = est["units"][0] if len(set(est["units"])) == 1 and est["units"][0] else ""
+        tail = (f" (error {_num(err['error_norm'])}{' ' + unit if unit else ''} against the "
+                "truth)") if err else ""
         lines.append(f"{name}: {vals}{tail}")
     for w in ans["warnings"]:
         lines.append(f"warning: {w['message']}")

@@ -19,7 +19,7 @@ def test_foe_run_prints_and_saves_the_foe_in_pixels(cli, tmp_path):
     rc, out, err = cli("run", "foe_points", "--out", tmp_path / "r")
     assert rc == 0, err
     line = next(l for l in out.splitlines() if l.startswith("foe_star:"))
-    assert "foe_x = " in line and " px" in line and "against the truth" in line
+    assert "foe_x = " in line and " px" in line and " px against the truth" in line
     res = _result(tmp_path / "r")
     est = res["estimate"]["foe_star"]
     assert est["units"] == ["px", "px"]
