@@ -97,12 +97,7 @@ def summary_rows(err: dict) -> list[tuple[str, str, str, str]]:
          f"{e.get('screw_translation', np.nan):+.6f}",
          f"{err['screw_translation_error']:+.2e}"),
     ]
-    if np.isfinite(err.get("precision", np.nan)):
-        rows.append(("recursive filtering precision / recall", "1 / 1",
-                     f"{err['precision']:.4f} / {err['recall']:.4f}",
-                     f"[{_ok(err['precision'], 'precision')} / "
-                     f"{_ok(err['recall'], 'recall')}]"))
-    return rows
+    return rows + _filtering_row(err, "1 / 1")
 
 
 def _rows_without_truth(err: dict) -> list[tuple[str, str, str, str]]:
@@ -121,12 +116,16 @@ def _rows_without_truth(err: dict) -> list[tuple[str, str, str, str]]:
         ("screw translation along the axis", none,
          f"{e.get('screw_translation', np.nan):+.6f}", "not scored"),
     ]
-    if np.isfinite(err.get("precision", np.nan)):
-        rows.append(("recursive filtering precision / recall", "the labels",
-                     f"{err['precision']:.4f} / {err['recall']:.4f}",
-                     f"[{_ok(err['precision'], 'precision')} / "
-                     f"{_ok(err['recall'], 'recall')}]"))
-    return rows
+    return rows + _filtering_row(err, "the labels")
+
+
+def _filtering_row(err: dict, truth: str) -> list[tuple[str, str, str, str]]:
+    """Recursive filtering's precision and recall row, when the members were scored."""
+    if not np.isfinite(err.get("precision", np.nan)):
+        return []
+    return [("recursive filtering precision / recall", truth,
+             f"{err['precision']:.4f} / {err['recall']:.4f}",
+             f"[{_ok(err['precision'], 'precision')} / {_ok(err['recall'], 'recall')}]")]
 
 
 def _scored(rows) -> str:
