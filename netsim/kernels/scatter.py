@@ -59,7 +59,10 @@ class Layout:
     sample within a tile (:func:`tileable` says when that gives the same numbers);
     ``narrow``: the accumulator has fewer than 2^31 bins, so a layout with one bin per
     vote rounds in floating point and holds flat indices in int32 (vectorised, the same
-    bins: :func:`_two_pass`).
+    bins: :func:`_two_pass`); ``ones``: (tiled) the ``OUTER`` axis's first b-term is 1.0
+    for every sample, so its product is skipped (``a * 1.0`` is ``a``); ``unit_stride``:
+    (tiled) the ``OUTER`` axis is the accumulator's fastest, so the flat index needs no
+    product with its stride.
     """
 
     kinds: tuple[str, ...]
@@ -74,6 +77,8 @@ class Layout:
     check_finite: bool
     tiled: bool = False
     narrow: bool = False
+    ones: bool = False
+    unit_stride: bool = False
 
 
 def _quantise(d: int, lay: Layout, p: str, ind: str, i: str, k: str) -> list[str]:
@@ -412,6 +417,7 @@ def _tiled(lay: Layout, modes: list[str]) -> list[str]:
          f"    fi0_{d} = float(i0_{d})", f"    fbins_{d} = float(bins_{d})",
          f"    fcs_{d} = float(cs_{d})",
          f"    qmin = -fi0_{d} - 1.5", f"    qmax = fbins_{d} - fi0_{d} + 0.5",
+         f"    wlo = -fi0_{d}", f"    whi = fbins_{d} - fi0_{d}",
          f"    filt = step_{d} > 0.0"]
     for j in range(nt):
         L += [f"    ta{j} = np.empty({TILE})", f"    bmin{j} = np.inf", f"    bmax{j} = -np.inf",
@@ -446,28 +452,45 @@ def _tiled(lay: Layout, modes: list[str]) -> list[str]:
         L += [f"{ind}{e} = r{e}[k]", f"{ind}if {e} < 0:", f"{ind}    continue"]
     L.append(f"{ind}fbase = float({' + '.join(fixed) if fixed else '0'})")
     L += [f"{ind}b{d}_{j} = B{d}[{j}, k]" for j in range(nt)]
+    # The anchor's index joins the fixed terms once per sample: gbase = fbase + i0 cs
+    # and flat = gbase + w cs, w = trunc(t + copysign(1/2, t)), tested against
+    # [-i0, bins - i0): whole numbers below 2^31 (2^53 for w inside), so exactly the
+    # one-pass loop's u = w + i0 and fbase + u cs (:func:`_rounded`) with one add less
+    # a sample; a stride of 1 (``unit_stride``) drops the product too.
+    L.append(f"{ind}gbase = fbase + fi0_{d} * fcs_{d}")
     L.append(f"{ind}for i in range(m):")
     ind2 = ind + "    "
     p = f"p{d}"
-    L.append(f"{ind2}{p} = " + " + ".join(f"ta{j}[i] * b{d}_{j}" for j in range(nt)))
-    L += _rounded(lay, d, p, ind2)
-    L += [f"{ind2}ok = (u >= 0.0) & (u < fbins_{d})",
-          f"{ind2}fl[i] = np.int32(fbase + u * fcs_{d}) if ok else np.int32(-1)",
+    # A first b-term of ones (``ones``: the line's intercept) is a_0 itself: x * 1.0 is
+    # x for every x, NaN and signed zeros included.
+    L.append(f"{ind2}{p} = " + " + ".join(
+        f"ta{j}[i]" if j == 0 and lay.ones else f"ta{j}[i] * b{d}_{j}" for j in range(nt)))
+    q = _shift_scale(lay, d, p, ind2, L)
+    if lay.half_away:
+        L += [f"{ind2}t = {q}", f"{ind2}w = np.trunc(t + math.copysign(0.5, t))"]
+    else:
+        L.append(f"{ind2}w = np.rint({q})")
+    flat = "gbase + w" if lay.unit_stride else f"gbase + w * fcs_{d}"
+    L += [f"{ind2}ok = (w >= wlo) & (w < whi)",
+          f"{ind2}fl[i] = np.int32({flat}) if ok else np.int32(-1)",
+          # The votes cast are counted from the counts when they join acc (one add a
+          # vote less here).
           f"{ind}for j in range(m):",
           f"{ind2}flat = fl[j]",
           f"{ind2}if flat >= 0:",
           f"{ind2}    cnt[flat] += 1",
-          f"{ind2}    count += 1",
           f"{ind}pending += m",
           f"{ind}if pending > {2 ** 31 - 1 - TILE}:",
           f"{ind2}pending = 0",
           f"{ind2}for j in range(acc.size):",
           f"{ind2}    if cnt[j]:",
           f"{ind2}        acc[j] += cnt[j]",
+          f"{ind2}        count += cnt[j]",
           f"{ind2}        cnt[j] = 0",
           "    for j in range(acc.size):",
           "        if cnt[j]:",
-          "            acc[j] += cnt[j]"]
+          "            acc[j] += cnt[j]",
+          "            count += cnt[j]"]
     return L
 
 

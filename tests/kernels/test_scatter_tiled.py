@@ -22,11 +22,13 @@ scatter = pytest.importorskip("netsim.kernels.scatter")  # needs numba
 
 
 def _layout(tiled: bool, narrow: bool, terms: int, shift: bool, scale: bool,
-            outer_first: bool, half_away: bool, check_finite: bool):
+            outer_first: bool, half_away: bool, check_finite: bool, ones: bool = False,
+            unit_stride: bool = False):
     kinds = (scatter.OUTER, scatter.ROW) if outer_first else (scatter.ROW, scatter.OUTER)
     tv = (terms, 0) if outer_first else (0, terms)
     return scatter.Layout(kinds, tv, (False, False), (False, False), (shift, shift),
-                          (scale, scale), False, True, half_away, check_finite, tiled, narrow)
+                          (scale, scale), False, True, half_away, check_finite, tiled, narrow,
+                          ones, unit_stride)
 
 
 def _run(lay, n, k, row_pts, a, b, c0, step, i0, bins, outer_first):
@@ -46,7 +48,7 @@ values = st.sampled_from([0.0, -0.0, 0.5, -0.5, 1.5, 2.5, 1e-300, 1e300, np.nan,
 
 
 def _compare(n, k, terms, shift, scale, outer_first, half_away, spread, seed, specials,
-             b_special):
+             b_special, ones=False):
     rng = np.random.default_rng(seed)
     bins = np.array([int(rng.integers(1, 30)), int(rng.integers(1, 30))], np.int64)
     step = np.array([rng.uniform(0.1, 2.0) if scale else 1.0 for _ in range(2)])
@@ -59,6 +61,8 @@ def _compare(n, k, terms, shift, scale, outer_first, half_away, spread, seed, sp
     b = np.stack([np.linspace(-1.0, 1.0, k) if j % 2 else rng.normal(size=k)
                   for j in range(terms)])
     b[0] = np.round(b[0] * 4) / 4  # ties
+    if ones:  # a line's intercept: the first b-term 1.0 for every sample
+        b[0] = 1.0
     for s in specials:
         a[int(rng.integers(terms)), int(rng.integers(n))] = s
     if b_special is not None:
@@ -67,10 +71,15 @@ def _compare(n, k, terms, shift, scale, outer_first, half_away, spread, seed, sp
     args = (n, k, row_pts, a, b, c0, step, i0, bins, outer_first)
     flags = (terms, shift, scale, outer_first, half_away, True)
     ref, count = _run(_layout(False, False, *flags), *args)
-    for tiled, narrow in ((False, True), (True, True)):
-        got, got_count = _run(_layout(tiled, narrow, *flags), *args)
-        assert got_count == count, (tiled, narrow)
-        assert got.tobytes() == ref.tobytes(), (tiled, narrow)
+    # The tiled kernel also without the product with a first b-term of ones (when it is
+    # all ones: a special value may have landed in it) and with the stride of 1 of the
+    # computed axis when it is the fastest.
+    fast = (bool(np.all(b[0] == 1.0)), not outer_first)
+    for tiled, narrow, skip in ((False, True, (False, False)), (True, True, (False, False)),
+                                (True, True, fast)):
+        got, got_count = _run(_layout(tiled, narrow, *flags, *skip), *args)
+        assert got_count == count, (tiled, narrow, skip)
+        assert got.tobytes() == ref.tobytes(), (tiled, narrow, skip)
 
 
 cases = dict(n=st.sampled_from([1, 3, 1023, 1025, 2500]), k=st.integers(1, 40),
@@ -79,25 +88,26 @@ cases = dict(n=st.sampled_from([1, 3, 1023, 1025, 2500]), k=st.integers(1, 40),
 
 
 @settings(max_examples=60, deadline=None, derandomize=True)
-@given(outer_first=st.booleans(), **cases)
-def test_tiled_and_narrow_kernels_equal_the_one_pass_kernel(outer_first, n, k, spread,
+@given(outer_first=st.booleans(), ones=st.booleans(), **cases)
+def test_tiled_and_narrow_kernels_equal_the_one_pass_kernel(outer_first, ones, n, k, spread,
                                                             seed, specials, b_special):
     """The layouts of the benchmarks (two terms, a step; the rigid network's lines with
-    the computed axis last, the line transform's first and shifted)."""
+    the computed axis last and a first b-term of ones, the line transform's first and
+    shifted)."""
     _compare(n, k, 2, outer_first, True, outer_first, True, spread, seed, specials,
-             b_special)
+             b_special, ones)
 
 
 @pytest.mark.slow
 @settings(max_examples=300, deadline=None, derandomize=True)
 @given(terms=st.integers(1, 3), shift=st.booleans(), scale=st.booleans(),
-       outer_first=st.booleans(), half_away=st.booleans(), **cases)
+       outer_first=st.booleans(), half_away=st.booleans(), ones=st.booleans(), **cases)
 def test_tiled_and_narrow_kernels_equal_the_one_pass_kernel_every_layout(
-        terms, shift, scale, outer_first, half_away, n, k, spread, seed, specials,
+        terms, shift, scale, outer_first, half_away, ones, n, k, spread, seed, specials,
         b_special):
-    """Every layout flag (each combination compiles three kernels: slow the first time)."""
+    """Every layout flag (each combination compiles four kernels: slow the first time)."""
     _compare(n, k, terms, shift, scale, outer_first, half_away, spread, seed, specials,
-             b_special)
+             b_special, ones)
 
 
 def test_a_tile_leaves_out_only_sources_that_cannot_vote():

@@ -902,11 +902,17 @@ class _Scatter:
         distinct = bool(votes.distinct) or shape[1] <= 1
         if not distinct and self.stamp is None:
             self.stamp = np.full(self.size, -1, np.int64)
+        tiled = self._tiled(kinds, widen, weighted, distinct)
+        # A tiled kernel skips the product with a first b-term of ones (a line's
+        # intercept) and with a stride of 1: the same numbers (scatter._tiled).
+        d_out = kinds.index(mod.OUTER) if tiled else -1
+        ones = tiled and bool(np.all(points[d_out].terms[0][1] == 1.0))
+        unit_stride = tiled and int(self.cstride[d_out]) == 1
         layout = mod.Layout(tuple(kinds), tuple(terms), widen, spread_full,
                             tuple(bool(c != 0.0) for c in self.c0),
                             tuple(bool(st != 1.0) for st in self.step), weighted, distinct,
                             fam.rounding == "half_away", not votes.finite,
-                            self._tiled(kinds, widen, weighted, distinct), self.size < 2 ** 31)
+                            tiled, self.size < 2 ** 31, ones, unit_stride)
         acc = totals.get(order)
         direct = acc is None or (self.integral[order] and not weighted)
         if acc is None:
