@@ -6,7 +6,9 @@ the same numbers bit for bit (``tests/kernels/test_kernels.py``).
 
 * ``numpy``: the reference, always available.
 * ``numba``: compiled loops (``pip install 'netsim[fast]'``); today the constraint
-  family's quantise-and-scatter (:mod:`netsim.kernels.scatter`).
+  family's quantise-and-scatter (:mod:`netsim.kernels.scatter`), the fused Horn-Schunck
+  relaxation (:mod:`netsim.kernels.relax`) and the velocity-difference pairs of the spin
+  relation (:mod:`netsim.kernels.pairs`).
 * ``auto`` (default): the environment variable ``NETSIM_KERNELS`` when it is set (e.g.
   to run a whole test suite on the reference path), else ``numba`` when it can be
   imported, else ``numpy``.
@@ -149,6 +151,38 @@ def threads_taken() -> Iterator[None]:
         _TAKEN.reset(token)
 
 
+#: The kernels of the family whose relation is running (:func:`using`): ``numpy`` unless
+#: a family compiled with ``numba`` set it.
+_ACTIVE: contextvars.ContextVar = contextvars.ContextVar("netsim_kernels", default="numpy")
+
+
+def active() -> str:
+    """The kernels (``numpy`` or ``numba``) of the link family whose relation is running:
+    a relation with a compiled twin of a loop of its own asks this (the numpy path stays
+    the reference; the twin gives its bits).  ``numpy`` outside :func:`using`.
+
+    Examples
+    --------
+    >>> active()
+    'numpy'
+    >>> with using("numba"):
+    ...     print(active())
+    numba
+    """
+    return _ACTIVE.get()
+
+
+@contextlib.contextmanager
+def using(kernels: str) -> Iterator[None]:
+    """Within this block (and in threads started with a copy of its context),
+    :func:`active` is ``kernels``: set by a family around its relation's call."""
+    token = _ACTIVE.set(kernels)
+    try:
+        yield
+    finally:
+        _ACTIVE.reset(token)
+
+
 _POOL: list = []  # (workers, ThreadPoolExecutor), created on first use
 _POOL_LOCK = threading.Lock()
 
@@ -217,4 +251,5 @@ def _start_all(executor, n: int) -> None:
             signal.pthread_sigmask(signal.SIG_SETMASK, old)  # a held Ctrl-C is raised now
 
 
-__all__ = ["KERNELS", "numba_available", "pool", "resolve", "threads", "threads_taken"]
+__all__ = ["KERNELS", "active", "numba_available", "pool", "resolve", "threads",
+           "threads_taken", "using"]

@@ -879,21 +879,30 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
     # Per coordinate (columns, not (N, 3) rows): the same operations in the same order
     # as np.cross and a sum over three components, so the same bits, in fewer passes.
     x_all, v_all = whole.values[0:3], whole.values[3:6]
-    x, v = [c[position] for c in x_all], [c[position] for c in v_all]
+    compiled = _compiled_pairs(x_all, v_all)
+    if compiled is None:
+        x, v = [c[position] for c in x_all], [c[position] for c in v_all]
     sigma = float(params["velocity_noise"]) * _rms_speed_of(v_all)
     o0, o1, o2 = omega[0], omega[1], omega[2]
     cols, los, his = [], [], []
     for perm in _partners(int(params["seed"]), len(x_all[0]), int(params["pairs"])):
-        partner = perm[position]
-        d0, d1, d2 = (x[j] - x_all[j][partner] for j in range(3))
-        w0, w1, w2_ = o1 * d2 - o2 * d1, o2 * d0 - o0 * d2, o0 * d1 - o1 * d0  # omega x d
-        w2 = w0 * w0 + w1 * w1 + w2_ * w2_
+        if compiled is not None:  # the same bits in one compiled pass (kernels: numba)
+            m, w2, same = np.empty(n), np.empty(n), np.empty(n, bool)
+            compiled(*x_all, *v_all, position, perm, float(o0), float(o1), float(o2),
+                     m, w2, same)
+        else:
+            partner = perm[position]
+            same = partner == position
+            d0, d1, d2 = (x[j] - x_all[j][partner] for j in range(3))
+            w0, w1, w2_ = o1 * d2 - o2 * d1, o2 * d0 - o0 * d2, o0 * d1 - o1 * d0  # omega x d
+            w2 = w0 * w0 + w1 * w1 + w2_ * w2_
+            with np.errstate(divide="ignore", invalid="ignore"):
+                m = ((v[0] - v_all[0][partner]) * w0 + (v[1] - v_all[1][partner]) * w1
+                     + (v[2] - v_all[2][partner]) * w2_) / w2
         lever = np.sqrt(w2)
         with np.errstate(divide="ignore", invalid="ignore"):
-            m = ((v[0] - v_all[0][partner]) * w0 + (v[1] - v_all[1][partner]) * w1
-                 + (v[2] - v_all[2][partner]) * w2_) / w2
             rms_lever = float(np.sqrt(np.nanmean(w2))) if np.any(np.isfinite(w2)) else 0.0
-            bad = ~(lever > params["min_lever"] * rms_lever) | (partner == position)
+            bad = ~(lever > params["min_lever"] * rms_lever) | same
         m = np.where(bad, np.nan, m)
         cols.append(m)
         if sigma > 0:
@@ -907,6 +916,20 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
     if sigma <= 0:
         return Votes((signed_log(np.stack(cols, axis=1)),), distinct=True)
     return _band_votes(np.concatenate(los), np.concatenate(his), space, len(cols), n)
+
+
+def _compiled_pairs(x_all: Sequence[np.ndarray], v_all: Sequence[np.ndarray]):
+    """The compiled pair terms (:func:`netsim.kernels.pairs.pair_terms`) when the family
+    runs with ``kernels: numba`` and the records are float64 (the numpy path's dtypes),
+    else None: the numpy path, the reference."""
+    from netsim import kernels
+
+    if kernels.active() != "numba" or \
+            any(c.dtype != np.float64 for c in (*x_all, *v_all)):
+        return None
+    from netsim.kernels.pairs import pair_terms
+
+    return pair_terms
 
 
 def _band_votes(lo: np.ndarray, hi: np.ndarray, space: Space, groups: int, n: int

@@ -478,7 +478,10 @@ class ConstraintLinks(LinkFamily):
     def _groups_rows(self, src: Sources):
         """As :meth:`_groups`, each group led by the rows of ``src`` it votes for (None:
         every row, in order)."""
-        out = self.info.fn(src, self.space, self.params)
+        from netsim.kernels import using
+
+        with using(self.kernels):  # a relation's own compiled twins follow the family's
+            out = self.info.fn(src, self.space, self.params)
         for votes in out if isinstance(out, (list, tuple)) else [out]:
             if votes.rows is None:
                 yield None, src.n, src.weight, votes
