@@ -56,3 +56,46 @@ def pair_terms(x0: np.ndarray, x1: np.ndarray, x2: np.ndarray, v0: np.ndarray,
         w2[i] = s
         m[i] = ((v0[q] - v0[p]) * w0 + (v1[q] - v1[p]) * w1 + (v2[q] - v2[p]) * wz) / s
         same[i] = p == q
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def axis_terms(a0: np.ndarray, a1: np.ndarray, a2: np.ndarray, b0: np.ndarray,
+               b1: np.ndarray, b2: np.ndarray, omega: np.ndarray, weight: np.ndarray
+               ) -> None:
+    """:func:`netsim.rigid.rotation.pair_axes` of accelerations ``a = (a0, a1, a2)``,
+    ``b = (b0, b1, b2)`` (columns), the same bits: ``omega[i] = a x b / |a x b|`` (zeros
+    where ``|a x b| = 0``) and ``weight[i] = |a x b| / (|a| |b|)`` clipped to [0, 1] (0
+    where a length vanishes), by ``cross3`` and ``norm3``'s operations in their order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from netsim.kernels.pairs import axis_terms
+    >>> omega, weight = np.empty((1, 3)), np.empty(1)
+    >>> axis_terms(np.ones(1), np.zeros(1), np.zeros(1), np.ones(1), np.ones(1),
+    ...            np.zeros(1), omega, weight)
+    >>> omega.tolist(), round(float(weight[0]), 6)
+    ([[0.0, 0.0, 1.0]], 0.707107)
+    """
+    for i in range(a0.size):
+        x0, x1, x2 = a0[i], a1[i], a2[i]
+        y0, y1, y2 = b0[i], b1[i], b2[i]
+        c0 = x1 * y2 - x2 * y1
+        c1 = x2 * y0 - x0 * y2
+        c2 = x0 * y1 - x1 * y0
+        norm = np.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+        lengths = np.sqrt(x0 * x0 + x1 * x1 + x2 * x2) * np.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+        if norm > 0:
+            omega[i, 0] = c0 / norm
+            omega[i, 1] = c1 / norm
+            omega[i, 2] = c2 / norm
+        else:
+            omega[i, 0] = 0.0
+            omega[i, 1] = 0.0
+            omega[i, 2] = 0.0
+        w = norm / lengths if norm > 0 and lengths > 0 else 0.0
+        if w < 0.0:  # np.clip(w, 0, 1): NaN stays NaN
+            w = 0.0
+        elif w > 1.0:
+            w = 1.0
+        weight[i] = w

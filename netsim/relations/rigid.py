@@ -459,8 +459,13 @@ def rotation_axis_from_accelerations(src: Sources, space: Space, params: dict) -
 
     Example network: ``networks/rigid_motion.yaml``.
     """
-    a1, a2 = _accelerations(src)
-    omega, cond = pair_axes(a1, a2)
+    compiled = _compiled_axes(src.values[0:6])
+    if compiled is not None:  # pair_axes's bits in one compiled pass (kernels: numba)
+        omega, cond = np.empty((src.n, 3)), np.empty(src.n)
+        compiled(*src.values[0:6], omega, cond)
+    else:
+        a1, a2 = _accelerations(src)
+        omega, cond = pair_axes(a1, a2)
     ok = (cond > 0) & (cond >= params["min_conditioning"]) & (cond <= params["max_conditioning"])
     centre = _centre_axis(src, params)
     if centre is None:
@@ -930,6 +935,19 @@ def _compiled_pairs(x_all: Sequence[np.ndarray], v_all: Sequence[np.ndarray]):
     from netsim.kernels.pairs import pair_terms
 
     return pair_terms
+
+
+def _compiled_axes(cols: Sequence[np.ndarray]):
+    """The compiled :func:`~netsim.rigid.rotation.pair_axes`
+    (:func:`netsim.kernels.pairs.axis_terms`) under ``kernels: numba`` with float64
+    accelerations, else None (the numpy path, the reference)."""
+    from netsim import kernels
+
+    if kernels.active() != "numba" or any(c.dtype != np.float64 for c in cols):
+        return None
+    from netsim.kernels.pairs import axis_terms
+
+    return axis_terms
 
 
 def _band_votes(lo: np.ndarray, hi: np.ndarray, space: Space, groups: int, n: int

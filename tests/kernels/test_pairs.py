@@ -106,3 +106,48 @@ def test_the_votes_are_the_pairs_magnitudes():
         ok = np.isfinite(pts)
         assert ok.mean() > 0.9
         np.testing.assert_allclose(pts[ok], signed_log(np.array(0.02)), rtol=1e-9)
+
+
+# ------------------------------------------------------------ the pair method's axes
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(n=st.integers(1, 300), seed=st.integers(0, 2**31), specials=st.lists(values, max_size=6),
+       fine=st.booleans(), parallel=st.booleans())
+def test_compiled_pair_axes_give_the_numpy_votes(n, seed, specials, fine, parallel):
+    """``rotation_axis_from_accelerations`` (4.3)-(4.5) on both paths: random
+    accelerations over many magnitudes, NaN and infinities, zero and parallel pairs
+    (zero |a1 x a2|), the coarse space and the tangent space about a centre."""
+    from netsim.relations.rigid import rotation_axis_from_accelerations as axes
+    from netsim.rigid.rotation import pair_axes
+
+    rng = np.random.default_rng(seed)
+    cols = [rng.normal(size=n) * 10.0 ** rng.integers(-4, 5, n) for _ in range(6)]
+    if n > 2:
+        cols[0][0] = cols[1][0] = cols[2][0] = 0.0  # a vanishing acceleration
+        for j in range(3):  # parallel accelerations
+            cols[3 + j][1] = 2.0 * cols[j][1]
+    if parallel:
+        for j in range(3):
+            cols[3 + j][:] = cols[j] * 3.0
+    for s in specials:
+        cols[int(rng.integers(6))][int(rng.integers(n))] = s
+    readout = ReadoutValue(("omega_y", "omega_z"), np.array([[0.2, -0.3]]), np.ones(1),
+                           np.zeros((1, 2), int))
+    src = Sources(tuple(cols), (), np.ones(n), np.arange(n), {"c": readout})
+    space = Space((Axis("a", -1.0, 1.0, 65), Axis("b", -1.0, 1.0, 65)))
+    params = {"min_conditioning": 0.0, "max_conditioning": 1.0,
+              "centre": ["c"] if fine else []}
+    got = {}
+    for kernels in ("numpy", "numba"):
+        with using(kernels):
+            got[kernels] = [np.asarray(p).tobytes() for p in axes(src, space, params).points]
+    assert got["numba"] == got["numpy"]
+    # and the kernel against pair_axes itself
+    from netsim.kernels.pairs import axis_terms
+
+    omega, weight = np.empty((n, 3)), np.empty(n)
+    axis_terms(*cols, omega, weight)
+    ref_omega, ref_weight = pair_axes(np.stack(cols[:3], -1), np.stack(cols[3:], -1))
+    assert omega.tobytes() == ref_omega.tobytes()
+    assert weight.tobytes() == ref_weight.tobytes()
