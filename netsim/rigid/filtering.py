@@ -117,8 +117,15 @@ def velocity_spread(velocities: ArrayLike) -> float:
     v = np.asarray(velocities, dtype=np.float64).reshape(-1, 3)
     if not len(v):
         return 0.0
-    spread = float(np.sqrt(np.mean(np.sum((v - v.mean(axis=0)) ** 2, axis=-1))))
-    speed = float(np.sqrt(np.mean(np.sum(v * v, axis=-1))))
+    # ``np.mean(np.sum((v - v.mean(axis=0)) ** 2, axis=-1))`` and the same of ``v * v``,
+    # the sums over the three components column by column, ``(s0 + s1) + s2``: the order
+    # of add.reduce over a last axis of three (as norm3), so the same bits, without the
+    # (N, 3) temporaries and the short-axis reduction (tests/rigid/test_vec.py).
+    c = v.mean(axis=0)
+    d = [v[:, j] - c[j] for j in range(3)]
+    spread = float(np.sqrt(np.mean(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])))
+    v0, v1, v2 = v[:, 0], v[:, 1], v[:, 2]
+    speed = float(np.sqrt(np.mean(v0 * v0 + v1 * v1 + v2 * v2)))
     return max(spread, 1e-9 * speed)
 
 

@@ -44,3 +44,29 @@ def test_a_reordered_sum_would_be_seen():
     other = np.sqrt(x[:, 2] * x[:, 2] + x[:, 1] * x[:, 1] + x[:, 0] * x[:, 0])
     assert norm3(x).tobytes() == np.linalg.norm(x, axis=-1).tobytes()
     assert (other != np.linalg.norm(x, axis=-1)).any()
+
+
+@settings(max_examples=60, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**31), n=st.integers(1, 300),
+       scale=st.sampled_from([1e-200, 1e-3, 1.0, 1e3, 1e160]),
+       specials=st.lists(special, max_size=4))
+def test_velocity_spread_equals_the_axis_sums_bit_for_bit(seed, n, scale, specials):
+    """velocity_spread sums the three components column by column: the bits of its
+    former ``np.sum(.., axis=-1)`` of the (N, 3) arrays."""
+    from netsim.rigid.filtering import velocity_spread
+
+    rng = np.random.default_rng(seed)
+    v = rng.normal(size=(n, 3)) * scale + rng.normal(size=3) * scale
+    for s in specials:
+        v[rng.integers(n), rng.integers(3)] = s
+    with np.errstate(all="ignore"):
+        spread = float(np.sqrt(np.mean(np.sum((v - v.mean(axis=0)) ** 2, axis=-1))))
+        speed = float(np.sqrt(np.mean(np.sum(v * v, axis=-1))))
+        want = max(spread, 1e-9 * speed)
+        got = velocity_spread(v)
+    assert np.float64(got).tobytes() == np.float64(want).tobytes()
+    for x in (v[::2], v.T.copy().T):  # strided rows and columns
+        with np.errstate(all="ignore"):
+            ref = max(float(np.sqrt(np.mean(np.sum((x - x.mean(axis=0)) ** 2, axis=-1)))),
+                      1e-9 * float(np.sqrt(np.mean(np.sum(x * x, axis=-1)))))
+            assert np.float64(velocity_spread(x)).tobytes() == np.float64(ref).tobytes()
