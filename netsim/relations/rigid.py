@@ -1062,7 +1062,7 @@ def _records(src: Sources) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return x, v, src.values[6]
 
 
-_ESTIMATES: list = []  # one entry: (key, whole, readouts, result); see _estimate
+_ESTIMATES: list = []  # one entry: (key, whole, readout values, result); see _estimate
 _OMEGAS: list = []  # one entry: (readouts, names, omega); see _omega_once
 
 
@@ -1113,14 +1113,21 @@ def _estimate(src: Sources, params: dict
     records and their ``rho = x - origin0``.
 
     The family calls the relation once per chunk with the same records and readouts
-    (the same objects): the answer is computed once per call of the family and reused for
-    its other chunks (the cache holds those objects, so their ids stay theirs)."""
+    (the same objects), and the families of one step that read the same records and
+    readouts (the nine-frame spaces and the members: one readout value object per step,
+    ``readout.one_step``) ask for the same estimate: it is computed once and reused while
+    the records object and the value object of every readout it reads are the same (the
+    cache holds those objects, so their ids stay theirs)."""
     whole, _ = src.everyone()
-    key = (id(whole), id(src.readouts), tuple(params["origin0"]), tuple(params["omega"]),
+    names = (*params["omega"], *params["translation"], *params["translation_fine"],
+             *params.get("magnitude", ()))
+    key = (id(whole), tuple(params["origin0"]), tuple(params["omega"]),
            tuple(params["translation"]), tuple(params["translation_fine"]),
            tuple(params.get("magnitude", ())), params.get("translation_origin", "fixed"))
+    values = tuple(src.readouts.get(name) for name in names)
     hit = _ESTIMATES[0] if _ESTIMATES else None  # one read: another thread may replace it
-    if hit is not None and hit[0] == key and hit[1] is whole and hit[2] is src.readouts:
+    if hit is not None and hit[0] == key and hit[1] is whole and \
+            all(a is b for a, b in zip(hit[2], values)):
         return hit[3]
     # rho from the three position columns alone (the velocities are not needed here):
     # the same stack and difference as _records(whole)[0] - origin0.
@@ -1134,7 +1141,7 @@ def _estimate(src: Sources, params: dict
     t_all = whole.values[6]
     time = float(np.max(t_all)) if t_all.size else None  # the frame's time: of all records
     result = (est, whole, rho, time)
-    _ESTIMATES[:] = [(key, whole, src.readouts, result)]
+    _ESTIMATES[:] = [(key, whole, values, result)]
     return result
 
 

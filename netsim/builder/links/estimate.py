@@ -209,7 +209,9 @@ class RigidEstimateLinks(LinkFamily):
 
         out = np.zeros(len(ESTIMATE_FIELDS))
         values = {n: ro.read() for n, ro in self.readouts.items()}
-        rec = self.x().reshape(len(self.fields), -1)[:, self.enabled.reshape(-1)]
+        rec = self.x().reshape(len(self.fields), -1)
+        if self.masked:  # unmasked, every record: the same values without a second copy
+            rec = rec[:, self.enabled.reshape(-1)]
         w = omega_from_readouts(values, self.omega)
         if w is None:
             return out
