@@ -74,21 +74,28 @@ def accelerations(ctx):
     """
     i = ctx.pop.index
     prev, out = ctx.prev, ctx.out
-    out[...] = prev
     x = ctx.site("input")
     t_new = x[3]
     frames = prev[i["frames"]]
     new = (frames == 0) | (t_new != prev[i["t2"]])
     if not new.any():
+        out[...] = prev
         return
+    # Every field is written below.  Where every record got a new frame (tracks, one
+    # frame a step), np.where(new, a, b) is a itself: a plain copy of the same values.
+    every = bool(new.all())
+
+    def pick(a, b):
+        return a if every else np.where(new, a, b)
+
     for lag in ("0", "1"):  # shift the history where a new frame arrived
         nxt = str(int(lag) + 1)
         for c in ("x", "y", "z"):
-            out[i[f"v{lag}{c}"]] = np.where(new, prev[i[f"v{nxt}{c}"]], prev[i[f"v{lag}{c}"]])
-        out[i[f"t{lag}"]] = np.where(new, prev[i[f"t{nxt}"]], prev[i[f"t{lag}"]])
+            out[i[f"v{lag}{c}"]] = pick(prev[i[f"v{nxt}{c}"]], prev[i[f"v{lag}{c}"]])
+        out[i[f"t{lag}"]] = pick(prev[i[f"t{nxt}"]], prev[i[f"t{lag}"]])
     for k, c in enumerate(("x", "y", "z")):
-        out[i[f"v2{c}"]] = np.where(new, x[k], prev[i[f"v2{c}"]])
-    out[i["t2"]] = np.where(new, t_new, prev[i["t2"]])
+        out[i[f"v2{c}"]] = pick(x[k], prev[i[f"v2{c}"]])
+    out[i["t2"]] = pick(t_new, prev[i["t2"]])
     out[i["frames"]] = frames + new
     full = out[i["frames"]] >= 3
     dt1 = out[i["t1"]] - out[i["t0"]]
