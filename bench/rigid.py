@@ -14,6 +14,7 @@ network's estimate is checked against the truth so that a fast wrong answer is s
     python bench/rigid.py                  # 10^5 records, numba and numpy kernels
     python bench/rigid.py --records 20000 --kernels numpy --json /tmp/rigid.json
     python bench/rigid.py --kernels numba --threads 1,0   # one thread against one per core
+    python bench/rigid.py --kernels numba --threads 1 --per-population   # where the CPU goes
 """
 
 from __future__ import annotations
@@ -33,9 +34,33 @@ from _common import REPO, best_of, machine, print_machine, table, write_json  # 
 GOAL = 5.0
 
 
-def run_network(overrides: list[str], kernels: str, threads: int = 0) -> dict:
+def _time_units(sim) -> dict[str, float]:
+    """Wrap every population's unit function to add its CPU seconds (its thread's) to
+    the returned dict, by population."""
+    spent: dict[str, float] = {}
+    seen = set()
+    for pop in sim.model.populations.values():
+        if pop.unit is None or id(pop.unit) in seen:  # one unit object may serve several
+            continue
+        seen.add(id(pop.unit))
+
+        def timed(ctx, fn=pop.unit.fn):
+            c0 = time.thread_time()
+            try:
+                return fn(ctx)
+            finally:
+                name = ctx.pop.name
+                spent[name] = spent.get(name, 0.0) + time.thread_time() - c0
+
+        object.__setattr__(pop.unit, "fn", timed)  # a frozen dataclass
+    return spent
+
+
+def run_network(overrides: list[str], kernels: str, threads: int = 0,
+                per_population: bool = False) -> dict:
     """Step experiment 2 frame by frame under ``kernels`` with ``run.threads`` = ``threads``;
-    time and score it."""
+    time and score it (with ``per_population``, also each population's unit-function CPU
+    seconds per frame over frames 3..9)."""
     import netsim
     from netsim.analysis.rigid import motion_errors, snapshot
 
@@ -43,9 +68,12 @@ def run_network(overrides: list[str], kernels: str, threads: int = 0) -> dict:
     sim = netsim.load(REPO / "configs" / "experiment2.yaml",
                       [*overrides, f"run.kernels={kernels}", f"run.threads={threads}"])
     build = time.perf_counter() - t0
+    spent = _time_units(sim) if per_population else None
     every = int(sim.experiment.config["input"]["every"])
     times, cpu = [], []
-    for _ in range(sim.stimulus.n_frames):
+    for f in range(sim.stimulus.n_frames):
+        if spent is not None and f == 2:  # frames 3..9: every stage votes
+            spent.clear()
         t0, c0 = time.perf_counter(), time.process_time()
         sim.step(every)
         times.append(time.perf_counter() - t0)
@@ -59,6 +87,8 @@ def run_network(overrides: list[str], kernels: str, threads: int = 0) -> dict:
             # CPU seconds of the process (all its threads): less moved by other jobs
             "cpu_per_frame": float(np.median(cpu[2:])),
             "x": x, "v": v,
+            "units_cpu_per_frame": None if spent is None else {
+                k: v / (len(times) - 2) for k, v in sorted(spent.items(), key=lambda kv: -kv[1])},
             "errors": {k: err[k] for k in ("omega_deg", "magnitude_rel", "v_T_rel",
                                            "precision", "recall")}}
 
@@ -76,6 +106,8 @@ def main(argv=None) -> int:
     p.add_argument("--threads", default="0",
                    help="comma-separated run.threads to time the network with (0: one per "
                         "core, the default; 1: the populations of a step one after another)")
+    p.add_argument("--per-population", action="store_true",
+                   help="also print each population's unit-function CPU ms per frame")
     p.add_argument("--json", default=None)
     args = p.parse_args(argv)
 
@@ -86,7 +118,8 @@ def main(argv=None) -> int:
     overrides = [f"stimulus.n_points={n_body}", "stimulus.noise_ratio=1.0",
                  f"populations.members.axis.bins={n}",
                  f"populations.members.axis.range=[0, {n - 1}]"]
-    runs = [run_network(overrides, k.strip(), int(t)) for k in args.kernels.split(",")
+    runs = [run_network(overrides, k.strip(), int(t), args.per_population)
+            for k in args.kernels.split(",")
             if k.strip() for t in args.threads.split(",") if t.strip()]
     x, v = runs[0]["x"], runs[0]["v"]
     lstsq = best_of(lambda: least_squares_motion(x, v), args.repeats)
@@ -106,6 +139,9 @@ def main(argv=None) -> int:
         print(f"  network estimate: omega {err['omega_deg']:.4f} deg, |Omega| "
               f"{100 * err['magnitude_rel']:+.3f} %, v_T {100 * err['v_T_rel']:.3f} % of RMS "
               f"speed, precision {err['precision']:.4f}, recall {err['recall']:.4f}")
+        if r["units_cpu_per_frame"] is not None:
+            print("  unit functions, CPU ms a frame (frames 3..9): " + ", ".join(
+                f"{k} {1e3 * s:.1f}" for k, s in r["units_cpu_per_frame"].items() if s > 5e-4))
     for r in runs:
         ratio = r["s_per_frame"] / lstsq
         print(f"goal ({r['kernels']}, {r['threads']} threads): network <= {GOAL:g}x least "
