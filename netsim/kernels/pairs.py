@@ -5,7 +5,8 @@ record i with a partner p (a seeded permutation of all records) and computes, fo
 ``d = x_i - x_p``, the lever ``w = omega x d``, ``|w|^2`` and the pair's magnitude
 ``M = (v_i - v_p) . w / |w|^2`` ((2.5) with omega known).  In numpy that is about twenty
 passes over the records, each through memory, and seven gathers; here it is one loop
-that gathers each partner once and keeps every intermediate in registers.  Every value
+over the records packed in rows (one cache line a partner) that keeps every intermediate
+in registers.  Every value
 is computed by the numpy path's operations in its order (IEEE products, sums,
 differences and one division, no fused multiply-add), so the results are the same bits
 (``tests/kernels/test_pairs.py``).
@@ -20,14 +21,14 @@ import numpy as np
 
 
 @numba.njit(cache=True, nogil=True, error_model="numpy")
-def pair_terms(x0: np.ndarray, x1: np.ndarray, x2: np.ndarray, v0: np.ndarray,
-               v1: np.ndarray, v2: np.ndarray, position: np.ndarray, perm: np.ndarray,
-               o0: float, o1: float, o2: float, m: np.ndarray, w2: np.ndarray,
-               same: np.ndarray) -> None:
-    """For each record ``q = position[i]`` and its partner ``p = perm[q]`` (indices into
-    the records' columns ``x0..v2``): ``w2[i] = |omega x d|^2`` and
+def pair_terms(xv: np.ndarray, position: np.ndarray, perm: np.ndarray, o0: float,
+               o1: float, o2: float, m: np.ndarray, w2: np.ndarray, same: np.ndarray
+               ) -> None:
+    """For each record ``q = position[i]`` and its partner ``p = perm[q]`` (rows of the
+    records ``xv``, ``(N, 6)``: x, y, z, vx, vy, vz): ``w2[i] = |omega x d|^2`` and
     ``m[i] = (v_q - v_p) . (omega x d) / w2[i]``, ``d = x_q - x_p``, and
-    ``same[i] = p == q``.
+    ``same[i] = p == q``.  A record's six values in one row: a partner, drawn at random,
+    costs one cache line, not six.
 
     Examples
     --------
@@ -35,26 +36,25 @@ def pair_terms(x0: np.ndarray, x1: np.ndarray, x2: np.ndarray, v0: np.ndarray,
 
     >>> import numpy as np
     >>> from netsim.kernels.pairs import pair_terms
-    >>> x0, x1, x2 = np.array([0.0, 1.0]), np.zeros(2), np.zeros(2)
-    >>> v0, v1, v2 = np.zeros(2), np.array([0.0, 0.5]), np.zeros(2)
+    >>> xv = np.array([[0.0, 0, 0, 0, 0, 0], [1.0, 0, 0, 0, 0.5, 0]])
     >>> m, w2, same = np.empty(2), np.empty(2), np.empty(2, np.bool_)
-    >>> pair_terms(x0, x1, x2, v0, v1, v2, np.arange(2), np.array([1, 0]), 0.0, 0.0, 1.0,
-    ...            m, w2, same)
+    >>> pair_terms(xv, np.arange(2), np.array([1, 0]), 0.0, 0.0, 1.0, m, w2, same)
     >>> m.tolist(), w2.tolist(), same.tolist()
     ([0.5, 0.5], [1.0, 1.0], [False, False])
     """
     for i in range(position.size):
         q = position[i]
         p = perm[q]
-        d0 = x0[q] - x0[p]
-        d1 = x1[q] - x1[p]
-        d2 = x2[q] - x2[p]
+        d0 = xv[q, 0] - xv[p, 0]
+        d1 = xv[q, 1] - xv[p, 1]
+        d2 = xv[q, 2] - xv[p, 2]
         w0 = o1 * d2 - o2 * d1
         w1 = o2 * d0 - o0 * d2
         wz = o0 * d1 - o1 * d0
         s = w0 * w0 + w1 * w1 + wz * wz
         w2[i] = s
-        m[i] = ((v0[q] - v0[p]) * w0 + (v1[q] - v1[p]) * w1 + (v2[q] - v2[p]) * wz) / s
+        m[i] = ((xv[q, 3] - xv[p, 3]) * w0 + (xv[q, 4] - xv[p, 4]) * w1
+                + (xv[q, 5] - xv[p, 5]) * wz) / s
         same[i] = p == q
 
 

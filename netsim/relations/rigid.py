@@ -887,14 +887,15 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
     compiled = _compiled_pairs(x_all, v_all)
     if compiled is None:
         x, v = [c[position] for c in x_all], [c[position] for c in v_all]
+    else:  # the records in rows: a partner drawn at random is one cache line
+        xv = np.stack((*x_all, *v_all), axis=1)
     sigma = float(params["velocity_noise"]) * _rms_speed_of(v_all)
     o0, o1, o2 = omega[0], omega[1], omega[2]
     cols, los, his = [], [], []
     for perm in _partners(int(params["seed"]), len(x_all[0]), int(params["pairs"])):
         if compiled is not None:  # the same bits in one compiled pass (kernels: numba)
             m, w2, same = np.empty(n), np.empty(n), np.empty(n, bool)
-            compiled(*x_all, *v_all, position, perm, float(o0), float(o1), float(o2),
-                     m, w2, same)
+            compiled(xv, position, perm, float(o0), float(o1), float(o2), m, w2, same)
         else:
             partner = perm[position]
             same = partner == position
