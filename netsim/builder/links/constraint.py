@@ -403,8 +403,11 @@ class ConstraintLinks(LinkFamily):
         if masked:  # a source a mask disabled casts no vote
             active &= self.enabled.reshape(n)
         idx = np.flatnonzero(active)
-        base = Sources(tuple(v[idx] for v in values), coords_of(self.source, idx),
-                       w[idx], idx, {})
+        # Every unit voting (the rigid network's records): copies, the values a gather
+        # by idx = arange(n) gives, at a fraction of its cost.
+        take = (lambda a: a.copy()) if idx.size == n else (lambda a: a[idx])
+        base = Sources(tuple(take(v) for v in values), coords_of(self.source, idx),
+                       take(w), idx, {})
         for a in (*base.values, *base.coords, base.weight, base.index):
             a.flags.writeable = False  # shared: a relation must not write into them
         # Itself as everyone: the object relations key their per-call caches on, the
