@@ -175,7 +175,19 @@ def active() -> str:
 @contextlib.contextmanager
 def using(kernels: str) -> Iterator[None]:
     """Within this block (and in threads started with a copy of its context),
-    :func:`active` is ``kernels``: set by a family around its relation's call."""
+    :func:`active` is ``kernels``: set by a family around its relation's call.
+
+    Examples
+    --------
+    >>> with using("numba"):
+    ...     with using("numpy"):
+    ...         print(active())
+    ...     print(active())
+    numpy
+    numba
+    >>> active()
+    'numpy'
+    """
     token = _ACTIVE.set(kernels)
     try:
         yield

@@ -17,7 +17,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from netsim.relations import Axis, ReadoutValue, Space, Sources
+from netsim.relations import Axis, ReadoutValue, Sources, Space
 from netsim.relations.rigid import rigid_magnitude_from_velocity_differences as spin
 
 pytest.importorskip("netsim.kernels.pairs")  # needs numba
