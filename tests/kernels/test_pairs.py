@@ -49,6 +49,7 @@ def _records(rng, n: int, scale: float, specials: list, dtype) -> list[np.ndarra
 values = st.sampled_from([0.0, -0.0, 1e-300, -1e300, 1e200, np.nan, np.inf, -np.inf])
 
 
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the specials overflow, on both paths
 @settings(max_examples=60, deadline=None, derandomize=True)
 @given(n=st.integers(1, 400), pairs=st.integers(1, 5), seed=st.integers(0, 2**31),
        scale=st.floats(1e-3, 1e3), noise=st.sampled_from([0.0, 0.0, 0.05]),
@@ -111,6 +112,7 @@ def test_the_votes_are_the_pairs_magnitudes():
 # ------------------------------------------------------------ the pair method's axes
 
 
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the specials overflow, on both paths
 @settings(max_examples=60, deadline=None, derandomize=True)
 @given(n=st.integers(1, 300), seed=st.integers(0, 2**31), specials=st.lists(values, max_size=6),
        fine=st.booleans(), parallel=st.booleans())
