@@ -459,8 +459,13 @@ def rotation_axis_from_accelerations(src: Sources, space: Space, params: dict) -
 
     Example network: ``networks/rigid_motion.yaml``.
     """
-    a1, a2 = _accelerations(src)
-    omega, cond = pair_axes(a1, a2)
+    compiled = _compiled_axes(src.values[0:6])
+    if compiled is not None:  # pair_axes's bits in one compiled pass (kernels: numba)
+        omega, cond = np.empty((src.n, 3)), np.empty(src.n)
+        compiled(*src.values[0:6], omega, cond)
+    else:
+        a1, a2 = _accelerations(src)
+        omega, cond = pair_axes(a1, a2)
     ok = (cond > 0) & (cond >= params["min_conditioning"]) & (cond <= params["max_conditioning"])
     centre = _centre_axis(src, params)
     if centre is None:
@@ -879,21 +884,31 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
     # Per coordinate (columns, not (N, 3) rows): the same operations in the same order
     # as np.cross and a sum over three components, so the same bits, in fewer passes.
     x_all, v_all = whole.values[0:3], whole.values[3:6]
-    x, v = [c[position] for c in x_all], [c[position] for c in v_all]
+    compiled = _compiled_pairs(x_all, v_all)
+    if compiled is None:
+        x, v = [c[position] for c in x_all], [c[position] for c in v_all]
+    else:  # the records in rows: a partner drawn at random is one cache line
+        xv = np.stack((*x_all, *v_all), axis=1)
     sigma = float(params["velocity_noise"]) * _rms_speed_of(v_all)
     o0, o1, o2 = omega[0], omega[1], omega[2]
     cols, los, his = [], [], []
     for perm in _partners(int(params["seed"]), len(x_all[0]), int(params["pairs"])):
-        partner = perm[position]
-        d0, d1, d2 = (x[j] - x_all[j][partner] for j in range(3))
-        w0, w1, w2_ = o1 * d2 - o2 * d1, o2 * d0 - o0 * d2, o0 * d1 - o1 * d0  # omega x d
-        w2 = w0 * w0 + w1 * w1 + w2_ * w2_
+        if compiled is not None:  # the same bits in one compiled pass (kernels: numba)
+            m, w2, same = np.empty(n), np.empty(n), np.empty(n, bool)
+            compiled(xv, position, perm, float(o0), float(o1), float(o2), m, w2, same)
+        else:
+            partner = perm[position]
+            same = partner == position
+            d0, d1, d2 = (x[j] - x_all[j][partner] for j in range(3))
+            w0, w1, w2_ = o1 * d2 - o2 * d1, o2 * d0 - o0 * d2, o0 * d1 - o1 * d0  # omega x d
+            w2 = w0 * w0 + w1 * w1 + w2_ * w2_
+            with np.errstate(divide="ignore", invalid="ignore"):
+                m = ((v[0] - v_all[0][partner]) * w0 + (v[1] - v_all[1][partner]) * w1
+                     + (v[2] - v_all[2][partner]) * w2_) / w2
         lever = np.sqrt(w2)
         with np.errstate(divide="ignore", invalid="ignore"):
-            m = ((v[0] - v_all[0][partner]) * w0 + (v[1] - v_all[1][partner]) * w1
-                 + (v[2] - v_all[2][partner]) * w2_) / w2
             rms_lever = float(np.sqrt(np.nanmean(w2))) if np.any(np.isfinite(w2)) else 0.0
-            bad = ~(lever > params["min_lever"] * rms_lever) | (partner == position)
+            bad = ~(lever > params["min_lever"] * rms_lever) | same
         m = np.where(bad, np.nan, m)
         cols.append(m)
         if sigma > 0:
@@ -907,6 +922,33 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
     if sigma <= 0:
         return Votes((signed_log(np.stack(cols, axis=1)),), distinct=True)
     return _band_votes(np.concatenate(los), np.concatenate(his), space, len(cols), n)
+
+
+def _compiled_pairs(x_all: Sequence[np.ndarray], v_all: Sequence[np.ndarray]):
+    """The compiled pair terms (:func:`netsim.kernels.pairs.pair_terms`) when the family
+    runs with ``kernels: numba`` and the records are float64 (the numpy path's dtypes),
+    else None: the numpy path, the reference."""
+    from netsim import kernels
+
+    if kernels.active() != "numba" or \
+            any(c.dtype != np.float64 for c in (*x_all, *v_all)):
+        return None
+    from netsim.kernels.pairs import pair_terms
+
+    return pair_terms
+
+
+def _compiled_axes(cols: Sequence[np.ndarray]):
+    """The compiled :func:`~netsim.rigid.rotation.pair_axes`
+    (:func:`netsim.kernels.pairs.axis_terms`) under ``kernels: numba`` with float64
+    accelerations, else None (the numpy path, the reference)."""
+    from netsim import kernels
+
+    if kernels.active() != "numba" or any(c.dtype != np.float64 for c in cols):
+        return None
+    from netsim.kernels.pairs import axis_terms
+
+    return axis_terms
 
 
 def _band_votes(lo: np.ndarray, hi: np.ndarray, space: Space, groups: int, n: int
@@ -1021,7 +1063,7 @@ def _records(src: Sources) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return x, v, src.values[6]
 
 
-_ESTIMATES: list = []  # one entry: (key, whole, readouts, result); see _estimate
+_ESTIMATES: list = []  # one entry: (key, whole, readout values, result); see _estimate
 _OMEGAS: list = []  # one entry: (readouts, names, omega); see _omega_once
 
 
@@ -1072,14 +1114,21 @@ def _estimate(src: Sources, params: dict
     records and their ``rho = x - origin0``.
 
     The family calls the relation once per chunk with the same records and readouts
-    (the same objects): the answer is computed once per call of the family and reused for
-    its other chunks (the cache holds those objects, so their ids stay theirs)."""
+    (the same objects), and the families of one step that read the same records and
+    readouts (the nine-frame spaces and the members: one readout value object per step,
+    ``readout.one_step``) ask for the same estimate: it is computed once and reused while
+    the records object and the value object of every readout it reads are the same (the
+    cache holds those objects, so their ids stay theirs)."""
     whole, _ = src.everyone()
-    key = (id(whole), id(src.readouts), tuple(params["origin0"]), tuple(params["omega"]),
+    names = (*params["omega"], *params["translation"], *params["translation_fine"],
+             *params.get("magnitude", ()))
+    key = (id(whole), tuple(params["origin0"]), tuple(params["omega"]),
            tuple(params["translation"]), tuple(params["translation_fine"]),
            tuple(params.get("magnitude", ())), params.get("translation_origin", "fixed"))
+    values = tuple(src.readouts.get(name) for name in names)
     hit = _ESTIMATES[0] if _ESTIMATES else None  # one read: another thread may replace it
-    if hit is not None and hit[0] == key and hit[1] is whole and hit[2] is src.readouts:
+    if hit is not None and hit[0] == key and hit[1] is whole and \
+            all(a is b for a, b in zip(hit[2], values)):
         return hit[3]
     # rho from the three position columns alone (the velocities are not needed here):
     # the same stack and difference as _records(whole)[0] - origin0.
@@ -1093,7 +1142,7 @@ def _estimate(src: Sources, params: dict
     t_all = whole.values[6]
     time = float(np.max(t_all)) if t_all.size else None  # the frame's time: of all records
     result = (est, whole, rho, time)
-    _ESTIMATES[:] = [(key, whole, src.readouts, result)]
+    _ESTIMATES[:] = [(key, whole, values, result)]
     return result
 
 

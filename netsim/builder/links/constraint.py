@@ -403,8 +403,11 @@ class ConstraintLinks(LinkFamily):
         if masked:  # a source a mask disabled casts no vote
             active &= self.enabled.reshape(n)
         idx = np.flatnonzero(active)
-        base = Sources(tuple(v[idx] for v in values), coords_of(self.source, idx),
-                       w[idx], idx, {})
+        # Every unit voting (the rigid network's records): copies, the values a gather
+        # by idx = arange(n) gives, at a fraction of its cost.
+        take = (lambda a: a.copy()) if idx.size == n else (lambda a: a[idx])
+        base = Sources(tuple(take(v) for v in values), coords_of(self.source, idx),
+                       take(w), idx, {})
         for a in (*base.values, *base.coords, base.weight, base.index):
             a.flags.writeable = False  # shared: a relation must not write into them
         # Itself as everyone: the object relations key their per-call caches on, the
@@ -478,7 +481,10 @@ class ConstraintLinks(LinkFamily):
     def _groups_rows(self, src: Sources):
         """As :meth:`_groups`, each group led by the rows of ``src`` it votes for (None:
         every row, in order)."""
-        out = self.info.fn(src, self.space, self.params)
+        from netsim.kernels import using
+
+        with using(self.kernels):  # a relation's own compiled twins follow the family's
+            out = self.info.fn(src, self.space, self.params)
         for votes in out if isinstance(out, (list, tuple)) else [out]:
             if votes.rows is None:
                 yield None, src.n, src.weight, votes
@@ -902,11 +908,17 @@ class _Scatter:
         distinct = bool(votes.distinct) or shape[1] <= 1
         if not distinct and self.stamp is None:
             self.stamp = np.full(self.size, -1, np.int64)
+        tiled = self._tiled(kinds, widen, weighted, distinct)
+        # A tiled kernel skips the product with a first b-term of ones (a line's
+        # intercept) and with a stride of 1: the same numbers (scatter._tiled).
+        d_out = kinds.index(mod.OUTER) if tiled else -1
+        ones = tiled and bool(np.all(points[d_out].terms[0][1] == 1.0))
+        unit_stride = tiled and int(self.cstride[d_out]) == 1
         layout = mod.Layout(tuple(kinds), tuple(terms), widen, spread_full,
                             tuple(bool(c != 0.0) for c in self.c0),
                             tuple(bool(st != 1.0) for st in self.step), weighted, distinct,
                             fam.rounding == "half_away", not votes.finite,
-                            self._tiled(kinds, widen, weighted, distinct), self.size < 2 ** 31)
+                            tiled, self.size < 2 ** 31, ones, unit_stride)
         acc = totals.get(order)
         direct = acc is None or (self.integral[order] and not weighted)
         if acc is None:
