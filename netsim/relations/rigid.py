@@ -906,8 +906,12 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
                 m = ((v[0] - v_all[0][partner]) * w0 + (v[1] - v_all[1][partner]) * w1
                      + (v[2] - v_all[2][partner]) * w2_) / w2
         lever = np.sqrt(w2)
+        # The floor is min_lever of the RMS lever over every record's pair, not the
+        # chunk's: a chunk's votes must not depend on how the family split the records.
+        w2_all = w2 if n == len(x_all[0]) else _pair_levers2(x_all, perm, omega)
         with np.errstate(divide="ignore", invalid="ignore"):
-            rms_lever = float(np.sqrt(np.nanmean(w2))) if np.any(np.isfinite(w2)) else 0.0
+            rms_lever = float(np.sqrt(np.nanmean(w2_all))) if np.any(np.isfinite(w2_all)) \
+                else 0.0
             bad = ~(lever > params["min_lever"] * rms_lever) | same
         m = np.where(bad, np.nan, m)
         cols.append(m)
@@ -922,6 +926,15 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
     if sigma <= 0:
         return Votes((signed_log(np.stack(cols, axis=1)),), distinct=True)
     return _band_votes(np.concatenate(los), np.concatenate(his), space, len(cols), n)
+
+
+def _pair_levers2(x_all: Sequence[np.ndarray], perm: np.ndarray, omega) -> np.ndarray:
+    """``|omega x (x_i - x_perm(i))|^2`` for every record ``i`` (the numpy path's
+    operations, so the values the unchunked relation computes)."""
+    o0, o1, o2 = omega[0], omega[1], omega[2]
+    d0, d1, d2 = (x_all[j] - x_all[j][perm] for j in range(3))
+    w0, w1, w2_ = o1 * d2 - o2 * d1, o2 * d0 - o0 * d2, o0 * d1 - o1 * d0
+    return w0 * w0 + w1 * w1 + w2_ * w2_
 
 
 def _compiled_pairs(x_all: Sequence[np.ndarray], v_all: Sequence[np.ndarray]):

@@ -82,3 +82,20 @@ def test_advanced_origin_translation_does_not_depend_on_the_chunk():
         a, b = (s.model.populations[f"T{k}_frames"].state for s in sims)
         assert a.max() > 0
         np.testing.assert_array_equal(a, b, err_msg=f"T{k}_frames")
+
+
+@pytest.mark.parametrize("noise", [0.0, 0.01])
+def test_spin_pairs_lever_floor_does_not_depend_on_the_chunk(noise):
+    """The spin relation drops pairs whose lever is below ``min_lever`` of the RMS lever:
+    the RMS over every record's pair, not the chunk's (with and without band votes)."""
+    sets = [*MEMBERS, f"measurement={{velocity_noise: {noise}}}"]
+    floor = "links.spin_votes.params.min_lever=0.5"  # enough pairs dropped to matter
+    sims = [load(CONFIG1, [*sets, floor, "links.spin_votes.chunk=40"]),
+            load(CONFIG1, [*sets, floor])]
+    for s in sims:
+        s.step(int(s.experiment.config["run"]["steps"]))
+    fam = sims[0].model.links["spin_votes"]
+    assert fam.sources().n > 10 * fam.chunk // int(fam.params["pairs"])  # many chunks
+    a, b = (s.model.populations["spin"].state for s in sims)
+    assert a.max() > 0
+    np.testing.assert_array_equal(a, b)
