@@ -16,7 +16,7 @@ import numpy as np
 from netsim.rigid.motion import change_origin, screw_axis
 from netsim.rigid.rotation import directed_axis_angle
 
-__all__ = ["body_errors", "is_bodies", "max_bodies", "read_bodies"]
+__all__ = ["body_errors", "is_bodies", "match_bodies", "max_bodies", "read_bodies"]
 
 
 def max_bodies(model) -> int:
@@ -103,6 +103,39 @@ def read_bodies(model) -> dict:
             "residue": n - claimed}
 
 
+def match_bodies(members: list, labels: np.ndarray) -> dict:
+    """Match found bodies to true bodies: each found body (its ``members``, flat indices
+    into ``labels``) to the true label most of its members carry (labels >= 0 are bodies,
+    < 0 noise or background; -1: a phantom).
+
+    Returns ``truth`` (one label per found body), ``duplicates`` (found bodies matched to a
+    true body matched before), ``phantoms`` (matched to no body) and ``matched`` (the set
+    of true labels some found body matched).
+
+    Examples
+    --------
+    >>> lab = np.array([0, 0, 0, 1, 1, -1, -1])
+    >>> m = match_bodies([[0, 1, 3], [3, 4, 2], [0, 2], [5, 6]], lab)
+    >>> m["truth"], m["duplicates"], m["phantoms"], sorted(m["matched"])
+    ([0, 1, 0, -1], 1, 1, [0, 1])
+    """
+    labels = np.asarray(labels).reshape(-1)
+    seen: set[int] = set()
+    truth, duplicates, phantoms = [], 0, 0
+    for mem in members:
+        mem_labels = labels[np.asarray(mem, int)]
+        body_labels = mem_labels[mem_labels >= 0]
+        j = int(np.bincount(body_labels).argmax()) if body_labels.size else -1
+        truth.append(j)
+        if j < 0:
+            phantoms += 1
+            continue
+        if j in seen:
+            duplicates += 1
+        seen.add(j)
+    return {"truth": truth, "duplicates": duplicates, "phantoms": phantoms, "matched": seen}
+
+
 def body_errors(found: dict, stimulus) -> dict:
     """Each found body against the true body most of its members belong to.
 
@@ -127,21 +160,15 @@ def body_errors(found: dict, stimulus) -> dict:
     truth = stimulus.meta["bodies"]
     labels = np.asarray(stimulus.labels)
     dt = float(stimulus.meta.get("dt", 1.0))
-    seen: set[int] = set()
-    rows, duplicates, phantoms = [], 0, 0
-    for body in found["bodies"]:
+    match = match_bodies([b["members"] for b in found["bodies"]], labels)
+    seen, duplicates, phantoms = match["matched"], match["duplicates"], match["phantoms"]
+    rows = []
+    for body, j in zip(found["bodies"], match["truth"]):
         members = np.asarray(body["members"], int)
-        mem_labels = labels[members]
-        body_labels = mem_labels[mem_labels >= 0]
-        j = int(np.bincount(body_labels).argmax()) if body_labels.size else -1
         row: dict = {"body": body["body"], "truth": j}
         if j < 0:
-            phantoms += 1
             rows.append(row)
             continue
-        if j in seen:
-            duplicates += 1
-        seen.add(j)
         t = truth[j]
         k = min(int(round(body["time"] / dt)), len(t["Omega"]) - 1)
         W = np.asarray(t["Omega"][k], float)

@@ -12,7 +12,12 @@ with the scene's truth (:mod:`netsim.stimuli.scenes3d`):
 - the smoothing links the masks deleted (:func:`deleted_links`);
 - the same run with the feedback switch off (``populations.gate.unit.enabled=false``),
   :func:`compare_feedback`, and with the masks' marks fixed to the true labels
-  (:func:`oracle_cut`): what recursive filtering could give at best on that scene.
+  (:func:`oracle_cut`): what recursive filtering could give at best on that scene;
+- for a several-bodies network (``networks/combined_bodies.yaml``: ``gate_<b>``,
+  ``members_<b>`` and the readouts ``omega_star_<b>``, ``T<k>_star_<b>`` per body b), the
+  bodies it found, matched to the true bodies by their members' labels as
+  :func:`netsim.analysis.bodies.match_bodies` does for tracks, and each one's errors
+  (:func:`bodies_errors`).
 """
 
 from __future__ import annotations
@@ -25,11 +30,47 @@ from scipy import ndimage
 import netsim
 from netsim.relations.rigid import estimate_from_readouts
 
-__all__ = ["boundary_band", "compare_feedback", "deleted_links", "exact_flow", "flow_errors",
-           "figures", "main", "measure", "motion_errors", "oracle_cut", "run_curves",
-           "segmentation_iou", "size_overrides"]
+__all__ = ["bodies_errors", "boundary_band", "compare_feedback", "deleted_links", "exact_flow",
+           "feedback_off", "flow_errors", "figures", "main", "measure", "motion_errors",
+           "network_bodies", "oracle_cut", "run_curves", "segmentation_iou", "size_overrides"]
 
 FEEDBACK_OFF = "populations.gate.unit.enabled=false"
+_GATES = ("open_until_marked", "body_gate")
+
+
+def feedback_off(config: str, overrides: Sequence[str] = ()) -> list[str]:
+    """The ``--set`` values that turn the feedback off in ``config``'s network: ``enabled:
+    false`` for every gate (``open_until_marked`` or ``body_gate`` unit), so every record
+    votes for every body and nothing is cut.
+
+    Examples
+    --------
+    >>> feedback_off("configs/combined_one_body.yaml") == [FEEDBACK_OFF]
+    True
+    >>> feedback_off("configs/combined_two_bodies.yaml",
+    ...              ["network=../networks/combined_bodies.yaml"])[:2]
+    ['populations.gate_1.unit.enabled=false', 'populations.gate_2.unit.enabled=false']
+    """
+    from netsim.spec.config import load_config
+
+    net = load_config(config, list(overrides)).network
+    return [f"populations.{name}.unit.enabled=false" for name, pop in net.populations.items()
+            if pop.unit is not None and pop.unit.function in _GATES]
+
+
+def network_bodies(model) -> int:
+    """How many bodies a combined network can find: its ``gate_1``, ``gate_2``, ... (0: a
+    one-body network with ``gate``).
+
+    Examples
+    --------
+    >>> network_bodies(netsim.load("configs/combined_one_body.yaml", SMALL).model)
+    0
+    """
+    b = 0
+    while f"gate_{b + 1}" in model.populations and f"members_{b + 1}" in model.populations:
+        b += 1
+    return b
 
 
 def boundary_band(labels: np.ndarray, width: int = 3) -> np.ndarray:
@@ -100,24 +141,27 @@ def deleted_links(sim, family: str = "avg0") -> int:
     return int((fam.exists & ~fam.enabled).sum())
 
 
-def _estimate(sim):
+def _estimate(sim, suffix: str = ""):
     ro = {n: r.read() for n, r in sim.model.readouts.items()}
     rec = sim.model.populations["rec0"]
     x = np.stack([rec.state[rec.index[c]].ravel() for c in "xyz"], -1)
     ok = rec.state[rec.index["confidence"]].ravel() > 0
     # the fine omega space around the coarse maximum, where the network declares one
-    omega = ["omega_star"] + (["omega_fine_star"] if "omega_fine_star" in ro else [])
-    return estimate_from_readouts(ro, omega, ["Tx_star", "Ty_star", "Tz_star"], rho=x[ok])
+    omega = ["omega_star" + suffix] + (["omega_fine_star" + suffix]
+                                       if "omega_fine_star" + suffix in ro else [])
+    return estimate_from_readouts(ro, omega, [f"T{k}_star{suffix}" for k in "xyz"], rho=x[ok])
 
 
-def motion_errors(sim, body: int = 1) -> dict:
+def motion_errors(sim, body: int = 1, suffix: str = "") -> dict:
     """The readouts' rigid estimate and its errors against body ``body`` of the scene.
 
     ``axis_deg``: angle between the found and the true axis (sign resolved by the
     estimate); ``magnitude_rel``: | |Omega| - |Omega_true| | / |Omega_true|; ``v_T_rel``:
     |v_T - v_T_true| / (RMS speed of the body's true 3-d point velocities), v_T the
     velocity at the origin ``origin0`` = (0, 0, 0) of the records of frame pair 0 (their
-    midpoint time, t = 1/2).  Missing parts of the estimate give NaN.
+    midpoint time, t = 1/2).  Missing parts of the estimate give NaN.  ``suffix``: the
+    readouts of one body of a several-bodies network (``"_2"``: ``omega_star_2``,
+    ``Tx_star_2``, ...).
 
     Examples
     --------
@@ -139,7 +183,7 @@ def motion_errors(sim, body: int = 1) -> dict:
     x = np.stack([rec.state[rec.index[c]][labels] for c in "xyz"], -1)
     rms = float(np.sqrt(np.mean(np.sum((v_b + np.cross(Om, x - x_mid)) ** 2, axis=1)))) \
         if len(x) else np.nan
-    est = _estimate(sim)
+    est = _estimate(sim, suffix)
     out = {"found": "nothing", "axis_deg": np.nan, "magnitude_rel": np.nan, "v_T_rel": np.nan,
            "rotation_deg_per_frame": float(np.degrees(truth["Omega_norm"])),
            "rms_point_speed": rms}
@@ -255,10 +299,11 @@ def exact_flow(sim) -> None:
         pop.unit = None
 
 
-def segmentation_iou(sim, body: int = 1, frame: int = 0) -> float:
+def segmentation_iou(sim, body: int = 1, frame: int = 0, population: str = "members") -> float:
     """Intersection over union of the network's segmentation (the ``members`` population:
     the records of ``rec0``, one bin per pixel in C order, that satisfy (4.6) for the
-    readouts' parameters) with the scene's pixels of ``body`` at ``frame``.
+    readouts' parameters; ``members_<b>`` for body b of several) with the scene's pixels of
+    ``body`` at ``frame``.
 
     Examples
     --------
@@ -267,10 +312,60 @@ def segmentation_iou(sim, body: int = 1, frame: int = 0) -> float:
     0.0
     """
     labels = sim.stimulus.meta["labels"][frame] == body
-    mem = sim.model.populations["members"]
+    mem = sim.model.populations[population]
     marks = (mem.state[mem.index["output"]] > 0.5).reshape(labels.shape)
     union = int((marks | labels).sum())
     return float((marks & labels).sum() / union) if union else float("nan")
+
+
+def bodies_errors(sim, frame: int = 0) -> dict:
+    """The bodies a several-bodies combined network found, against the scene's bodies.
+
+    Body b is found when its gate's ``found`` field is 1 (the confidence threshold,
+    ``body_gate``'s ``min_found``); its members are ``members_<b>``.  Each found body is
+    matched to the true body most of its members belong to
+    (:func:`netsim.analysis.bodies.match_bodies`; the static background counts as no
+    body, so a body of wall records is a phantom), and gets that body's
+    :func:`motion_errors` (its own readouts) and :func:`segmentation_iou` (its members).
+    Returns ``n_true``, ``n_found``, ``duplicates``, ``phantoms``, ``missed``, ``count_ok``
+    and ``bodies``: per found body ``body`` (b), ``truth`` (the scene's body number, 0 for
+    a phantom), ``n_members``, ``iou`` and the motion errors.
+
+    Examples
+    --------
+    >>> sim = netsim.load("configs/combined_two_bodies.yaml",
+    ...     SMALL_BODIES + ["network=../networks/combined_bodies.yaml"])
+    >>> e = bodies_errors(sim)   # step 0: nothing found
+    >>> e["n_true"], e["n_found"], e["missed"], e["count_ok"]
+    (2, 0, 2, False)
+    """
+    from netsim.analysis.bodies import match_bodies
+
+    labels = np.asarray(sim.stimulus.meta["labels"][frame])
+    pops = sim.model.populations
+    found, members = [], []
+    for b in range(1, network_bodies(sim.model) + 1):
+        gate = pops[f"gate_{b}"]
+        if float(gate.state[gate.index["found"]].max()) < 0.5:
+            continue
+        mem = pops[f"members_{b}"]
+        found.append(b)
+        members.append(np.flatnonzero(mem.state[mem.index["output"]].ravel() > 0.5))
+    match = match_bodies(members, labels.ravel() - 1)   # the wall (label 0) is no body
+    rows = []
+    for b, mem, j in zip(found, members, match["truth"]):
+        row = {"body": b, "truth": j + 1, "n_members": int(mem.size)}
+        if j >= 0:
+            row.update(iou=segmentation_iou(sim, j + 1, frame, f"members_{b}"),
+                       **motion_errors(sim, j + 1, f"_{b}"))
+        rows.append(row)
+    n_true = len(sim.stimulus.meta["bodies"])
+    missed = n_true - len(match["matched"])
+    return {"n_true": n_true, "n_found": len(found), "duplicates": match["duplicates"],
+            "phantoms": match["phantoms"], "missed": missed,
+            "count_ok": bool(len(found) == n_true and not match["duplicates"]
+                             and not match["phantoms"] and not missed),
+            "bodies": rows}
 
 
 def compare_feedback(config: str, steps: int, overrides: Sequence[str] = ()) -> dict:
@@ -285,7 +380,7 @@ def compare_feedback(config: str, steps: int, overrides: Sequence[str] = ()) -> 
     ['band_change', 'feedback', 'interior_change', 'no_feedback']
     """
     out = {}
-    for key, extra in (("feedback", []), ("no_feedback", [FEEDBACK_OFF])):
+    for key, extra in (("feedback", []), ("no_feedback", feedback_off(config, overrides))):
         sim = netsim.load(config, list(overrides) + extra)
         sim.step(steps)
         out[key] = dict(flow_errors(sim), deleted=deleted_links(sim), **motion_errors(sim))
@@ -294,24 +389,35 @@ def compare_feedback(config: str, steps: int, overrides: Sequence[str] = ()) -> 
     return out
 
 
-def size_overrides(height: int, width: int, focal_length: float) -> list[str]:
+def size_overrides(height: int, width: int, focal_length: float, bodies: int = 0) -> list[str]:
     """``--set`` values that size ``networks/combined.yaml`` for an image of
     ``height`` x ``width`` px and a focal length in px: one members bin per pixel, and
-    the 3-d flow units' focal length.
+    the 3-d flow units' focal length.  ``bodies`` > 0: a several-bodies network
+    (``networks/combined_bodies.yaml``, ``members_1`` .. ``members_<bodies>``, frame pair 0
+    only).
 
     Examples
     --------
     >>> size_overrides(32, 32, 32.0)[:2]
     ['populations.members.axis.bins=1024', 'populations.members.axis.range=[0, 1023]']
+    >>> size_overrides(32, 32, 32.0, bodies=2)[2:]
+    ['populations.members_2.axis.bins=1024', 'populations.members_2.axis.range=[0, 1023]', \
+'populations.rec0.unit.focal_length=32.0']
     """
     n = int(height) * int(width)
-    out = [f"populations.members.axis.bins={n}", f"populations.members.axis.range=[0, {n - 1}]"]
-    out += [f"populations.rec{k}.unit.focal_length={float(focal_length)}" for k in range(3)]
+    out = []
+    for name in ([f"members_{b}" for b in range(1, bodies + 1)] if bodies else ["members"]):
+        out += [f"populations.{name}.axis.bins={n}", f"populations.{name}.axis.range=[0, {n - 1}]"]
+    out += [f"populations.rec{k}.unit.focal_length={float(focal_length)}"
+            for k in (range(1) if bodies else range(3))]
     return out
 
 
 #: A 32 x 32 one_body scene and the network sized for it (the examples).
 SMALL = ["stimulus.image_size=[32, 32]", "stimulus.focal_length=32"] + size_overrides(32, 32, 32)
+#: The same for ``networks/combined_bodies.yaml`` (four bodies).
+SMALL_BODIES = (["stimulus.image_size=[32, 32]", "stimulus.focal_length=32"]
+                + size_overrides(32, 32, 32, bodies=4))
 
 
 def measure(scenes: Sequence[str] = ("one_body", "two_bodies"), steps: int = 300,

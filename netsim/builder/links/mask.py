@@ -25,7 +25,7 @@ from netsim.errors import NetsimError
 from netsim.registry import link_kind
 from netsim.spec.schema import Scalar
 
-RULES = ("same", "both", "target", "source")
+RULES = ("same", "both", "target", "source", "equal")
 PER_SOURCE_KINDS = ("constraint", "one_to_one", "weights", "rigid_estimate")
 PARAMS = {
     "field": Scalar("str", default=None, nullable=True,
@@ -37,8 +37,10 @@ PARAMS = {
                        "(default): a link is enabled iff both ends are marked or both "
                        "unmarked (the paper's rule: cut links between a marked record and an "
                        "unmarked neighbour); both: iff both ends are marked; target / "
-                       "source: iff that end is marked.  Constraint, one_to_one and weights "
-                       "families (a bit per source unit): source (default and only rule): "
+                       "source: iff that end is marked; equal: iff the field's values at "
+                       "the two ends are equal (no threshold: labels, e.g. which of several "
+                       "bodies claimed a record, so links between two bodies are cut too).  "
+                       "Constraint, one_to_one and weights families (a bit per source unit): source (default and only rule): "
                        "a source is enabled iff it is marked."),
     "invert": Scalar("bool", default=False,
                      doc="Negate the bits the rule gives: with rule source, marked sources "
@@ -176,12 +178,15 @@ class MaskLinks:
         if self.per_source:
             return marked ^ self.invert
         fam = self.family
-        padded = np.zeros(tuple(n + 2 * p for n, p in zip(marked.shape, fam.pad)), bool)
+        if self.rule == "equal":  # labels: compare the values themselves
+            marked = self.source.state[self.field].reshape(fam.target.shape)
+        padded = np.zeros(tuple(n + 2 * p for n, p in zip(marked.shape, fam.pad)),
+                          marked.dtype)
         padded[tuple(slice(p, p + n) for n, p in zip(marked.shape, fam.pad))] = marked
         out = np.empty_like(fam.enabled)
         for k, src in enumerate(fam._src):
             m_src = padded[src]
-            if self.rule == "same":
+            if self.rule in ("same", "equal"):
                 out[k] = marked == m_src
             elif self.rule == "both":
                 out[k] = marked & m_src

@@ -7,7 +7,9 @@
 - ``point_accelerations``: a1 = (v2 - v1) / dt, a2 = (v3 - v2) / dt (4.3) from three
   velocity sites of one followed point.
 - ``open_until_marked``: marks that let everything through until some unit is marked
-  (a gate for masks whose marks come from an estimate that does not exist yet).
+  (a gate for masks whose marks come from an estimate that does not exist yet);
+  ``body_gate``: the same for body b of several, the earlier bodies' records excluded
+  and a confidence threshold (backward masking, Section 6).
 """
 
 from __future__ import annotations
@@ -259,16 +261,30 @@ def open_until_marked(ctx):
     >>> sim["g"].output.tolist()
     [[0.0, 1.0, 0.0]]
     """
+    _gate(ctx, exclude=False)
+
+
+def _gate(ctx, exclude: bool) -> None:
+    """open_until_marked's and body_gate's update (body_gate: the ``exclude`` site and the
+    ``min_found`` confidence threshold)."""
     p = ctx.params
     marks = ctx.site("marks")[0] >= p["threshold"]
     out = ctx.out[ctx.index("output")]
     prior = None
     if "prior" in ctx.pop.sites and ctx.pop.sites["prior"].links:
         prior = ctx.site("prior")[0] >= p["prior_threshold"]
+    found = bool(marks.any())
+    if exclude:
+        free = ctx.site("exclude")[0] < p["threshold"]  # not claimed by an earlier body
+        marks = marks & free
+        prior = free if prior is None else prior & free
+        found = bool(marks.any()) and marks.sum() >= p["min_found"] * marks.size
+        if not found:
+            marks = np.zeros_like(marks)
     admitted = prior.sum() if prior is not None else marks.size
     if not p["enabled"]:
         out[...] = 1.0
-    elif marks.any() and marks.sum() >= p["min_marks"] * admitted:
+    elif found and marks.sum() >= p["min_marks"] * admitted:
         out[...] = marks
     elif prior is not None:
         out[...] = prior
@@ -278,9 +294,83 @@ def open_until_marked(ctx):
         ctx.out[ctx.index("marks")] = marks if p["enabled"] else 1.0
     if "closed" in ctx.pop.index:  # 1 - output: 0 in the initial state, so a mask that
         ctx.out[ctx.index("closed")] = 1.0 - out  # reads it inverted starts all enabled
+    own = ("output", "marks", "closed") + (("found",) if exclude else ())
+    if exclude and "found" in ctx.pop.index:
+        ctx.out[ctx.index("found")] = float(found and p["enabled"])
     for i, name in enumerate(ctx.pop.fields):
-        if name not in ("output", "marks", "closed"):
+        if name not in own:
             ctx.out[i] = ctx.prev[i]
+
+
+_GATE_PARAMS = {
+    "threshold": Scalar("float", default=0.5, doc="A unit is marked at >= threshold."),
+    "prior_threshold": Scalar("float", default=0.0,
+                              doc="While the body is not found, a unit is open where its "
+                                  "prior site is >= this (and it is not excluded)."),
+    "min_marks": Scalar("float", default=0.0, minimum=0.0, maximum=1.0,
+                        doc="The marks replace the prior only when they are at least this "
+                            "fraction of the units the prior admits (0: any mark)."),
+    "min_found": Scalar("float", default=0.0, minimum=0.0, maximum=1.0,
+                        doc="The body's confidence threshold: it is found (its marks count, "
+                            "its marks field holds them) only when at least this fraction "
+                            "of all the population's units is marked; else the marks field "
+                            "is 0 and the output the prior."),
+    "enabled": Scalar("bool", default=True,
+                      doc="false: the output and the marks are 1 everywhere, found 0 (the "
+                          "feedback switch)."),
+}
+
+
+@unit_function(
+    "body_gate",
+    fields=("output", "marks", "closed", "found"),
+    sites=("marks", "prior", "exclude"),
+    params=_GATE_PARAMS,
+    stateless=True,
+    pure=True,
+)
+def body_gate(ctx):
+    """open_until_marked for body b of several (backward masking, Section 6): the units
+    of the ``exclude`` site (>= ``threshold``: the records claimed by the bodies found
+    before b) are neither marked nor admitted by the prior, so body b's votes, segment
+    and claim come from the residue; ``min_found`` is the documented confidence threshold
+    that says whether body b exists (fewer marks than that fraction of all units: not
+    found, the marks field 0, nothing cut or claimed, the prior's unclaimed moving records
+    keep voting).  ``found`` is 1 everywhere when the body is found, else 0.  Fields:
+    ``output`` (who votes: the marks once they are ``min_marks`` of the prior's units,
+    else the prior), ``marks``, ``closed`` = 1 - output, ``found``.
+
+    Example network: ``networks/combined_bodies.yaml``.
+
+    Examples
+    --------
+    Marks [1, 1, 0, 0] with the first unit excluded, a prior everywhere: one mark of four
+    units is found at min_found 0.25, not at 0.5.
+
+    >>> from netsim.builder.builder import build
+    >>> from netsim.simulate.simulator import Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> def gate(min_found):
+    ...     model = build(network_from_data({"name": "g", "retina": [1, 4], "populations": {
+    ...         "m": {"kind": "retinotopic", "fields": ["mark", "prior", "ex"]},
+    ...         "g": {"kind": "retinotopic", "fields": ["output", "marks", "closed", "found"],
+    ...               "unit": {"function": "body_gate", "min_found": min_found},
+    ...               "sites": {"marks": {}, "prior": {}, "exclude": {}}}},
+    ...         "links": {s: {"kind": "one_to_one", "from": "m", "fields": [f],
+    ...                       "to": f"g.{s}"}
+    ...                   for s, f in (("marks", "mark"), ("prior", "prior"),
+    ...                                ("exclude", "ex"))}}))
+    ...     m = model.populations["m"]
+    ...     m.state[0], m.state[1], m.state[2] = [1, 1, 0, 0], [1, 1, 1, 1], [1, 0, 0, 0]
+    ...     sim = Simulator(model)
+    ...     sim.step()
+    ...     return [sim["g"].field(f)[0].tolist() for f in ("output", "marks", "found")]
+    >>> gate(0.25)
+    [[0.0, 1.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [1.0, 1.0, 1.0, 1.0]]
+    >>> gate(0.5)   # not found: the unclaimed prior votes, nothing is marked
+    [[0.0, 1.0, 1.0, 1.0], [0.0, 0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0]]
+    """
+    _gate(ctx, exclude=True)
 
 
 #: The 8 neighbours (row, column) a mark grows to.
