@@ -1,0 +1,90 @@
+"""Backward masking's pieces in networks/combined_bodies.yaml: body_gate (the records
+claimed by earlier bodies excluded, a confidence threshold) and the mask rule ``equal``
+(a smoothing cut between records of different labels: several bodies' outlines, also where
+two bodies touch)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from netsim.builder.builder import build
+from netsim.simulate.simulator import Simulator
+from netsim.spec.network import network_from_data
+
+
+def _cut_model(rule: str):
+    return build(network_from_data({
+        "name": "c", "retina": [1, 6],
+        "populations": {
+            "lab": {"kind": "retinotopic", "fields": ["potential"]},
+            "flow": {"kind": "retinotopic", "fields": ["u"],
+                     "sites": {"avg": {"function": "mean"}}}},
+        "links": {
+            "avg": {"kind": "stencil", "from": "flow", "fields": ["u"], "to": "flow.avg",
+                    "offsets": [[0, -1], [0, 1]], "weights": [0.5, 0.5]},
+            "cut": {"kind": "mask", "from": "lab", "field": "potential", "to": "avg",
+                    "rule": rule}}}), kernels="numpy")
+
+
+@pytest.mark.parametrize("rule, cut", [("equal", [[1, 2], [2, 3], [4, 5]]),
+                                       ("same", [[1, 2], [4, 5]])])
+def test_rule_equal_cuts_between_any_two_labels(rule, cut):
+    model = _cut_model(rule)
+    model.populations["lab"].state[0] = [[0, 0, 2, 1, 1, 0]]
+    Simulator(model).step()
+    fam = model.links["avg"]
+    left = fam.exists[0] & ~fam.enabled[0]          # offset (0, -1): link col-1 -> col
+    got = sorted([int(c) - 1, int(c)] for c in np.flatnonzero(left[0]))
+    # rule same thresholds at 0.5: labels 2 and 1 are both "marked", so the link between
+    # the two bodies (columns 2-3) stays; rule equal cuts it too
+    assert got == cut
+    right = fam.exists[1] & ~fam.enabled[1]
+    assert sorted([int(c), int(c) + 1] for c in np.flatnonzero(right[0])) == cut
+
+
+def _gate(marks, exclude, prior, **params):
+    n = len(marks)
+    model = build(network_from_data({
+        "name": "g", "retina": [1, n],
+        "populations": {
+            "m": {"kind": "retinotopic", "fields": ["mark", "prior", "ex"]},
+            "g": {"kind": "retinotopic", "fields": ["output", "marks", "closed", "found"],
+                  "unit": {"function": "body_gate", "prior_threshold": 0.5, **params},
+                  "sites": {"marks": {}, "prior": {}, "exclude": {}}}},
+        "links": {s: {"kind": "one_to_one", "from": "m", "fields": [f], "to": f"g.{s}"}
+                  for s, f in (("marks", "mark"), ("prior", "prior"), ("exclude", "ex"))}}),
+        kernels="numpy")
+    m = model.populations["m"]
+    m.state[0], m.state[1], m.state[2] = marks, prior, exclude
+    sim = Simulator(model)
+    sim.step()
+    return {f: sim["g"].field(f)[0] for f in ("output", "marks", "closed", "found")}
+
+
+def test_claimed_records_neither_vote_nor_mark():
+    # records 0-3 claimed by an earlier body; 4-9 free, 6-8 marked; the prior: moving 0-8
+    marks = [1, 1, 1, 0, 0, 0, 1, 1, 1, 0]
+    ex = [1, 1, 1, 1, 0, 0, 0, 0, 0, 0]
+    prior = [1, 1, 1, 1, 1, 1, 1, 1, 1, 0]
+    g = _gate(marks, ex, prior, min_marks=0.5, min_found=0.2)
+    # found: 3 free marks >= 0.2 * 10; they are >= 0.5 of the 5 free moving records
+    assert g["found"].tolist() == [1.0] * 10
+    assert g["marks"].tolist() == [0, 0, 0, 0, 0, 0, 1, 1, 1, 0]
+    assert g["output"].tolist() == [0, 0, 0, 0, 0, 0, 1, 1, 1, 0]
+    np.testing.assert_array_equal(g["closed"], 1.0 - g["output"])
+
+
+def test_below_the_confidence_threshold_no_body_and_the_residue_votes():
+    marks = [1, 1, 1, 0, 0, 0, 1, 1, 1, 0]
+    ex = [1, 1, 1, 1, 0, 0, 0, 0, 0, 0]
+    prior = [1, 1, 1, 1, 1, 1, 1, 1, 1, 0]
+    g = _gate(marks, ex, prior, min_marks=0.5, min_found=0.4)   # 3 < 0.4 * 10
+    assert g["found"].max() == 0.0 and g["marks"].max() == 0.0
+    assert g["output"].tolist() == [0, 0, 0, 0, 1, 1, 1, 1, 1, 0]   # the free moving ones
+
+
+def test_switched_off_the_gate_is_open_and_finds_nothing():
+    g = _gate([1, 0, 1, 0], [1, 0, 0, 0], [1, 1, 1, 1], enabled=False)
+    assert g["output"].tolist() == [1.0] * 4 and g["marks"].tolist() == [1.0] * 4
+    assert g["found"].max() == 0.0
