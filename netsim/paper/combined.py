@@ -241,6 +241,9 @@ def oracle_cut(sim, body: int | None = None) -> None:
     of frame 0 (``body``: that body only; None: every pixel of any body marked by its
     label's parity, so that links between any two regions are cut) and apply the masks
     now; the gate is never updated again.  What recursive filtering could give at best.
+    In a several-bodies network (:func:`network_bodies`) only the cut is fixed: the
+    ``labels`` its mask reads hold the true labels (``body``: that body against the rest),
+    the gates and votes run as they do.
 
     Examples
     --------
@@ -251,6 +254,17 @@ def oracle_cut(sim, body: int | None = None) -> None:
     True
     """
     labels = sim.stimulus.meta["labels"][0]
+    if network_bodies(sim.model):  # combined_bodies.yaml: the cut reads labels
+        lab = sim.model.populations["labels"]
+        value = (labels == body) if body is not None else labels
+        for buf in (lab.state, lab.next):
+            buf[lab.index["potential"]] = value
+        lab.unit = None
+        for mask in sim.model.masks:
+            if mask.source is lab:
+                mask.apply()
+                sim._dirty.add(mask.family.target.name)
+        return
     gate = sim.model.populations["gate"]
     marks = (labels == body) if body is not None else (labels > 0)
     for f, value in (("output", marks), ("marks", marks), ("closed", ~marks)):
@@ -421,10 +435,14 @@ SMALL_BODIES = (["stimulus.image_size=[32, 32]", "stimulus.focal_length=32"]
 
 
 def measure(scenes: Sequence[str] = ("one_body", "two_bodies"), steps: int = 300,
-            overrides: Sequence[str] = ()) -> list[dict]:
+            overrides: Sequence[str] = (),
+            runs: Sequence[str] = ("feedback", "no feedback", "oracle cut")) -> list[dict]:
     """For each shipped ``configs/combined_<scene>.yaml``: feedback on, off, and the
     oracle cut (:func:`oracle_cut`, body 1), ``steps`` steps each; one row per run with
-    the band and interior endpoint errors, deleted links and the motion errors.
+    the band and interior endpoint errors, deleted links and the motion errors (of body 1;
+    ``runs``: which of the three;
+    for a several-bodies network, :func:`bodies_errors`, and the oracle cuts every body's
+    outline).
 
     Examples
     --------
@@ -439,12 +457,22 @@ def measure(scenes: Sequence[str] = ("one_body", "two_bodies"), steps: int = 300
         config = str(shipped_dir() / "configs" / f"combined_{scene}.yaml")
         for run, extra, oracle in (("feedback", [], False), ("no feedback", [FEEDBACK_OFF], False),
                                    ("oracle cut", [], True)):
+            if run not in runs:
+                continue
+            if extra == [FEEDBACK_OFF]:
+                extra = feedback_off(config, overrides)
             sim = netsim.load(config, list(overrides) + extra)
+            several = network_bodies(sim.model) > 0
             if oracle:
-                oracle_cut(sim, body=1)
+                oracle_cut(sim, body=None if several else 1)
             sim.step(steps)
-            rows.append(dict(scene=scene, run=run, steps=steps, **flow_errors(sim),
-                             deleted=deleted_links(sim), **motion_errors(sim)))
+            row = dict(scene=scene, run=run, steps=steps, **flow_errors(sim),
+                       deleted=deleted_links(sim))
+            if several:
+                row.update(bodies_errors(sim))
+            else:
+                row.update(motion_errors(sim))
+            rows.append(row)
     return rows
 
 
@@ -493,19 +521,33 @@ def main(argv: Sequence[str] | None = None) -> None:
     ap.add_argument("--small", action="store_true", help="a 32 x 32 scene (a quick look)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                     help="a config override for every run (as netsim run --set)")
+    ap.add_argument("--runs", default="feedback,no feedback,oracle cut",
+                    help="comma-separated runs of each scene (default: all three)")
     ap.add_argument("--figures", default=None, metavar="DIR",
                     help="also write the first scene's figures into DIR (figures())")
     args = ap.parse_args(argv)
     overrides = (SMALL if args.small else []) + list(args.set)
     if args.figures:
         figures(args.figures, args.scenes[0], args.steps, overrides=overrides)
-    rows = measure(args.scenes, args.steps, overrides)
+    rows = measure(args.scenes, args.steps, overrides, args.runs.split(","))
     print(f"{'scene':<11} {'run':<12} {'band px':>7}  {'interior px':>11}  {'deleted':>7}  "
           f"{'axis deg':>8}  {'|Omega| rel':>11}  {'v_T rel':>7}")
     for r in rows:
+        if "bodies" not in r:
+            print(f"{r['scene']:<11} {r['run']:<12} {r['band']:>7.3f}  {r['interior']:>11.3f}  "
+                  f"{r['deleted']:>7d}  {r['axis_deg']:>8.1f}  {r['magnitude_rel']:>11.3f}  "
+                  f"{r['v_T_rel']:>7.3f}")
+            continue
         print(f"{r['scene']:<11} {r['run']:<12} {r['band']:>7.3f}  {r['interior']:>11.3f}  "
-              f"{r['deleted']:>7d}  {r['axis_deg']:>8.1f}  {r['magnitude_rel']:>11.3f}  "
-              f"{r['v_T_rel']:>7.3f}")
+              f"{r['deleted']:>7d}  bodies: {r['n_found']} found of {r['n_true']}, "
+              f"{r['duplicates']} duplicate, {r['phantoms']} phantom, {r['missed']} missed")
+        for b in r["bodies"]:
+            if b["truth"] <= 0:
+                print(f"{'':<25}body {b['body']}: a phantom ({b['n_members']} members)")
+                continue
+            print(f"{'':<25}body {b['body']} = true body {b['truth']}: axis "
+                  f"{b['axis_deg']:.2f} deg, |Omega| {b['magnitude_rel']:.3f}, v_T "
+                  f"{b['v_T_rel']:.3f}, IoU {b['iou']:.3f} ({b['n_members']} members)")
 
 
 if __name__ == "__main__":

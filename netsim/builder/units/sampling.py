@@ -275,9 +275,10 @@ def _gate(ctx, exclude: bool) -> None:
         prior = ctx.site("prior")[0] >= p["prior_threshold"]
     found = bool(marks.any())
     if exclude:
-        free = ctx.site("exclude")[0] < p["threshold"]  # not claimed by an earlier body
-        marks = marks & free
-        prior = free if prior is None else prior & free
+        if ctx.pop.sites["exclude"].links:  # not claimed by an earlier body
+            free = ctx.site("exclude")[0] < p["threshold"]
+            marks = marks & free
+            prior = free if prior is None else prior & free
         found = bool(marks.any()) and marks.sum() >= p["min_found"] * marks.size
         if not found:
             marks = np.zeros_like(marks)
