@@ -40,8 +40,9 @@ PARAMS = {
                        "source: iff that end is marked; equal: iff the field's values at "
                        "the two ends are equal (no threshold: labels, e.g. which of several "
                        "bodies claimed a record, so links between two bodies are cut too).  "
-                       "Constraint, one_to_one and weights families (a bit per source unit): source (default and only rule): "
-                       "a source is enabled iff it is marked."),
+                       "Constraint, one_to_one and weights families (a bit per source unit): "
+                       "source (default and only rule): a source is enabled iff it is "
+                       "marked."),
     "invert": Scalar("bool", default=False,
                      doc="Negate the bits the rule gives: with rule source, marked sources "
                          "are the ones disabled (masked out of the votes)."),
