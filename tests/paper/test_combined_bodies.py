@@ -53,6 +53,7 @@ class _Runs(dict):
         sim = netsim.load(config, overrides)
         sim.step(STEPS)
         self[key] = dict(flow_errors(sim), **bodies_errors(sim))
+        print(key, self[key])   # the numbers docs/combined.md quotes (pytest -s)
         return self[key]
 
     def change(self, on: str, off: str, what: str) -> float:
