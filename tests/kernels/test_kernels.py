@@ -421,6 +421,7 @@ def test_outer_rejects_inconsistent_terms():
 # --------------------------------------------------- shipped networks, shipped configs
 
 from netsim.paper.combined import SMALL as COMBINED_SMALL  # noqa: E402
+from netsim.paper.combined import SMALL_BODIES as COMBINED_SMALL_BODIES  # noqa: E402
 
 CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint link
     "foe_plane": ("configs/foe_plane.yaml", []),
@@ -454,6 +455,9 @@ CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint 
         *COMBINED_SMALL, "run.steps=12", "network=../networks/combined_velocity_pairs.yaml"]),
     "combined_warped": ("configs/combined_one_body.yaml", [
         *COMBINED_SMALL, "run.steps=20", "network=../networks/combined_warped.yaml"]),
+    # Four bodies' spaces, gates, backward masks and the label cut on two_bodies.
+    "combined_bodies": ("configs/combined_two_bodies.yaml", [
+        *COMBINED_SMALL_BODIES, "run.steps=20", "network=../networks/combined_bodies.yaml"]),
 }
 
 
