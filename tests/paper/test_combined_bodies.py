@@ -78,7 +78,7 @@ def test_backward_masking_finds_both_bodies(runs):
     # is the sphere (truth 2), body 2 the box (truth 1)
     assert r["count_ok"], r
     box, sphere = _by_truth(r)[1], _by_truth(r)[2]
-    # measured: box axis 3.0 deg, IoU 0.87; sphere 1.1 deg, IoU 0.95
+    # measured: box axis 2.79 deg, IoU 0.852; sphere 1.16 deg, IoU 0.951
     assert box["axis_deg"] <= 5.0 and box["iou"] >= 0.8
     assert sphere["axis_deg"] <= 2.5 and sphere["iou"] >= 0.9
 
@@ -86,7 +86,8 @@ def test_backward_masking_finds_both_bodies(runs):
 @pytest.mark.slow
 def test_without_the_backward_masking_links_the_second_body_is_duplicated_or_missed(runs):
     r = runs["gravel_unmasked"]
-    # every body votes from the same records, so body 2 finds body 1 again
+    # every body votes from the same records, so body 2 finds body 1 again; measured:
+    # 4 found, all the sphere (3 duplicates), the box missed
     assert not r["count_ok"]
     assert r["duplicates"] >= 1 or r["missed"] >= 1
     assert runs["gravel"]["count_ok"]
@@ -100,7 +101,9 @@ def test_the_cut_of_both_bodies_lowers_the_boundary_error(runs):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured (two_bodies gravel, 300 steps; docs/combined.md)")
+@pytest.mark.xfail(strict=True, reason="measured (two_bodies gravel, 300 steps): sphere axis "
+                   "1.16 deg, |Omega| 5.8 %, v_T 15.6 % of the RMS point speed, IoU 0.951; box "
+                   "2.79 deg, 1.8 %, 13.5 %, IoU 0.852")
 def test_each_body_within_the_issue_tolerances(runs):
     for b in runs["gravel"]["bodies"]:
         assert b["axis_deg"] <= 2.0 and b["magnitude_rel"] <= 0.03
