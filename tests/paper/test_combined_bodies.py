@@ -95,7 +95,7 @@ def test_without_the_backward_masking_links_the_second_body_is_duplicated_or_mis
 
 @pytest.mark.slow
 def test_the_cut_of_both_bodies_lowers_the_boundary_error(runs):
-    # measured: band and interior with feedback against without (docs/combined.md)
+    # measured: band -18.1 % (0.590 against 0.721 px), interior -13.8 % (0.078 / 0.090)
     assert runs.change("gravel", "gravel_off", "band") <= -0.15
     assert runs.change("gravel", "gravel_off", "interior") <= 0.02
 
@@ -111,7 +111,8 @@ def test_each_body_within_the_issue_tolerances(runs):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured (two_bodies gravel, 300 steps; docs/combined.md)")
+@pytest.mark.xfail(strict=True, reason="measured (two_bodies gravel, 300 steps): band error "
+                   "with feedback against without -18.1 % (target -30 %)")
 def test_the_cut_lowers_the_boundary_error_by_30_percent(runs):
     assert runs.change("gravel", "gravel_off", "band") <= -0.30
 
