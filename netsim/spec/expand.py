@@ -32,6 +32,7 @@ YAML's own anchors and merge keys (``<<: *anchor``) are read by :mod:`netsim.spe
 from __future__ import annotations
 
 import copy
+import hashlib
 import itertools
 import re
 from pathlib import Path
@@ -174,32 +175,42 @@ def _extend(data: dict, lines: LineMap, base_ref: Any, src_lines: LineMap, file:
     if not base_path.is_file():
         raise _error(src_lines, ("extends",), f"network file '{base_ref}' not found "
                      f"(looked for {base_path})")
-    base_data, base_lines = load_yaml(base_path)
-    if not isinstance(base_data, dict):
-        raise NetsimError("expected a mapping of network keys at the top",
-                          file=str(base_path), line=1)
-    base, blines = expand_network(base_data, base_lines, str(base_path),
-                                  (*seen, str(here.resolve())))
+    base, blines = _expanded_base(base_path, (*seen, str(here.resolve())))
     merged = LineMap(lines.file, {}, {**blines.origins, **lines.origins}, {})
     for p, line in blines.lines.items():
         merged.lines[p] = line
         merged.files[p] = blines.files.get(p, blines.file)
     result = dict(base)
+    # The lines of each entry, (section, name) -> its paths: an entry laid over the base
+    # drops the base entry's lines and takes its own, without a scan of every line per
+    # entry (quadratic in a large network's entries).
+    base_entries: dict[KeyPath, list[KeyPath]] = {}
+    for p in merged.lines:
+        base_entries.setdefault(p[:2], []).append(p)
+    own_entries: dict[KeyPath, list[KeyPath]] = {}
+    for p in lines.lines:
+        own_entries.setdefault(p[:2], []).append(p)
     for key, value in data.items():
         if key in SECTIONS and isinstance(value, dict) and isinstance(base.get(key), dict):
             section = dict(base[key])
             for name, entry in value.items():
                 epath = (key, name)
+                if entry is None and name not in section:
+                    raise _error(lines, epath, f"null removes an entry of the base "
+                                 f"network, but it has no {key[:-1]} '{name}'")
+                for q in base_entries.pop(epath, ()):
+                    del merged.lines[q]
+                    merged.files.pop(q, None)
                 if entry is None:
-                    if name not in section:
-                        raise _error(lines, epath, f"null removes an entry of the base "
-                                     f"network, but it has no {key[:-1]} '{name}'")
                     del section[name]
-                    _drop_lines(merged, epath)
-                else:
-                    section[name] = entry
-                    _drop_lines(merged, epath)
-                    _take_lines(lines, epath, merged)
+                    continue
+                section[name] = entry
+                for q in own_entries.get(epath, ()):
+                    merged.lines[q] = lines.lines[q]
+                    if q in lines.files:
+                        merged.files[q] = lines.files[q]
+                    else:
+                        merged.files.pop(q, None)
             result[key] = section
         else:
             result[key] = value
@@ -207,6 +218,44 @@ def _extend(data: dict, lines: LineMap, base_ref: Any, src_lines: LineMap, file:
             _take_lines(lines, (key,), merged)
     merged.lines[()] = lines.lines.get((), 1)
     return result, merged
+
+
+#: Expanded base networks, by resolved path: ``(stamps, data, lines)``, where ``stamps`` are
+#: the (path, content digest) of every file the expansion read (the content, not the
+#: modification time: a file rewritten within the clock's resolution must not be missed).
+#: Variants of one base, a sweep's points, the editor's checks and the tests' mutants load
+#: the same base many times; parsing and expanding it again was most of their loading time.
+_BASES: dict[str, tuple[tuple, dict, LineMap]] = {}
+
+
+def _stamp(path: str) -> tuple:
+    return (path, hashlib.blake2b(Path(path).read_bytes(), digest_size=16).digest())
+
+
+def _expanded_base(base_path: Path, seen: tuple[str, ...]) -> tuple[dict, LineMap]:
+    """The base network at ``base_path``, read and expanded (its own ``extends`` too),
+    from :data:`_BASES` while none of the files it was made from changed.  The data are a
+    deep copy (the caller lays its entries over them); a base that fails to expand is
+    never cached, so every load reports its error.  A cycle through ``base_path`` always
+    fails its own expansion, so a cached base has none and ``seen`` need not be part of
+    the key."""
+    key = str(base_path)
+    hit = _BASES.get(key)
+    if hit is not None:
+        try:
+            fresh = all(_stamp(stamp[0]) == stamp for stamp in hit[0])
+        except OSError:  # a file gone: read it again, so the error names it
+            fresh = False
+        if fresh:
+            return copy.deepcopy(hit[1]), hit[2]
+    base_data, base_lines = load_yaml(base_path)
+    if not isinstance(base_data, dict):
+        raise NetsimError("expected a mapping of network keys at the top",
+                          file=str(base_path), line=1)
+    base, blines = expand_network(base_data, base_lines, key, seen)
+    files = {key, *blines.files.values()} | ({blines.file} if blines.file else set())
+    _BASES[key] = (tuple(_stamp(f) for f in sorted(files)), copy.deepcopy(base), blines)
+    return base, blines
 
 
 # ------------------------------------------------------------------------------ lines

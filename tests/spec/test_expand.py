@@ -233,6 +233,39 @@ def test_extends_in_a_circle_of_two_files(tmp_path):
         load_network(tmp_path / "a.yaml")
 
 
+def test_a_base_read_again_is_the_file_as_it_is_now(tmp_path):
+    """Expanded bases are kept between loads (netsim.spec.expand._BASES): a base changed
+    on disk, even to the same size at once, is read again; its base's change too; an
+    error in it is reported on every load; and no load sees another's edits."""
+    base = _base(tmp_path)
+    mid = write(tmp_path / "mid.yaml", "extends: base.yaml\nname: mid\n")
+    variant = write(tmp_path / "variant.yaml", "extends: mid.yaml\nname: variant\n")
+    assert load_network(variant).populations["out"].unit.params["theta"] == 0.5
+    base.write_text(base.read_text().replace("theta: 0.5", "theta: 0.7"))  # same size
+    assert load_network(variant).populations["out"].unit.params["theta"] == 0.7
+    base.write_text(base.read_text().replace("theta: 0.7", "theta: high"))
+    for _ in range(2):
+        with pytest.raises(NetsimError) as exc:
+            load_network(variant)
+        assert exc.value.file == str(base)
+    base.write_text(base.read_text().replace("theta: high", "theta: 0.5"))
+    first, _ = network_data(variant)
+    first["populations"]["out"]["unit"]["theta"] = 99.0  # a caller editing its copy
+    again, _ = network_data(variant)
+    assert again["populations"]["out"]["unit"]["theta"] == 0.5
+    assert again == network_data(variant, cached=False)[0]
+
+
+def network_data(path, cached=True):
+    """The expanded data of a network file (with ``cached=False``, the bases read afresh)."""
+    from netsim.spec import expand
+
+    data, lines = load_yaml(path)
+    if not cached:
+        expand._BASES.clear()
+    return expand.expand_network(data, lines, str(path))
+
+
 def test_set_reaches_entries_that_foreach_made():
     exp = load_config(ROOT / "configs" / "experiment1.yaml", ["links.Tz_votes.delta=0.25"])
     assert exp.network.links["Tz_votes"].params["delta"] == 0.25
