@@ -4,8 +4,11 @@
 # values of every foreach over b below; max_bodies = 4, and the claim chain before_2 ..
 # before_5 written out at the end) is combined_warped's one-body stage, voted by the
 # records that the earlier bodies left:
-#   omega_<b>                   the axis (velocity differences, partners within radius px),
-#                               voted by gate_<b>'s records only (omega_mask_<b>)
+#   regions                     depth_regions: the label of each pixel's depth-continuous
+#                               region (frame 0's given depth), carried by rec0's records
+#   omega_<b>                   the axis (velocity differences, partners within radius px
+#                               and of the record's own region: same_region), voted by
+#                               gate_<b>'s records only (omega_mask_<b>)
 #   T<k>_<b>                    (|Omega|, v_Tk) (4.7) from the same records (T<k>_mask_<b>),
 #                               so each omega maximum is paired with its own maxima
 #   members_<b>                 the unclaimed records that satisfy (4.6) for body b's
@@ -55,6 +58,20 @@ populations:
   path1: null
   follow2: null
   accel: null
+  # the records carry their depth-continuous region's label, so that the velocity
+  # pairs stay within one region (same_region): never across an occluding boundary
+  regions:
+    kind: retinotopic
+    doc: "The label of each pixel's depth-continuous region (frame 0's depth; a 4-neighbour difference above tolerance is an occluding boundary)."
+    fields: [output]
+    unit: {function: depth_regions, tolerance: 0.1}
+    sites: {depth: {function: sum}}
+  rec0:
+    kind: retinotopic
+    doc: 3-d flow records of frame pair 0 by (2.2) and (4.1), depth given (t = 0), with their depth region's label.
+    fields: [x, y, z, vx, vy, vz, confidence, t, region]
+    unit: {function: flow3d, focal_length: 128.0}
+    sites: {depth: {function: sum}, flow: {function: sum}, region: {function: sum}}
   omega_<b>:
     foreach: &bodies {b: [1, 2, 3, 4]}
     kind: parameter
@@ -159,12 +176,14 @@ links:
     foreach: *bodies
     kind: constraint
     from: rec0
-    fields: [vx, vy, vz]
+    fields: [vx, vy, vz, region]
     to: omega_<b>.votes
     relation: rotation_axis_from_velocity_differences
     weight: confidence
     delta: 0.5
-    params: {pairs: 2, seed: 0, rim_weight: true, radius: 24.0}
+    params: {pairs: 2, seed: 0, rim_weight: true, radius: 24.0, same_region: true}
+  regions_depth: {kind: one_to_one, from: image, fields: [z0], to: regions.depth}
+  rec0_region: {kind: one_to_one, from: regions, fields: [output], to: rec0.region}
   omega_mask_<b>: {foreach: *bodies, kind: mask, from: gate_<b>, field: closed, invert: true, to: omega_votes_<b>}
   omega_star_<b>: {foreach: *bodies, kind: readout, from: omega_<b>, refine: centroid, radius: 1}
   T<k>_votes_<b>:

@@ -68,7 +68,9 @@ class RelationInfo:
     the network is built, returning what is wrong with the target's axes for this source
     (e.g. one bin per source unit), or None; ``readout_confidence``: whether its votes
     depend on the readouts' ``confidence`` (not only their peak ``values`` and ``bins``):
-    the engine then re-evaluates a target whose readouts' confidences moved.
+    the engine then re-evaluates a target whose readouts' confidences moved;
+    ``optional_inputs``: roles the link may add after ``inputs`` (its ``fields`` then
+    name ``len(inputs)`` up to ``len(inputs) + len(optional_inputs)`` fields, in order).
     """
 
     name: str
@@ -79,6 +81,7 @@ class RelationInfo:
     doc: str = ""
     check: Callable | None = None
     readout_confidence: bool = False
+    optional_inputs: tuple[str, ...] = ()
 
 
 RELATIONS: dict[str, RelationInfo] = {}
@@ -86,7 +89,8 @@ RELATIONS: dict[str, RelationInfo] = {}
 
 def relation(name: str, *, inputs: tuple[str, ...] = (), readouts: int | None = 0,
              params: Mapping[str, Node] | None = None, check: Callable | None = None,
-             readout_confidence: bool = False) -> Callable:
+             readout_confidence: bool = False,
+             optional_inputs: tuple[str, ...] = ()) -> Callable:
     """Decorator: register ``fn(src, space, params) -> Votes`` as relation ``name``.
 
     See the module docstring for the contract and an example; ``check`` as
@@ -110,7 +114,7 @@ def relation(name: str, *, inputs: tuple[str, ...] = (), readouts: int | None = 
     def deco(fn: Callable) -> Callable:
         RELATIONS[name] = RelationInfo(name, fn, tuple(inputs), readouts, dict(params or {}),
                                        (fn.__doc__ or "").strip(), check,
-                                       readout_confidence)
+                                       readout_confidence, tuple(optional_inputs))
         return fn
 
     return deco

@@ -40,6 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from netsim.errors import NetsimError
 from netsim.relations import ReadoutValue, Sources, Space, Votes, relation
 from netsim.relations.lines import _line_points
 from netsim.rigid.filtering import consistent, velocity_spread
@@ -765,7 +766,7 @@ def _fine_band(unit, s, rows, centre: np.ndarray, space: Space, band: float, pro
 
 
 @relation("rotation_axis_from_velocity_differences", inputs=("vx", "vy", "vz"),
-          readouts=None, params={
+          optional_inputs=("region",), readouts=None, params={
               "centre": CENTRE,
               "pairs": Scalar("int", default=2, exclusive_minimum=0,
                               doc="Partners per record (each pair gives one great circle)."),
@@ -780,6 +781,13 @@ def _fine_band(unit, s, rows, centre: np.ndarray, space: Space, band: float, pro
                                    "seeded permutation.  A neighbourhood in which the "
                                    "records are mostly of one body, so that pairs do not "
                                    "straddle bodies."),
+              "same_region": Scalar("bool", default=False,
+                                    doc="Pair records of one region only: the link reads "
+                                        "a fourth field, the record's region label (e.g. "
+                                        "a depth_regions unit's, passed through the "
+                                        "records), and a partner of another label is no "
+                                        "pair, as a partner where no record votes.  "
+                                        "False (default): the labels are not read."),
               "oversample": Scalar("float", default=1.0, minimum=1.0,
                                    doc="Samples per bin along the circle (>= 1)."),
               "rim_weight": Scalar("bool", default=False,
@@ -803,7 +811,11 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
     and a cross product.  With ``radius`` > 0 (retinotopic records) each partner is
     the voting record at a seeded offset within ``radius`` pixels instead
     (:func:`_near_partners`): on an image of several bodies, pairs then seldom straddle
-    two bodies (docs/combined.md, "Closer to the acceptance").
+    two bodies (docs/combined.md, "Closer to the acceptance").  With ``same_region``
+    the link's fourth field is a region label per record (the depth-continuous regions
+    of ``depth_regions``: an occluding boundary is a depth discontinuity) and only
+    partners of the record's own label make a pair, so pairs never straddle an
+    occluding boundary (docs/combined.md, "Several bodies").
 
     With ``velocity_noise`` > 0 (``sigma``, that fraction of the records' RMS speed, per
     component) a pair's circle is uncertain by ``s = sqrt(2) sigma / |v_i - v_j|``
@@ -825,8 +837,18 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
                                   radius)
     else:
         partners = _partners(int(params["seed"]), len(v_all), int(params["pairs"]))
+    region = None
+    if params.get("same_region", False):
+        if len(whole.values) < 4:
+            raise NetsimError("rotation_axis_from_velocity_differences: same_region needs "
+                              "a fourth field, the records' region label (fields: [vx, vy, "
+                              "vz, region])")
+        region = np.asarray(whole.values[3])
     for perm in partners:
         partner = perm[position]
+        if region is not None:  # another region's partner: no pair
+            partner = np.where(region[np.maximum(partner, 0)] == region[position],
+                               partner, -1)
         d = v - v_all[np.maximum(partner, 0)]
         d[(partner == position) | (partner < 0)] = 0.0
         diffs.append(d)

@@ -240,9 +240,13 @@ class ConstraintLinks(LinkFamily):
                 raise error(("fields",), f"relation '{info.name}' reads "
                             f"{', '.join(info.inputs)}; population '{src.name}' has no "
                             f"field {missing[0]}: name the fields to read in 'fields'")
-        elif len(fields) != len(info.inputs):
+        elif not len(info.inputs) <= len(fields) <= len(info.inputs) + len(
+                info.optional_inputs):
+            extra = (f", optionally then {', '.join(info.optional_inputs)}"
+                     if info.optional_inputs else "")
             raise error(("fields",), f"relation '{info.name}' reads {len(info.inputs)} "
-                        f"fields ({', '.join(info.inputs) or 'none'}); found {len(fields)}")
+                        f"fields ({', '.join(info.inputs) or 'none'}{extra}); "
+                        f"found {len(fields)}")
         w = p.get("weight", 1.0)
         if isinstance(w, str):
             if w not in src.fields:

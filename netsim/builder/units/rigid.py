@@ -258,7 +258,11 @@ def flow3d(ctx):
     ``one_to_one`` link from the depth population), the ``flow`` site the optic flow
     (u, v) between them; ``vz`` is taken along the flow with interpolated depth (4.1),
     then ``vx, vy`` from (2.2).  Records where the next depth cannot be sampled get
-    confidence 0.  Wraps :func:`netsim.rigid.flow3d.flow3d_records`.
+    confidence 0.  Wraps :func:`netsim.rigid.flow3d.flow3d_records`.  A population with
+    a ``region`` field and a ``region`` site (optional) carries the label read there with
+    its records (the depth-continuous regions of ``depth_regions``, for
+    ``rotation_axis_from_velocity_differences``'s ``same_region``); other extra fields
+    keep their values.
 
     Examples
     --------
@@ -302,6 +306,8 @@ def flow3d(ctx):
     for i, name in enumerate(ctx.pop.fields):
         if name not in FLOW3D_FIELDS:
             ctx.out[i] = ctx.prev[i]
+    if "region" in ctx.pop.fields and "region" in ctx.pop.sites:
+        ctx.out[ctx.index("region")] = ctx.site("region")[0]
 
 
 @unit_function("delay", sites=("input",), stateless=True, pure=True)

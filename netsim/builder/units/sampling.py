@@ -468,3 +468,82 @@ def grow_marks(ctx):
     depth = ctx.site("depth")[0]
     ctx.out[ctx.index("output")] = grow_within_surfaces(marks, depth, int(p["reach"]),
                                                         float(p["tolerance"]))
+
+
+def depth_region_labels(depth: np.ndarray, tolerance: float) -> np.ndarray:
+    """Labels 1, 2, .. of the depth image's connected regions.
+
+    Two 4-neighbours are joined where their depths differ by at most ``tolerance``; a
+    larger difference is a discontinuity (an occluding boundary; the depth is given, as
+    Section 4 assumes).  The regions are the connected components of that pixel graph
+    (``scipy.sparse.csgraph.connected_components``), numbered in order of their first
+    pixel (C order).  Every pixel gets a label, so both sides of a discontinuity keep
+    their own up to the jump (a band of boundary pixels, labelled afterwards, would cut
+    off thin parts and corners).  Beyond the paper.
+
+    Examples
+    --------
+    A near square (depth 2) in front of a far wall (depth 8), and a face whose depth
+    steps by 0.05 per pixel (continuous): two regions.
+
+    >>> z = np.full((6, 6), 8.0)
+    >>> z[1:4, 1:4] = 2.0 + 0.05 * np.arange(3)
+    >>> depth_region_labels(z, 0.1).astype(int).tolist()[:5]
+    [[1, 1, 1, 1, 1, 1], [1, 2, 2, 2, 1, 1], [1, 2, 2, 2, 1, 1], [1, 2, 2, 2, 1, 1], [1, 1, 1, 1, 1, 1]]
+    """
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    depth = np.asarray(depth, float)
+    index = np.arange(depth.size).reshape(depth.shape)
+    join_x = np.abs(np.diff(depth, axis=1)) <= tolerance
+    join_y = np.abs(np.diff(depth, axis=0)) <= tolerance
+    a = np.concatenate((index[:, :-1][join_x], index[:-1, :][join_y]))
+    b = np.concatenate((index[:, 1:][join_x], index[1:, :][join_y]))
+    graph = coo_matrix((np.ones(a.size), (a, b)), shape=(depth.size, depth.size))
+    _, labels = connected_components(graph, directed=False)
+    return labels.reshape(depth.shape).astype(float) + 1.0
+
+
+@unit_function(
+    "depth_regions",
+    fields=("output",),
+    sites=("depth",),
+    params={
+        "tolerance": Scalar("float", default=0.1, minimum=0.0,
+                            doc="A 4-neighbour depth difference above this (length units) "
+                                "is a discontinuity: an occluding boundary."),
+    },
+    stateless=True,
+    pure=True,
+)
+def depth_regions(ctx):
+    """``output``: the label (1, 2, ..) of each pixel's depth-continuous region
+    (:func:`depth_region_labels`), so that records can be paired within one surface
+    (``rotation_axis_from_velocity_differences``'s ``same_region``): two records of one
+    region belong to one body, since the bodies are separated by occluding boundaries.
+    Beyond the paper; the depth is given (Section 4).
+
+    Example network: ``networks/combined_bodies.yaml``.
+
+    Examples
+    --------
+    One row: a surface at depth 4, an occluding edge, a surface at depth 8.
+
+    >>> from netsim.builder.builder import build
+    >>> from netsim.simulate.simulator import Simulator
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "r", "retina": [1, 5], "populations": {
+    ...     "z": {"kind": "retinotopic", "fields": ["z0"]},
+    ...     "reg": {"kind": "retinotopic", "fields": ["output"],
+    ...             "unit": {"function": "depth_regions", "tolerance": 0.1},
+    ...             "sites": {"depth": {}}}},
+    ...     "links": {"d": {"kind": "one_to_one", "from": "z", "to": "reg.depth"}}}))
+    >>> model.populations["z"].state[0] = [[4.0, 4.05, 4.1, 8.0, 8.0]]
+    >>> sim = Simulator(model)
+    >>> sim.step()
+    >>> sim["reg"].field("output")[0].tolist()
+    [1.0, 1.0, 1.0, 2.0, 2.0]
+    """
+    depth = ctx.site("depth")[0]
+    ctx.out[ctx.index("output")] = depth_region_labels(depth, float(ctx.params["tolerance"]))
