@@ -488,8 +488,13 @@ def depth_region_labels(depth: np.ndarray, tolerance: float) -> np.ndarray:
 
     >>> z = np.full((6, 6), 8.0)
     >>> z[1:4, 1:4] = 2.0 + 0.05 * np.arange(3)
-    >>> depth_region_labels(z, 0.1).astype(int).tolist()[:5]
-    [[1, 1, 1, 1, 1, 1], [1, 2, 2, 2, 1, 1], [1, 2, 2, 2, 1, 1], [1, 2, 2, 2, 1, 1], [1, 1, 1, 1, 1, 1]]
+    >>> print(depth_region_labels(z, 0.1).astype(int))
+    [[1 1 1 1 1 1]
+     [1 2 2 2 1 1]
+     [1 2 2 2 1 1]
+     [1 2 2 2 1 1]
+     [1 1 1 1 1 1]
+     [1 1 1 1 1 1]]
     """
     from scipy.sparse import coo_matrix
     from scipy.sparse.csgraph import connected_components
