@@ -10,7 +10,10 @@
 #                               and of the record's own region: same_region), voted by
 #                               gate_<b>'s records only (omega_mask_<b>)
 #   T<k>_<b>                    (|Omega|, v_Tk) (4.7) from the same records (T<k>_mask_<b>),
-#                               so each omega maximum is paired with its own maxima
+#                               so each omega maximum is paired with its own maxima, and
+#                               only those of the depth regions that can have omega_<b>
+#                               (axis_ok_<b>, region_axis_consistency: Section 6's second
+#                               step; T<k>_axis_<b>)
 #   members_<b>                 the unclaimed records that satisfy (4.6) for body b's
 #                               estimate (member_mask_<b>: claimed records cast no vote)
 #   gate_<b>                    body_gate: who votes for body b (its members once they are
@@ -104,6 +107,13 @@ populations:
     fields: [output, marks, closed, found]
     unit: {function: body_gate, prior_threshold: 0.03, min_marks: 0.5, min_found: 0.02, enabled: true}
     sites: {marks: {function: sum}, prior: {function: sum}, exclude: {function: sum}}
+  axis_ok_<b>:
+    foreach: *bodies
+    kind: retinotopic
+    doc: "Backward masking: 1 for the records of the depth regions that can have body <b>'s axis (their velocity differences perpendicular to it); 0 while none is found."
+    fields: [potential, output]
+    unit: {function: region_axis_consistency, tolerance: 0.15}
+    sites: {records: {function: sum}, motion: {function: sum}, exclude: {function: sum}}
   segment_<b>:
     foreach: *bodies
     kind: retinotopic
@@ -198,6 +208,18 @@ links:
     delta: 0.5
     params: {component: <k>, omega: [omega_star_<b>], origin: fixed, origin0: &origin0 [0.0, 0.0, 0.0]}
   T<k>_mask_<b>: {foreach: {k: [x, y, z], b: [1, 2, 3, 4]}, kind: mask, from: gate_<b>, field: closed, invert: true, to: T<k>_votes_<b>}
+  # Section 6's second step: only the records of regions that can have omega_<b> vote
+  # for body <b>'s (|Omega|, v_Tk)
+  axis_est_<b>:
+    foreach: *bodies
+    kind: rigid_estimate
+    from: rec0
+    to: axis_ok_<b>.motion
+    readouts: [omega_star_<b>]
+    omega: [omega_star_<b>]
+  axis_rec_<b>: {foreach: *bodies, kind: one_to_one, from: rec0, fields: [vx, vy, vz, confidence, region], to: axis_ok_<b>.records}
+  axis_exclude_<b>: {foreach: *bodies, kind: one_to_one, from: before_<b>, fields: [output], to: axis_ok_<b>.exclude}
+  T<k>_axis_<b>: {foreach: {k: [x, y, z], b: [1, 2, 3, 4]}, kind: mask, from: axis_ok_<b>, to: T<k>_votes_<b>}
   T<k>_star_<b>: {foreach: {k: [x, y, z], b: [1, 2, 3, 4]}, kind: readout, from: T<k>_<b>, refine: centroid, radius: 1}
   member_votes_<b>:
     foreach: *bodies

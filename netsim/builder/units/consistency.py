@@ -221,3 +221,95 @@ def axis_consistency(ctx):
     worst = np.where(valid, worst, 0.0)
     out[i_p] = worst
     out[i_o] = (worst <= ctx.params["tolerance"]) & ~_excluded(ctx)
+
+
+@unit_function(
+    "region_axis_consistency",
+    fields=("potential", "output"),
+    sites=("records", "motion"),
+    site_fields={"records": ("vx", "vy", "vz", "confidence", "region"),
+                 "motion": ESTIMATE_FIELDS},
+    params={
+        "tolerance": Scalar("float", default=0.15, exclusive_minimum=0.0, maximum=1.0,
+                            doc="A region can have the axis omega when the RMS of its "
+                                "records' (v - mean v) . omega is at most this fraction "
+                                "of their RMS |v - mean v|."),
+    },
+    stateless=True,
+    pure=True,
+)
+def region_axis_consistency(ctx):
+    """Backward masking (Section 6) for velocity records: the regions that can have the
+    found axis omega.
+
+    Within one rigid body (2.5) gives ``v_i - v_mean = Omega x (x_i - x_mean)``, which is
+    perpendicular to omega; so a depth-continuous region (``depth_regions``: one body, the
+    bodies being separated by occluding boundaries) can have omega when its records'
+    velocity differences to their region's (confidence-weighted) mean lie near the plane
+    perpendicular to omega: ``rms((v - v_mean) . omega) <= tolerance rms|v - v_mean|``.
+    Sites: ``records`` (vx, vy, vz, confidence, region), ``motion`` (a ``rigid_estimate``
+    link; the axis is enough), optionally ``exclude`` (records claimed already: 0).
+    ``output`` 1 for the confident records of such a region, 0 for every record while no
+    axis is found; ``potential`` the region's ratio.  A mask from it onto the (|Omega|,
+    v_Tk) votes leaves the records of the bodies that can turn about omega voting, as
+    ``axis_consistency`` does with accelerations.  Beyond the paper's wording (its test
+    is per record with accelerations).
+
+    Example network: ``networks/combined_bodies.yaml``.
+
+    Examples
+    --------
+    Two regions of one row each: region 1 turns about z (its velocity differences lie in
+    the x-y plane), region 2 about x; the axis found is z.
+
+    >>> from netsim.builder.context import UnitContext
+    >>> from netsim.builder.builder import build
+    >>> from netsim.spec.network import network_from_data
+    >>> R = ["vx", "vy", "vz", "confidence", "region"]
+    >>> model = build(network_from_data({"name": "r", "retina": [2, 3], "populations": {
+    ...     "rec": {"kind": "retinotopic", "fields": R},
+    ...     "motion": {"kind": "retinotopic", "fields": list(ESTIMATE_FIELDS)},
+    ...     "ok": {"kind": "retinotopic", "fields": ["potential", "output"],
+    ...            "unit": {"function": "region_axis_consistency"},
+    ...            "sites": {"records": {}, "motion": {}}}},
+    ...     "links": {"a": {"kind": "one_to_one", "from": "rec", "to": "ok.records", "fields": R},
+    ...               "m": {"kind": "one_to_one", "from": "motion", "to": "ok.motion",
+    ...                     "fields": list(ESTIMATE_FIELDS)}}}))
+    >>> rec, mot = model.populations["rec"], model.populations["motion"]
+    >>> rec.state[0] = [[1, 0, -1], [0, 2, 1]]       # vx
+    >>> rec.state[1] = [[0, 1, 0], [0, 0, 0]]        # vy
+    >>> rec.state[2] = [[0, 0, 0], [1, -2, 1]]       # vz
+    >>> rec.state[3] = 1.0
+    >>> rec.state[4] = [[1, 1, 1], [2, 2, 2]]
+    >>> mot.state[list(ESTIMATE_FIELDS).index("found")] = 1.0
+    >>> mot.state[list(ESTIMATE_FIELDS).index("omega_z")] = 1.0
+    >>> ok = model.populations["ok"]
+    >>> region_axis_consistency(UnitContext(ok, np.random.default_rng(0), 0, set()))
+    >>> ok.next[ok.index["output"]].tolist()
+    [[1.0, 1.0, 1.0], [0.0, 0.0, 0.0]]
+    """
+    out = ctx.out
+    i_p, i_o = ctx.index("potential"), ctx.index("output")
+    m = _motion(ctx)
+    out[i_p] = 0.0
+    out[i_o] = 0.0
+    if m[_F["found"]] < 1:
+        return
+    w = m[[_F["omega_x"], _F["omega_y"], _F["omega_z"]]]
+    w = w / (np.linalg.norm(w) or 1.0)
+    r = ctx.site("records")
+    conf = np.where(r[3] > 0, r[3], 0.0).ravel()
+    label = np.rint(r[4]).astype(np.int64).ravel()
+    label -= label.min()
+    total = np.bincount(label, weights=conf)
+    v = np.stack([c.ravel() for c in r[0:3]], -1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mean = np.stack([np.bincount(label, weights=conf * v[:, k]) / total
+                         for k in range(3)], -1)
+        d = np.nan_to_num(v - mean[label])
+        along = np.bincount(label, weights=conf * (d @ w) ** 2)
+        spread = np.bincount(label, weights=conf * np.sum(d * d, axis=1))
+        ratio = np.where(spread > 0, np.sqrt(along / spread), 1.0)
+    out[i_p] = ratio[label].reshape(ctx.pop.shape)
+    out[i_o] = ((ratio[label] <= ctx.params["tolerance"]) & (conf > 0)).reshape(
+        ctx.pop.shape) & ~_excluded(ctx)
