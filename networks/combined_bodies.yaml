@@ -112,7 +112,7 @@ populations:
     kind: retinotopic
     doc: "Backward masking: 1 for the records of the depth regions that can have body <b>'s axis (their velocity differences perpendicular to it); 0 while none is found."
     fields: [potential, output]
-    unit: {function: region_axis_consistency, tolerance: 0.15}
+    unit: {function: region_axis_consistency, tolerance: 0.2}
     sites: {records: {function: sum}, motion: {function: sum}, exclude: {function: sum}}
   segment_<b>:
     foreach: *bodies

@@ -230,10 +230,10 @@ def axis_consistency(ctx):
     site_fields={"records": ("vx", "vy", "vz", "confidence", "region"),
                  "motion": ESTIMATE_FIELDS},
     params={
-        "tolerance": Scalar("float", default=0.15, exclusive_minimum=0.0, maximum=1.0,
-                            doc="A region can have the axis omega when the RMS of its "
-                                "records' (v - mean v) . omega is at most this fraction "
-                                "of their RMS |v - mean v|."),
+        "tolerance": Scalar("float", default=0.2, exclusive_minimum=0.0, maximum=1.0,
+                            doc="A region can have the axis omega when the median over "
+                                "its records of |(v - v_med) . omega| / |v - v_med| is at "
+                                "most this (v_med the region's median velocity)."),
     },
     stateless=True,
     pure=True,
@@ -245,8 +245,12 @@ def region_axis_consistency(ctx):
     Within one rigid body (2.5) gives ``v_i - v_mean = Omega x (x_i - x_mean)``, which is
     perpendicular to omega; so a depth-continuous region (``depth_regions``: one body, the
     bodies being separated by occluding boundaries) can have omega when its records'
-    velocity differences to their region's (confidence-weighted) mean lie near the plane
-    perpendicular to omega: ``rms((v - v_mean) . omega) <= tolerance rms|v - v_mean|``.
+    velocity differences to their region's median velocity (per component) lie near the
+    plane perpendicular to omega: the median over the region's confident records of
+    ``|(v - v_med) . omega| / |v - v_med|`` at most ``tolerance`` (medians: the records
+    at the occluding boundary carry the edge's flow; an RMS is ruled by them).  Measured
+    on three_bodies (gravel, step 80, docs/combined.md): 0.08-0.14 in each body's own
+    region with its true axis, 0.26-0.79 in the other regions.
     Sites: ``records`` (vx, vy, vz, confidence, region), ``motion`` (a ``rigid_estimate``
     link; the axis is enough), optionally ``exclude`` (records claimed already: 0).
     ``output`` 1 for the confident records of such a region, 0 for every record while no
@@ -298,18 +302,26 @@ def region_axis_consistency(ctx):
     w = m[[_F["omega_x"], _F["omega_y"], _F["omega_z"]]]
     w = w / (np.linalg.norm(w) or 1.0)
     r = ctx.site("records")
-    conf = np.where(r[3] > 0, r[3], 0.0).ravel()
-    label = np.rint(r[4]).astype(np.int64).ravel()
-    label -= label.min()
-    total = np.bincount(label, weights=conf)
+    from scipy import ndimage
+
+    ok = (r[3] > 0).ravel()
+    # confident records by region (1, 2, ..); 0: not read
+    label = np.where(ok, np.rint(r[4]).astype(np.int64).ravel() + 1 - int(np.rint(r[4]).min()),
+                     0)
+    index = np.unique(label[label > 0])
+    if index.size == 0:
+        return
     v = np.stack([c.ravel() for c in r[0:3]], -1)
+    med = np.zeros((int(label.max()) + 1, 3))
+    for k in range(3):
+        med[index, k] = ndimage.median(v[:, k], labels=label, index=index)
+    d = v - med[label]
+    norm = np.linalg.norm(d, axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
-        mean = np.stack([np.bincount(label, weights=conf * v[:, k]) / total
-                         for k in range(3)], -1)
-        d = np.nan_to_num(v - mean[label])
-        along = np.bincount(label, weights=conf * (d @ w) ** 2)
-        spread = np.bincount(label, weights=conf * np.sum(d * d, axis=1))
-        ratio = np.where(spread > 0, np.sqrt(along / spread), 1.0)
-    out[i_p] = ratio[label].reshape(ctx.pop.shape)
-    out[i_o] = ((ratio[label] <= ctx.params["tolerance"]) & (conf > 0)).reshape(
-        ctx.pop.shape) & ~_excluded(ctx)
+        c = np.where(norm > 0, np.abs(d @ w) / norm, 1.0)
+    ratio = np.ones(med.shape[0])
+    ratio[index] = ndimage.median(c, labels=label, index=index)
+    region_ratio = np.where(label > 0, ratio[label], 1.0)
+    out[i_p] = region_ratio.reshape(ctx.pop.shape)
+    out[i_o] = (region_ratio <= ctx.params["tolerance"]).reshape(ctx.pop.shape) \
+        & ~_excluded(ctx)
