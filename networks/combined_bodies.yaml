@@ -4,16 +4,10 @@
 # values of every foreach over b below; max_bodies = 4, and the claim chain before_2 ..
 # before_5 written out at the end) is combined_warped's one-body stage, voted by the
 # records that the earlier bodies left:
-#   regions                     depth_regions: the label of each pixel's depth-continuous
-#                               region (frame 0's given depth), carried by rec0's records
-#   omega_<b>                   the axis (velocity differences, partners within radius px
-#                               and of the record's own region: same_region), voted by
-#                               gate_<b>'s records only (omega_mask_<b>)
+#   omega_<b>                   the axis (velocity differences, partners within radius px),
+#                               voted by gate_<b>'s records only (omega_mask_<b>)
 #   T<k>_<b>                    (|Omega|, v_Tk) (4.7) from the same records (T<k>_mask_<b>),
-#                               so each omega maximum is paired with its own maxima, and
-#                               only those of the depth regions that can have omega_<b>
-#                               (axis_ok_<b>, region_axis_consistency: Section 6's second
-#                               step; T<k>_axis_<b>)
+#                               so each omega maximum is paired with its own maxima
 #   members_<b>                 the unclaimed records that satisfy (4.6) for body b's
 #                               estimate (member_mask_<b>: claimed records cast no vote)
 #   gate_<b>                    body_gate: who votes for body b (its members once they are
@@ -61,20 +55,6 @@ populations:
   path1: null
   follow2: null
   accel: null
-  # the records carry their depth-continuous region's label, so that the velocity
-  # pairs stay within one region (same_region): never across an occluding boundary
-  regions:
-    kind: retinotopic
-    doc: "The label of each pixel's depth-continuous region (frame 0's depth; a 4-neighbour difference above tolerance is an occluding boundary)."
-    fields: [output]
-    unit: {function: depth_regions, tolerance: 0.1}
-    sites: {depth: {function: sum}}
-  rec0:
-    kind: retinotopic
-    doc: 3-d flow records of frame pair 0 by (2.2) and (4.1), depth given (t = 0), with their depth region's label.
-    fields: [x, y, z, vx, vy, vz, confidence, t, region]
-    unit: {function: flow3d, focal_length: 128.0}
-    sites: {depth: {function: sum}, flow: {function: sum}, region: {function: sum}}
   omega_<b>:
     foreach: &bodies {b: [1, 2, 3, 4]}
     kind: parameter
@@ -107,13 +87,6 @@ populations:
     fields: [output, marks, closed, found]
     unit: {function: body_gate, prior_threshold: 0.03, min_marks: 0.5, min_found: 0.02, enabled: true}
     sites: {marks: {function: sum}, prior: {function: sum}, exclude: {function: sum}}
-  axis_ok_<b>:
-    foreach: *bodies
-    kind: retinotopic
-    doc: "Backward masking: 1 for the records of the depth regions that can have body <b>'s axis (their velocity differences perpendicular to it); 0 while none is found."
-    fields: [potential, output]
-    unit: {function: region_axis_consistency, tolerance: 0.2}
-    sites: {records: {function: sum}, motion: {function: sum}, exclude: {function: sum}}
   segment_<b>:
     foreach: *bodies
     kind: retinotopic
@@ -186,14 +159,12 @@ links:
     foreach: *bodies
     kind: constraint
     from: rec0
-    fields: [vx, vy, vz, region]
+    fields: [vx, vy, vz]
     to: omega_<b>.votes
     relation: rotation_axis_from_velocity_differences
     weight: confidence
     delta: 0.5
-    params: {pairs: 2, seed: 0, rim_weight: true, radius: 24.0, same_region: true}
-  regions_depth: {kind: one_to_one, from: image, fields: [z0], to: regions.depth}
-  rec0_region: {kind: one_to_one, from: regions, fields: [output], to: rec0.region}
+    params: {pairs: 2, seed: 0, rim_weight: true, radius: 24.0}
   omega_mask_<b>: {foreach: *bodies, kind: mask, from: gate_<b>, field: closed, invert: true, to: omega_votes_<b>}
   omega_star_<b>: {foreach: *bodies, kind: readout, from: omega_<b>, refine: centroid, radius: 1}
   T<k>_votes_<b>:
@@ -208,18 +179,6 @@ links:
     delta: 0.5
     params: {component: <k>, omega: [omega_star_<b>], origin: fixed, origin0: &origin0 [0.0, 0.0, 0.0]}
   T<k>_mask_<b>: {foreach: {k: [x, y, z], b: [1, 2, 3, 4]}, kind: mask, from: gate_<b>, field: closed, invert: true, to: T<k>_votes_<b>}
-  # Section 6's second step: only the records of regions that can have omega_<b> vote
-  # for body <b>'s (|Omega|, v_Tk)
-  axis_est_<b>:
-    foreach: *bodies
-    kind: rigid_estimate
-    from: rec0
-    to: axis_ok_<b>.motion
-    readouts: [omega_star_<b>]
-    omega: [omega_star_<b>]
-  axis_rec_<b>: {foreach: *bodies, kind: one_to_one, from: rec0, fields: [vx, vy, vz, confidence, region], to: axis_ok_<b>.records}
-  axis_exclude_<b>: {foreach: *bodies, kind: one_to_one, from: before_<b>, fields: [output], to: axis_ok_<b>.exclude}
-  T<k>_axis_<b>: {foreach: {k: [x, y, z], b: [1, 2, 3, 4]}, kind: mask, from: axis_ok_<b>, to: T<k>_votes_<b>}
   T<k>_star_<b>: {foreach: {k: [x, y, z], b: [1, 2, 3, 4]}, kind: readout, from: T<k>_<b>, refine: centroid, radius: 1}
   member_votes_<b>:
     foreach: *bodies

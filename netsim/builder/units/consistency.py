@@ -259,7 +259,7 @@ def region_axis_consistency(ctx):
     ``axis_consistency`` does with accelerations.  Beyond the paper's wording (its test
     is per record with accelerations).
 
-    Example network: ``networks/combined_bodies.yaml``.
+    Example network: ``networks/combined_bodies_regions.yaml``.
 
     Examples
     --------

@@ -341,7 +341,7 @@ def body_gate(ctx):
     ``output`` (who votes: the marks once they are ``min_marks`` of the prior's units,
     else the prior), ``marks``, ``closed`` = 1 - output, ``found``.
 
-    Example network: ``networks/combined_bodies.yaml``.
+    Example network: ``networks/combined_bodies_regions.yaml``.
 
     Examples
     --------
@@ -529,7 +529,7 @@ def depth_regions(ctx):
     region belong to one body, since the bodies are separated by occluding boundaries.
     Beyond the paper; the depth is given (Section 4).
 
-    Example network: ``networks/combined_bodies.yaml``.
+    Example network: ``networks/combined_bodies_regions.yaml``.
 
     Examples
     --------
