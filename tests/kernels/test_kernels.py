@@ -458,6 +458,10 @@ CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint 
     # Four bodies' spaces, gates, backward masks and the label cut on two_bodies.
     "combined_bodies": ("configs/combined_two_bodies.yaml", [
         *COMBINED_SMALL_BODIES, "run.steps=20", "network=../networks/combined_bodies.yaml"]),
+    # The same with pairs within one depth region and the regions' axis test.
+    "combined_bodies_regions": ("configs/combined_two_bodies.yaml", [
+        *COMBINED_SMALL_BODIES, "run.steps=20",
+        "network=../networks/combined_bodies_regions.yaml"]),
 }
 
 
