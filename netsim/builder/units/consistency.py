@@ -221,3 +221,107 @@ def axis_consistency(ctx):
     worst = np.where(valid, worst, 0.0)
     out[i_p] = worst
     out[i_o] = (worst <= ctx.params["tolerance"]) & ~_excluded(ctx)
+
+
+@unit_function(
+    "region_axis_consistency",
+    fields=("potential", "output"),
+    sites=("records", "motion"),
+    site_fields={"records": ("vx", "vy", "vz", "confidence", "region"),
+                 "motion": ESTIMATE_FIELDS},
+    params={
+        "tolerance": Scalar("float", default=0.2, exclusive_minimum=0.0, maximum=1.0,
+                            doc="A region can have the axis omega when the median over "
+                                "its records of |(v - v_med) . omega| / |v - v_med| is at "
+                                "most this (v_med the region's median velocity)."),
+    },
+    stateless=True,
+    pure=True,
+)
+def region_axis_consistency(ctx):
+    """Backward masking (Section 6) for velocity records: the regions that can have the
+    found axis omega.
+
+    Within one rigid body (2.5) gives ``v_i - v_mean = Omega x (x_i - x_mean)``, which is
+    perpendicular to omega; so a depth-continuous region (``depth_regions``: one body, the
+    bodies being separated by occluding boundaries) can have omega when its records'
+    velocity differences to their region's median velocity (per component) lie near the
+    plane perpendicular to omega: the median over the region's confident records of
+    ``|(v - v_med) . omega| / |v - v_med|`` at most ``tolerance`` (medians: the records
+    at the occluding boundary carry the edge's flow; an RMS is ruled by them).  Measured
+    on three_bodies (gravel, step 80, docs/combined.md): 0.08-0.14 in each body's own
+    region with its true axis, 0.26-0.79 in the other regions.
+    Sites: ``records`` (vx, vy, vz, confidence, region), ``motion`` (a ``rigid_estimate``
+    link; the axis is enough), optionally ``exclude`` (records claimed already: 0).
+    ``output`` 1 for the confident records of such a region, 0 for every record while no
+    axis is found; ``potential`` the region's ratio.  A mask from it onto the (|Omega|,
+    v_Tk) votes leaves the records of the bodies that can turn about omega voting, as
+    ``axis_consistency`` does with accelerations.  Beyond the paper's wording (its test
+    is per record with accelerations).
+
+    Example network: ``networks/combined_bodies_regions.yaml``.
+
+    Examples
+    --------
+    Two regions of one row each: region 1 turns about z (its velocity differences lie in
+    the x-y plane), region 2 about x; the axis found is z.
+
+    >>> from netsim.builder.context import UnitContext
+    >>> from netsim.builder.builder import build
+    >>> from netsim.spec.network import network_from_data
+    >>> R = ["vx", "vy", "vz", "confidence", "region"]
+    >>> model = build(network_from_data({"name": "r", "retina": [2, 3], "populations": {
+    ...     "rec": {"kind": "retinotopic", "fields": R},
+    ...     "motion": {"kind": "retinotopic", "fields": list(ESTIMATE_FIELDS)},
+    ...     "ok": {"kind": "retinotopic", "fields": ["potential", "output"],
+    ...            "unit": {"function": "region_axis_consistency"},
+    ...            "sites": {"records": {}, "motion": {}}}},
+    ...     "links": {"a": {"kind": "one_to_one", "from": "rec", "to": "ok.records", "fields": R},
+    ...               "m": {"kind": "one_to_one", "from": "motion", "to": "ok.motion",
+    ...                     "fields": list(ESTIMATE_FIELDS)}}}))
+    >>> rec, mot = model.populations["rec"], model.populations["motion"]
+    >>> rec.state[0] = [[1, 0, -1], [0, 2, 1]]       # vx
+    >>> rec.state[1] = [[0, 1, 0], [0, 0, 0]]        # vy
+    >>> rec.state[2] = [[0, 0, 0], [1, -2, 1]]       # vz
+    >>> rec.state[3] = 1.0
+    >>> rec.state[4] = [[1, 1, 1], [2, 2, 2]]
+    >>> mot.state[list(ESTIMATE_FIELDS).index("found")] = 1.0
+    >>> mot.state[list(ESTIMATE_FIELDS).index("omega_z")] = 1.0
+    >>> ok = model.populations["ok"]
+    >>> region_axis_consistency(UnitContext(ok, np.random.default_rng(0), 0, set()))
+    >>> ok.next[ok.index["output"]].tolist()
+    [[1.0, 1.0, 1.0], [0.0, 0.0, 0.0]]
+    """
+    out = ctx.out
+    i_p, i_o = ctx.index("potential"), ctx.index("output")
+    m = _motion(ctx)
+    out[i_p] = 0.0
+    out[i_o] = 0.0
+    if m[_F["found"]] < 1:
+        return
+    w = m[[_F["omega_x"], _F["omega_y"], _F["omega_z"]]]
+    w = w / (np.linalg.norm(w) or 1.0)
+    r = ctx.site("records")
+    from scipy import ndimage
+
+    ok = (r[3] > 0).ravel()
+    # confident records by region (1, 2, ..); 0: not read
+    label = np.where(ok, np.rint(r[4]).astype(np.int64).ravel() + 1 - int(np.rint(r[4]).min()),
+                     0)
+    index = np.unique(label[label > 0])
+    if index.size == 0:
+        return
+    v = np.stack([c.ravel() for c in r[0:3]], -1)
+    med = np.zeros((int(label.max()) + 1, 3))
+    for k in range(3):
+        med[index, k] = ndimage.median(v[:, k], labels=label, index=index)
+    d = v - med[label]
+    norm = np.linalg.norm(d, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        c = np.where(norm > 0, np.abs(d @ w) / norm, 1.0)
+    ratio = np.ones(med.shape[0])
+    ratio[index] = ndimage.median(c, labels=label, index=index)
+    region_ratio = np.where(label > 0, ratio[label], 1.0)
+    out[i_p] = region_ratio.reshape(ctx.pop.shape)
+    out[i_o] = (region_ratio <= ctx.params["tolerance"]).reshape(ctx.pop.shape) \
+        & ~_excluded(ctx)
