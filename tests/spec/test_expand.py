@@ -238,7 +238,7 @@ def test_a_base_read_again_is_the_file_as_it_is_now(tmp_path):
     on disk, even to the same size at once, is read again; its base's change too; an
     error in it is reported on every load; and no load sees another's edits."""
     base = _base(tmp_path)
-    mid = write(tmp_path / "mid.yaml", "extends: base.yaml\nname: mid\n")
+    write(tmp_path / "mid.yaml", "extends: base.yaml\nname: mid\n")
     variant = write(tmp_path / "variant.yaml", "extends: mid.yaml\nname: variant\n")
     assert load_network(variant).populations["out"].unit.params["theta"] == 0.5
     base.write_text(base.read_text().replace("theta: 0.5", "theta: 0.7"))  # same size
