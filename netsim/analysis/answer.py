@@ -30,6 +30,9 @@ import numpy as np
 
 #: A space with fewer votes than this (the sum of its accumulator's H) is "almost empty".
 DEFAULT_MIN_VOTES = 3.0
+#: Along an axis where the bin farthest from the winner still holds this fraction of its
+#: votes, the space is a ridge, not a peak: no edge warning (:func:`space_warnings`).
+DEFAULT_RIDGE = 0.5
 
 
 def final_readouts(model) -> list[str]:
@@ -55,8 +58,17 @@ def _axis_units(model, ro) -> list[tuple[str, str]]:
     return [(a["name"], a.get("units", "") or "") for a in ro.base.source.axes]
 
 
-def space_warnings(model, min_votes: float = DEFAULT_MIN_VOTES) -> list[dict]:
+def space_warnings(model, min_votes: float = DEFAULT_MIN_VOTES,
+                   ridge: float = DEFAULT_RIDGE) -> list[dict]:
     """Warnings for the spaces behind every readout: a winner on an edge, almost no votes.
+
+    An edge is not warned of on an axis whose range covers the domain the relations
+    voting into the space declare (``domain``, :class:`netsim.relations.RelationInfo`:
+    the coarse omega spaces' unit-vector components, [-1, 1]), nor along a ridge: where,
+    through the winner, the bin of that axis farthest from it still holds at least
+    ``ridge`` of the winner's votes (flat vote lines, e.g. a (|Omega|, v_Tk) space whose
+    k-th component does not depend on |Omega|: any bin along the ridge could win, and
+    the estimate takes that value from the other spaces).
 
     Examples
     --------
@@ -85,9 +97,16 @@ def space_warnings(model, min_votes: float = DEFAULT_MIN_VOTES) -> list[dict]:
                            f"into '{pop.name}')"})
             continue
         # Within the refinement window of an edge: the window is cut there, and a winner
-        # there is where votes from beyond the range pile up.
+        # there is where votes from beyond the range pile up.  Not on an axis whose range
+        # holds every value its relations can vote (a unit vector's components), nor along
+        # a ridge (the votes do not resolve that axis: its value comes from elsewhere).
         margin = max(1, ro.radius)
+        covered = _covered_axes(model, ro.source)
+        H = ro.source.state[ro.source.index["potential"]] \
+            if "potential" in ro.source.index else None
         for i, (b, a) in enumerate(zip(r.bins[0], ro.source.axes)):
+            if i in covered or (H is not None and _ridge(H, r.bins[0], i, ridge)):
+                continue
             if a["bins"] > 2 * margin + 2 and (b <= margin or b >= a["bins"] - 1 - margin):
                 side = "low" if b <= margin else "high"
                 lo, hi = a["range"]
@@ -99,6 +118,37 @@ def space_warnings(model, min_votes: float = DEFAULT_MIN_VOTES) -> list[dict]:
                                f"truth may lie outside; widen {setting}.{i}.range, or size "
                                f"it from the data (docs/your-data.md)"})
     return out
+
+
+def _covered_axes(model, pop) -> set[int]:
+    """Axes of ``pop`` whose range covers the domain every constraint family voting into
+    it declares (none when a family declares none)."""
+    out: set[int] | None = None
+    for link in model.links.values():
+        info = getattr(link, "info", None)
+        if getattr(link, "target", None) is not pop or info is None or \
+                not hasattr(info, "domain"):
+            continue
+        dom = info.domain(link.params) if info.domain is not None else None
+        axes = set()
+        for i, (lo, hi) in (dom or {}).items():
+            a = pop.axes[i]
+            half = (a["range"][1] - a["range"][0]) / max(1, a["bins"] - 1) / 2
+            if a["range"][0] <= lo + half and a["range"][1] >= hi - half:
+                axes.add(i)
+        out = axes if out is None else out & axes
+    return out or set()
+
+
+def _ridge(H: np.ndarray, bins, axis: int, ridge: float) -> bool:
+    """Whether, through the winner at ``bins``, the bin of ``axis`` farthest from it
+    holds at least ``ridge`` of the winner's value."""
+    b = [int(x) for x in bins]
+    peak = float(H[tuple(b)])
+    if not peak > 0:
+        return False
+    b[axis] = 0 if b[axis] >= H.shape[axis] / 2 else H.shape[axis] - 1
+    return float(H[tuple(b)]) >= ridge * peak
 
 
 def answer(sim, min_votes: float = DEFAULT_MIN_VOTES) -> dict:

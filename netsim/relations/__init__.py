@@ -70,7 +70,12 @@ class RelationInfo:
     depend on the readouts' ``confidence`` (not only their peak ``values`` and ``bins``):
     the engine then re-evaluates a target whose readouts' confidences moved;
     ``optional_inputs``: roles the link may add after ``inputs`` (its ``fields`` then
-    name ``len(inputs)`` up to ``len(inputs) + len(optional_inputs)`` fields, in order).
+    name ``len(inputs)`` up to ``len(inputs) + len(optional_inputs)`` fields, in order);
+    ``domain``: optional ``domain(params) -> {axis index: (lo, hi)} | None``, the values it
+    can vote on a target axis whatever the data (a unit vector's components lie in
+    [-1, 1]): an axis whose range covers them holds every value the relation can give, so
+    a winner on its edge is no sign of a truth outside it
+    (:func:`netsim.analysis.answer.space_warnings`).
     """
 
     name: str
@@ -82,6 +87,7 @@ class RelationInfo:
     check: Callable | None = None
     readout_confidence: bool = False
     optional_inputs: tuple[str, ...] = ()
+    domain: Callable | None = None
 
 
 RELATIONS: dict[str, RelationInfo] = {}
@@ -90,7 +96,8 @@ RELATIONS: dict[str, RelationInfo] = {}
 def relation(name: str, *, inputs: tuple[str, ...] = (), readouts: int | None = 0,
              params: Mapping[str, Node] | None = None, check: Callable | None = None,
              readout_confidence: bool = False,
-             optional_inputs: tuple[str, ...] = ()) -> Callable:
+             optional_inputs: tuple[str, ...] = (),
+             domain: Callable | None = None) -> Callable:
     """Decorator: register ``fn(src, space, params) -> Votes`` as relation ``name``.
 
     See the module docstring for the contract and an example; ``check`` as
@@ -114,7 +121,7 @@ def relation(name: str, *, inputs: tuple[str, ...] = (), readouts: int | None = 
     def deco(fn: Callable) -> Callable:
         RELATIONS[name] = RelationInfo(name, fn, tuple(inputs), readouts, dict(params or {}),
                                        (fn.__doc__ or "").strip(), check,
-                                       readout_confidence, tuple(optional_inputs))
+                                       readout_confidence, tuple(optional_inputs), domain)
         return fn
 
     return deco

@@ -436,6 +436,13 @@ def _accelerations(src: Sources) -> tuple[np.ndarray, np.ndarray]:
     return a1, a2
 
 
+def _axis_domain(params: dict) -> dict[int, tuple[float, float]] | None:
+    """The coarse omega spaces' domain: the folded unit axis's (omega_y, omega_z) lie in
+    [-1, 1] whatever the data (a winner on that range's edge is an axis near the fold,
+    omega_x ~ 0, not a truth outside it); tangent offsets (``centre``) have none."""
+    return None if params.get("centre") else {0: (-1.0, 1.0), 1: (-1.0, 1.0)}
+
+
 def _centre_axis(src: Sources, params: dict) -> np.ndarray | None | bool:
     """The coarse axis to vote around, ``False`` when voting into the coarse space."""
     names = params["centre"]
@@ -445,7 +452,7 @@ def _centre_axis(src: Sources, params: dict) -> np.ndarray | None | bool:
 
 
 @relation("rotation_axis_from_accelerations", inputs=A_FIELDS, readouts=None,
-          params={"min_conditioning": MIN_COND, "max_conditioning": MAX_COND,
+          domain=_axis_domain, params={"min_conditioning": MIN_COND, "max_conditioning": MAX_COND,
                   "centre": CENTRE})
 def rotation_axis_from_accelerations(src: Sources, space: Space, params: dict) -> Votes:
     """The pair method (4.3)-(4.5): <(a1, a2), omega, (4.4)>.
@@ -483,7 +490,7 @@ def rotation_axis_from_accelerations(src: Sources, space: Space, params: dict) -
 
 
 @relation("rotation_axis_great_circle", inputs=A_FIELDS, readouts=None,
-          params={"centre": CENTRE,
+          domain=_axis_domain, params={"centre": CENTRE,
                   "oversample": Scalar("float", default=1.0, minimum=1.0,
                                        doc="Samples per bin along the circle (>= 1: no bin "
                                            "skipped).")})
@@ -766,7 +773,7 @@ def _fine_band(unit, s, rows, centre: np.ndarray, space: Space, band: float, pro
 
 
 @relation("rotation_axis_from_velocity_differences", inputs=("vx", "vy", "vz"),
-          optional_inputs=("region",), readouts=None, params={
+          optional_inputs=("region",), readouts=None, domain=_axis_domain, params={
               "centre": CENTRE,
               "pairs": Scalar("int", default=2, exclusive_minimum=0,
                               doc="Partners per record (each pair gives one great circle)."),

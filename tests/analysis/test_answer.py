@@ -113,3 +113,67 @@ def test_noise_declared_to_the_pair_method_is_a_warning(cli, tmp_path):
                      "--set", "stimulus.n_points=60")
     assert rc == 0, err
     assert not [w for w in _result(tmp_path / "exact")["warnings"] if w["kind"] == "noise"]
+
+
+def _random_motion_run(k: int, tmp_path, extra: tuple[str, ...] = ()):
+    """Motion ``k`` of tests/rigid/test_random_motions.py (an independent generator)
+    through the shipped rigid network, stepped to its last frame."""
+    import netsim
+    from tests.rigid.test_random_motions import motion, tracks
+
+    P, V, labels, _ = tracks(motion(k), k)
+    npz = tmp_path / f"m{k}.npz"
+    np.savez(npz, positions=P, velocities=V, labels=labels)
+    sim = netsim.load("configs/experiment2.yaml",
+                      [f"stimulus={{kind: npz, path: {npz}}}", *extra])
+    sim.step(sim.stimulus.n_frames * int(sim.experiment.config["input"]["every"]))
+    return sim
+
+
+def test_no_edge_warning_along_a_ridge(tmp_path):
+    """Motion 10: the y components of (omega x rho) are ~0, so Ty_fine's lines are flat
+    along d_magnitude (every bin of the ridge holds the winner's votes, and the first wins,
+    on the edge); the estimate takes |Omega| from the other spaces and is exact, so an
+    edge warning would send the user widening a range for nothing."""
+    from netsim.analysis.answer import _ridge, space_warnings
+    from netsim.analysis.rigid import estimate_dict
+
+    sim = _random_motion_run(10, tmp_path)
+    pop = sim.model.populations["Ty_fine"]
+    H = pop.state[pop.index["potential"]]
+    r = sim.model.readouts["Ty_fine_star"].read()
+    assert r.bins[0][0] == 0  # the winner is on the low edge of d_magnitude ...
+    assert H[:, r.bins[0][1]].min() == H.max()  # ... of a perfect ridge
+    assert _ridge(H, r.bins[0], 0, 0.5) and not _ridge(H, r.bins[0], 1, 0.5)
+    assert space_warnings(sim.model) == []
+    from tests.rigid.test_random_motions import motion
+
+    mag = np.linalg.norm(motion(10)["Omega"])
+    est = estimate_dict(snapshot(sim, sim.stimulus.n_frames - 1))
+    assert est["magnitude"] == pytest.approx(mag, rel=1e-3)
+    # With the ridge rule off the same space is reported: the rule is what silences it.
+    assert [(w["population"], w["axis"]) for w in space_warnings(sim.model, ridge=2.0)] \
+        == [("Ty_fine", "d_magnitude")]
+
+
+def test_no_edge_warning_at_the_rim_of_the_axis_hemisphere(tmp_path):
+    """Motion 3's axis is near the fold (omega_x ~ 0), so the omega winner is at
+    |omega_y| ~ 1, the edge of [-1, 1]: that range is every unit axis (the relation
+    declares the domain), so nothing lies outside it.  A tangent-offset space (omega_fine)
+    declares none, nor does an omega range narrowed by hand (it no longer holds every
+    axis)."""
+    from netsim.analysis.answer import _covered_axes, space_warnings
+
+    sim = _random_motion_run(3, tmp_path)
+    model = sim.model
+    r = model.readouts["omega_star"].read()
+    assert r.bins[0][0] >= model.populations["omega"].axes[0]["bins"] - 2
+    assert _covered_axes(model, model.populations["omega"]) == {0, 1}
+    assert _covered_axes(model, model.populations["omega_fine"]) == set()
+    assert _covered_axes(model, model.populations["Tx"]) == set()
+    assert space_warnings(model) == []
+    import netsim
+
+    narrow = netsim.load("configs/experiment2.yaml",
+                         ["populations.omega.axes.0.range=[-0.5, 0.5]"]).model
+    assert _covered_axes(narrow, narrow.populations["omega"]) == {1}
