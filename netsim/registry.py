@@ -46,7 +46,11 @@ class UnitFunctionInfo:
     not while it competes on its own output); the engine then skips the
     evaluation, not the step, while its inputs keep their values; ``params``: schema of its
     parameters; ``site_fields``: for sites that must receive a fixed list of fields, their
-    names in order (the builder checks the links into the site carry that many).
+    names in order (the builder checks the links into the site carry that many);
+    ``held``: optional ``held(params, step) -> bool``, true at the steps at which the unit
+    holds its state (its next state is its state, bit for bit, whatever its sites: a
+    clocked unit between its phases): the engine then skips the evaluation and the swap,
+    not the step (the population still counts as run, as a skipped pure one does).
     """
 
     name: str
@@ -58,6 +62,7 @@ class UnitFunctionInfo:
     doc: str = ""
     site_fields: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     pure: bool | Callable[..., bool] = False
+    held: Callable[[Mapping[str, Any], int], bool] | None = None
 
     def is_pure(self, params: Mapping[str, Any], sites: Sequence[str] = ()) -> bool:
         """Whether a population with these parameters and sites is pure (see the class
@@ -112,6 +117,7 @@ def unit_function(
     stateless: bool = False,
     site_fields: Mapping[str, Sequence[str]] | None = None,
     pure: bool | Callable[..., bool] = False,
+    held: Callable[[Mapping[str, Any], int], bool] | None = None,
 ) -> Callable:
     """Decorator: register ``fn(ctx)`` as unit function ``name``.
 
@@ -119,7 +125,8 @@ def unit_function(
     of ``ctx.out`` (the next state) from ``ctx.prev`` and ``ctx.site(name)``; it must not
     write anything else.  ``stateless`` and ``pure`` say when the engine may skip it
     (:class:`UnitFunctionInfo`); declare ``pure`` only if equal site values always give
-    equal bits (no ``ctx.rng``, ``ctx.step`` or dependence on ``ctx.prev``).
+    equal bits (no ``ctx.rng``, ``ctx.step`` or dependence on ``ctx.prev``), and ``held``
+    only for steps at which ``fn`` writes ``ctx.out[...] = ctx.prev`` and nothing else.
 
     Examples
     --------
@@ -151,7 +158,7 @@ def unit_function(
     def deco(fn: Callable) -> Callable:
         UNIT_FUNCTIONS[name] = UnitFunctionInfo(
             name, fn, tuple(fields), tuple(sites), dict(params or {}), stateless, _doc(fn),
-            {k: tuple(v) for k, v in (site_fields or {}).items()}, pure,
+            {k: tuple(v) for k, v in (site_fields or {}).items()}, pure, held,
         )
         return fn
 

@@ -363,6 +363,8 @@ class Simulator:
                 if info.stateless and not (pop.sources & changed) and not forced:
                     continue
                 ran.append(pop.name)
+                if info.held is not None and info.held(pop.params, self.n_steps):
+                    continue  # a clocked unit between its phases: next would be its state
                 pure = self._pure.get(pop.name)
                 if pure is not None:
                     readouts = [(ro.read(), conf) for ro, conf in pure[1]]

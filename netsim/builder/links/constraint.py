@@ -31,6 +31,7 @@ import itertools
 import numpy as np
 
 from netsim.builder.links.base import FIELDS_PARAM, IncomingLink, LinkFamily
+from netsim.builder.links.readout import current_step
 from netsim.errors import NetsimError, closest
 from netsim.registry import link_kind
 from netsim.relations import RELATIONS, Axis, Outer, Sources, Space, Votes, relation_names
@@ -381,16 +382,23 @@ class ConstraintLinks(LinkFamily):
                self.min_weight, id(self) if masked else None)
         cache = self.source.__dict__.setdefault("_shared_sources", {})
         hit = cache.get(key)
-        if hit is not None and hit[0].shape[1:] == state.shape[1:] and \
+        # Within one simulator step no unit writes a population's state (the synchronous
+        # contract), so sources taken earlier in the same step need no comparison.
+        step = current_step()
+        if hit is not None and step is not None and hit[3] is step and \
+                (not masked or _same_bits(self.enabled, hit[1])):
+            base = hit[2]
+        elif hit is not None and hit[0].shape[1:] == state.shape[1:] and \
                 hit[0].dtype == state.dtype and \
                 all(_same_bits(state[r], hit[0][j]) for j, r in enumerate(rows)) and \
                 (not masked or _same_bits(self.enabled, hit[1])):
             base = hit[2]
+            cache[key] = (*hit[:3], step)
         else:
             base = self._take_sources(state, masked)
             cache[key] = (state[list(rows)] if rows else
                           np.zeros((0,) + state.shape[1:], state.dtype),
-                          self.enabled.copy() if masked else None, base)
+                          self.enabled.copy() if masked else None, base, step)
         return Sources(base.values, base.coords, base.weight, base.index,
                        self._readout_values(), base.whole, base.position)
 

@@ -78,6 +78,23 @@ def one_step() -> Iterator[None]:
         _STEP.reset(token)
 
 
+def current_step() -> object | None:
+    """The token of the simulator step being evaluated (inside :func:`one_step`), else
+    None: objects computed from the state within one step may be reused for the rest of
+    it, since no unit writes a population's state before the swap.
+
+    Examples
+    --------
+    >>> current_step() is None
+    True
+    >>> with one_step():
+    ...     a = current_step()
+    ...     a is current_step() and a is not None
+    True
+    """
+    return _STEP.get()
+
+
 def refine_peak(values: np.ndarray, peak: tuple[int, ...], method: str, radius: int = 1
                 ) -> np.ndarray:
     """Sub-bin position of ``peak`` in ``values`` as fractional bin indices, ``(ndim,)``.

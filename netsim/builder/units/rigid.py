@@ -110,6 +110,12 @@ def accelerations(ctx):
     out[i["valid"]] = ok.astype(out.dtype)
 
 
+def _off_phase(params, step: int) -> bool:
+    """The frame clock's hold: every step but the frame's ``phase`` (``held`` of
+    :func:`netsim.registry.unit_function`: the engine skips these evaluations)."""
+    return step % int(params["every"]) != int(params["phase"])
+
+
 def _clock(what: str) -> dict:
     """The frame clock's parameters (frame_accumulator, frame_delay): ``every`` and
     ``phase``, the step of each frame at which ``what``."""
@@ -125,6 +131,7 @@ def _clock(what: str) -> dict:
 @unit_function(
     "frame_accumulator",
     fields=("potential", "output"),
+    held=_off_phase,
     params={
         **_clock("the votes are taken"),
         "mode": Scalar("str", default="integrate", choices=("integrate", "replace"),
@@ -182,6 +189,7 @@ def frame_accumulator(ctx):
 @unit_function(
     "frame_delay",
     sites=("input",),
+    held=_off_phase,
     params={
         **_clock("the input is taken"),
     },
