@@ -243,3 +243,37 @@ def test_winner_take_all_on_its_input_is_skipped_with_the_same_bits(monkeypatch)
         assert new <= 2 < old == 5, (name, new, old)
     info = UNIT_FUNCTIONS["winner_take_all"]
     assert info.is_pure({"radius": 1}, ("input",)) and not info.is_pure({"radius": 1}, ())
+
+
+def test_clocked_units_are_not_evaluated_between_their_phases_with_the_same_bits(monkeypatch):
+    """frame_accumulator and frame_delay hold their state except at their phase (``held``):
+    the engine skips those evaluations.  Every population holds, after every step, the bits
+    it holds when every step is evaluated (``held`` taken off the two unit functions)."""
+    clocked = ("frame_accumulator", "frame_delay")
+    runs = []
+    for held in (True, False):
+        with monkeypatch.context() as m:
+            if not held:
+                for name in clocked:
+                    m.setitem(UNIT_FUNCTIONS, name,
+                              dataclasses.replace(UNIT_FUNCTIONS[name], held=None))
+            sim = netsim.load(ROOT / "configs/experiment2.yaml", ["stimulus.n_points=150"])
+            states, evaluated = [], []
+            for _ in range(4 * 7):
+                sim.step()
+                states.append({n: p.state.copy() for n, p in sim.model.populations.items()})
+                evaluated.append(set(sim.last_evaluated))
+            runs.append((states, evaluated))
+    (a, ev_held), (b, ev_all) = runs
+    for step, (sa, sb) in enumerate(zip(a, b)):
+        for name in sb:
+            assert sa[name].tobytes() == sb[name].tobytes(), (step, name)
+    pops = sim.model.populations
+    clock = {n: p for n, p in pops.items() if p.unit is not None and p.unit.name in clocked}
+    assert len(clock) == 13  # spin, T<k>, T<k>_fine, T<k>_frames, members, motion, motion_frames
+    for n, p in clock.items():
+        every, phase = int(p.params["every"]), int(p.params["phase"])
+        steps = [s for s, ev in enumerate(ev_held) if n in ev]
+        # evaluated at its phase only (step s of the run is n_steps = s at evaluation)
+        assert steps and all(s % every == phase for s in steps), (n, steps)
+        assert sum(n in ev for ev in ev_all) > len(steps), n
