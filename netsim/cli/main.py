@@ -157,6 +157,12 @@ def _parser() -> argparse.ArgumentParser:
                     help="with --combined: the scene's image size (default: the config's 128)")
     fg.add_argument("--combined-steps", type=int, default=None, metavar="N",
                     help="with --combined: steps per run (default: the config's run.steps)")
+    from netsim.paper.combined_report import NETWORKS as COMBINED_NETWORKS
+
+    fg.add_argument("--combined-network", default=None, choices=COMBINED_NETWORKS,
+                    help="with --combined: the network, networks/<name>.yaml (default: the "
+                         "config's, combined; combined_fill: the cut's records filled in "
+                         "from their own side, docs/combined.md)")
     _add_list_and_graph(sub)
 
     sh = sub.add_parser("show", help="an interactive stepper window: step, run/pause, reset, "
@@ -652,11 +658,13 @@ def cmd_figures(args) -> int:
         options["size"] = args.combined_size
     if args.combined_steps is not None:
         options["steps"] = args.combined_steps
+    if args.combined_network is not None:
+        options["network"] = args.combined_network
     if options and not args.combined:
         from netsim.errors import NetsimError
 
-        raise NetsimError("--combined-scene, --combined-size and --combined-steps need "
-                          "--combined",
+        raise NetsimError("--combined-scene, --combined-size, --combined-steps and "
+                          "--combined-network need --combined",
                           key="--combined")
     result = make_paper(out, progress=not args.no_progress, configs=configs["experiment1"].parent,
                         combined=args.combined, combined_options=options)

@@ -80,13 +80,19 @@ def _met(key: str, value: float) -> bool:
     return value >= ACCEPTANCE[key] if key == "iou" else value <= ACCEPTANCE[key]
 
 
+#: The one-body combined networks ``netsim figures --combined-network`` may name
+#: (``networks/<name>.yaml``; docs/combined.md).
+NETWORKS = ("combined", "combined_velocity_pairs", "combined_warped", "combined_fill")
+
+
 def run_combined(scene: str = "one_body", *, size: int | None = None,
                  steps: int | None = None, every: int = 10, progress: bool = False,
-                 overrides=()) -> CombinedRun:
+                 overrides=(), network: str | None = None) -> CombinedRun:
     """Run ``configs/combined_<scene>.yaml`` with and without feedback for ``steps`` steps
     (default: the config's ``run.steps``), at ``size`` x ``size`` px (default: the
     config's 128; the focal length follows, :func:`~netsim.paper.combined.size_overrides`),
-    recording the curves every ``every`` steps.
+    recording the curves every ``every`` steps; ``network``: one of :data:`NETWORKS`
+    instead of the config's (``networks/combined.yaml``).
 
     Examples
     --------
@@ -108,6 +114,13 @@ def run_combined(scene: str = "one_body", *, size: int | None = None,
 
     config = shipped_dir() / "configs" / f"combined_{scene}.yaml"
     extra = list(overrides)
+    if network is not None:
+        if network not in NETWORKS:
+            from netsim.errors import NetsimError
+
+            raise NetsimError(f"network {network!r} is not a one-body combined network; "
+                              f"expected one of {', '.join(NETWORKS)}", key="--combined-network")
+        extra = [f"network=../networks/{network}.yaml", *extra]
     if size is not None:
         extra = [f"stimulus.image_size=[{size}, {size}]", f"stimulus.focal_length={size}"] \
             + size_overrides(size, size, size) + extra
@@ -249,10 +262,12 @@ def report_lines(run: CombinedRun, figures: dict) -> list[str]:
     claim = ("**The paper's claim fails here** on: " + "; ".join(failed) + "."
              if failed else "Every acceptance target is met on this scene.")
     name = Path(run.config).name
+    net = next((o.split("=", 1)[1] for o in run.overrides if o.startswith("network=")),
+               "combined.yaml")
     return [
         "## The combined flow-and-motion network (`netsim figures --combined`)",
         "",
-        f"`{name}` through `networks/combined.yaml`: {h} x {w} px, "
+        f"`{name}` through `networks/{Path(net).name}`: {h} x {w} px, "
         f"{on['rotation_deg_per_frame']:.2f} deg of rotation per frame, {run.steps} steps, "
         "once with the feedback (the members' masks cut the Horn-Schunck smoothing links "
         "and gate the votes) and once without (`populations.gate.unit.enabled=false`, the "

@@ -104,7 +104,22 @@ def test_netsim_figures_combined_needs_the_flag_for_its_options(tmp_path):
 
     assert main(["figures", "--out", str(tmp_path / "f"), "--combined-size", "32",
                  "--no-progress"]) == 2
+    assert main(["figures", "--out", str(tmp_path / "f"), "--combined-network",
+                 "combined_fill", "--no-progress"]) == 2
     assert not (tmp_path / "f" / "report.md").exists()
+
+
+def test_another_one_body_network_runs_and_is_named_in_the_report(tmp_path):
+    from netsim.errors import NetsimError
+    from netsim.paper.combined_report import report_lines, run_combined, write_combined_figures
+
+    run = run_combined(size=32, steps=4, every=2, network="combined_fill")
+    assert "edge" in run.sims["feedback"].model.populations  # combined_fill's own unit
+    assert "edge" in run.sims["no feedback"].model.populations
+    text = "\n".join(report_lines(run, write_combined_figures(run, tmp_path)))
+    assert "through `networks/combined_fill.yaml`" in text
+    with pytest.raises(NetsimError, match="combined_bodies.*expected one of"):
+        run_combined(size=32, steps=4, network="combined_bodies")
 
 
 @pytest.mark.slow

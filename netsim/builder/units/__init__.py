@@ -9,6 +9,7 @@ from netsim.builder.units import (  # noqa: F401
     basic,
     consistency,
     horn_schunck,
+    marks,
     rigid,
     sampling,
     warping,
