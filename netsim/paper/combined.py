@@ -141,7 +141,34 @@ def deleted_links(sim, family: str = "avg0") -> int:
     return int((fam.exists & ~fam.enabled).sum())
 
 
+def _network_estimate(sim, suffix: str = ""):
+    """The estimate a ``motion<suffix>`` population holds (a ``rigid_estimate`` link's
+    fields: the network carried v_T to the viewer's origin itself), or None when the
+    network has no such population (the readouts are then combined here)."""
+    from netsim.relations.rigid import RigidEstimate
+    from netsim.rigid.rotation import fold_hemisphere
+
+    pop = sim.model.populations.get("motion" + suffix)
+    if pop is None or "vT_x" not in pop.index:
+        return None
+    m = {f: float(pop.state[pop.index[f]].ravel()[0]) for f in pop.index}
+    if m["found"] < 1:
+        return RigidEstimate(None, None, None, None, None)
+    w = np.array([m["omega_x"], m["omega_y"], m["omega_z"]])
+    folded = fold_hemisphere(w)[0] + 0.0
+    if m["found"] < 2:
+        return RigidEstimate(folded, w, None, None, None)
+    Om = np.array([m["Omega_x"], m["Omega_y"], m["Omega_z"]])
+    return RigidEstimate(folded, w, np.array([m["mag_x"], m["mag_y"], m["mag_z"]]),
+                         float(np.dot(Om, w)), np.array([m["vT_x"], m["vT_y"], m["vT_z"]]),
+                         np.array([m["origin_x"], m["origin_y"], m["origin_z"]]),
+                         np.array([m["vorigin_x"], m["vorigin_y"], m["vorigin_z"]]))
+
+
 def _estimate(sim, suffix: str = ""):
+    held = _network_estimate(sim, suffix)
+    if held is not None:
+        return held
     ro = {n: r.read() for n, r in sim.model.readouts.items()}
     rec = sim.model.populations["rec0"]
     x = np.stack([rec.state[rec.index[c]].ravel() for c in "xyz"], -1)
