@@ -119,8 +119,11 @@ links:
     params: {component: <k>, omega: *omega, origin: centroid, origin0: *origin0, centre: [T<k>_star_<b>]}
   T<k>_fine_mask_<b>: {foreach: {k: [x, y, z], b: [1, 2, 3, 4]}, kind: mask, from: gate_<b>, field: closed, invert: true, to: T<k>_fine_votes_<b>}
   T<k>_fine_star_<b>: {foreach: {k: [x, y, z], b: [1, 2, 3, 4]}, kind: readout, from: T<k>_fine_<b>, refine: centroid, radius: 2}
-  # The estimate from the readouts, about the centroid of the records that voted (the
-  # same masks as the T votes: gate_<b>'s records with a confidence), carried to origin0.
+  # The estimate from the readouts, about the centroid of the records the T spaces' votes
+  # came from (gate_late_<b>: the gate one step late, as those votes' mask bits are; one
+  # mask per family: masks replace each other's bits, they do not AND), carried to
+  # origin0.  Records of confidence 0 (their flow leaves the image) cast no T vote but are
+  # in this centroid when the gate passes them: none on these scenes' bodies.
   motion_est_<b>:
     foreach: *bodies
     kind: rigid_estimate
@@ -147,9 +150,7 @@ links:
     origin0: *origin0
   gate_late_in_<b>: {foreach: *bodies, kind: one_to_one, from: gate_<b>, fields: [closed], to: gate_late_<b>.input}
   motion_est_mask_<b>: {foreach: *bodies, kind: mask, from: gate_late_<b>, field: closed, invert: true, to: motion_est_<b>}
-  motion_est_conf_<b>: {foreach: *bodies, kind: mask, from: rec0, field: confidence, to: motion_est_<b>}
   motion_hold_mask_<b>: {foreach: *bodies, kind: mask, from: gate_late_<b>, field: closed, invert: true, to: motion_hold_<b>}
-  motion_hold_conf_<b>: {foreach: *bodies, kind: mask, from: rec0, field: confidence, to: motion_hold_<b>}
   members_records_<b>: {foreach: *bodies, kind: one_to_one, from: rec0, fields: [x, y, z, vx, vy, vz], to: members_<b>.records}
   members_exclude_<b>: {foreach: *bodies, kind: one_to_one, from: before_<b>, fields: [output], to: members_<b>.exclude}
   gate_in_<b>: {foreach: *bodies, kind: one_to_one, from: members_<b>, fields: [output], to: gate_<b>.marks}
