@@ -430,12 +430,15 @@ def compare_feedback(config: str, steps: int, overrides: Sequence[str] = ()) -> 
     return out
 
 
-def size_overrides(height: int, width: int, focal_length: float, bodies: int = 0) -> list[str]:
+def size_overrides(height: int, width: int, focal_length: float, bodies: int = 0,
+                   members_axis: bool = True) -> list[str]:
     """``--set`` values that size ``networks/combined.yaml`` for an image of
     ``height`` x ``width`` px and a focal length in px: one members bin per pixel, and
     the 3-d flow units' focal length.  ``bodies`` > 0: a several-bodies network
     (``networks/combined_bodies.yaml``, ``members_1`` .. ``members_<bodies>``, frame pair 0
-    only).
+    only).  ``members_axis`` False: the members are retinotopic units (the ``consistency``
+    unit of ``networks/combined_bodies_fine.yaml``), sized by the retina, so only the focal
+    length is set.
 
     Examples
     --------
@@ -444,10 +447,13 @@ def size_overrides(height: int, width: int, focal_length: float, bodies: int = 0
     >>> size_overrides(32, 32, 32.0, bodies=2)[2:]
     ['populations.members_2.axis.bins=1024', 'populations.members_2.axis.range=[0, 1023]', \
 'populations.rec0.unit.focal_length=32.0']
+    >>> size_overrides(32, 32, 32.0, bodies=4, members_axis=False)
+    ['populations.rec0.unit.focal_length=32.0']
     """
     n = int(height) * int(width)
     out = []
-    for name in ([f"members_{b}" for b in range(1, bodies + 1)] if bodies else ["members"]):
+    names = [f"members_{b}" for b in range(1, bodies + 1)] if bodies else ["members"]
+    for name in names if members_axis else []:
         out += [f"populations.{name}.axis.bins={n}", f"populations.{name}.axis.range=[0, {n - 1}]"]
     out += [f"populations.rec{k}.unit.focal_length={float(focal_length)}"
             for k in (range(1) if bodies else range(3))]
@@ -459,6 +465,9 @@ SMALL = ["stimulus.image_size=[32, 32]", "stimulus.focal_length=32"] + size_over
 #: The same for ``networks/combined_bodies.yaml`` (four bodies).
 SMALL_BODIES = (["stimulus.image_size=[32, 32]", "stimulus.focal_length=32"]
                 + size_overrides(32, 32, 32, bodies=4))
+#: The same for ``networks/combined_bodies_fine.yaml`` (retinotopic members).
+SMALL_FINE = (["stimulus.image_size=[32, 32]", "stimulus.focal_length=32"]
+              + size_overrides(32, 32, 32, bodies=4, members_axis=False))
 
 
 def measure(scenes: Sequence[str] = ("one_body", "two_bodies"), steps: int = 300,
