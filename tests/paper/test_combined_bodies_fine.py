@@ -28,8 +28,19 @@ def _net(name: str) -> str:
     return f"network=../networks/{name}.yaml"
 
 
-def _run(network: str, exact: bool, steps: int = STEPS, extra=()) -> dict:
-    sim = netsim.load(TWO, [_net(network), GRAVEL, *extra])
+_RUNS: dict = {}
+
+
+def _run(network: str, exact: bool, steps: int = STEPS) -> dict:
+    """One run per (network, flow), made the first time a test asks for it."""
+    key = (network, exact, steps)
+    if key not in _RUNS:
+        _RUNS[key] = _measure(network, exact, steps)
+    return _RUNS[key]
+
+
+def _measure(network: str, exact: bool, steps: int) -> dict:
+    sim = netsim.load(TWO, [_net(network), GRAVEL])
     if exact:
         exact_flow(sim)
     sim.step(steps)
@@ -45,8 +56,9 @@ def _within(b: dict) -> bool:
 
 @pytest.mark.slow
 def test_the_estimate_is_network_state_carried_to_the_viewers_origin():
-    # 32 x 32, exact flow, 20 steps (14 s at load 5): motion_<b> holds v_T at the viewer's origin, the
-    # velocity voted at the centroid carried by (2.5): v_T = v_c + Omega x (0 - c)
+    # 32 x 32, exact flow, 20 steps (14 s at load 5): motion_<b> holds v_T at the
+    # viewer's origin, the velocity voted at the centroid carried by (2.5):
+    # v_T = v_c + Omega x (0 - c)
     sim = netsim.load(TWO, SMALL_FINE + [_net("combined_bodies_fine"), GRAVEL])
     exact_flow(sim)
     sim.step(20)
@@ -80,17 +92,18 @@ def test_from_the_exact_flow_the_viewer_origin_spaces_miss_v_T():
 @pytest.mark.slow
 def test_core_from_its_own_flow_the_sphere_within_the_tolerances():
     # combined_bodies_core.yaml (the fine axis from the 2 px eroded gate), own flow;
-    # measured: sphere 0.37 deg, |Omega| 1.5 %, v_T 1.7 %, IoU 0.951
+    # measured: 2 of 2 found; sphere 1.29 deg, |Omega| 1.2 %, v_T 2.8 %, IoU 0.951
     r = _run("combined_bodies_core", exact=False)
+    assert r["count_ok"], r
     sphere = [b for b in r["bodies"] if b["truth"] == 2]
     assert len(sphere) == 1 and _within(sphere[0]), r["bodies"]
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured (combined_bodies_fine, two_bodies gravel, own "
-                   "flow, 300 steps): 2 of 2 found; sphere 1.29 deg, |Omega| 1.0 %, v_T 3.1 %, "
-                   "IoU 0.953; box 2.45 deg, 8.7 %, 27.8 %, IoU 0.850")
+@pytest.mark.xfail(strict=True, reason="measured (combined_bodies_core, two_bodies gravel, own "
+                   "flow, 300 steps): 2 of 2 found; sphere 1.29 deg, |Omega| 1.2 %, v_T 2.8 %, "
+                   "IoU 0.951; box 1.22 deg, 2.3 %, v_T 9.5 %, IoU 0.858")
 def test_from_its_own_flow_every_body_is_within_the_tolerances():
-    r = _run("combined_bodies_fine", exact=False)
+    r = _run("combined_bodies_core", exact=False)
     assert r["count_ok"], r
     assert all(_within(b) for b in r["bodies"]), r["bodies"]
