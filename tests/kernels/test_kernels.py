@@ -422,6 +422,7 @@ def test_outer_rejects_inconsistent_terms():
 
 from netsim.paper.combined import SMALL as COMBINED_SMALL  # noqa: E402
 from netsim.paper.combined import SMALL_BODIES as COMBINED_SMALL_BODIES  # noqa: E402
+from netsim.paper.combined import SMALL_FINE as COMBINED_SMALL_FINE  # noqa: E402
 
 CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint link
     "foe_plane": ("configs/foe_plane.yaml", []),
@@ -462,6 +463,12 @@ CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint 
     "combined_bodies_regions": ("configs/combined_two_bodies.yaml", [
         *COMBINED_SMALL_BODIES, "run.steps=20",
         "network=../networks/combined_bodies_regions.yaml"]),
+    # Per-body fine omega, centroid and fine T spaces, the estimate links, the
+    # consistency members; and the same with the eroded gate on the fine axis votes.
+    "combined_bodies_fine": ("configs/combined_two_bodies.yaml", [
+        *COMBINED_SMALL_FINE, "run.steps=20", "network=../networks/combined_bodies_fine.yaml"]),
+    "combined_bodies_core": ("configs/combined_two_bodies.yaml", [
+        *COMBINED_SMALL_FINE, "run.steps=20", "network=../networks/combined_bodies_core.yaml"]),
 }
 
 
