@@ -141,7 +141,34 @@ def deleted_links(sim, family: str = "avg0") -> int:
     return int((fam.exists & ~fam.enabled).sum())
 
 
+def _network_estimate(sim, suffix: str = ""):
+    """The estimate a ``motion<suffix>`` population holds (a ``rigid_estimate`` link's
+    fields: the network carried v_T to the viewer's origin itself), or None when the
+    network has no such population (the readouts are then combined here)."""
+    from netsim.relations.rigid import RigidEstimate
+    from netsim.rigid.rotation import fold_hemisphere
+
+    pop = sim.model.populations.get("motion" + suffix)
+    if pop is None or "vT_x" not in pop.index:
+        return None
+    m = {f: float(pop.state[pop.index[f]].ravel()[0]) for f in pop.index}
+    if m["found"] < 1:
+        return RigidEstimate(None, None, None, None, None)
+    w = np.array([m["omega_x"], m["omega_y"], m["omega_z"]])
+    folded = fold_hemisphere(w)[0] + 0.0
+    if m["found"] < 2:
+        return RigidEstimate(folded, w, None, None, None)
+    Om = np.array([m["Omega_x"], m["Omega_y"], m["Omega_z"]])
+    return RigidEstimate(folded, w, np.array([m["mag_x"], m["mag_y"], m["mag_z"]]),
+                         float(np.dot(Om, w)), np.array([m["vT_x"], m["vT_y"], m["vT_z"]]),
+                         np.array([m["origin_x"], m["origin_y"], m["origin_z"]]),
+                         np.array([m["vorigin_x"], m["vorigin_y"], m["vorigin_z"]]))
+
+
 def _estimate(sim, suffix: str = ""):
+    held = _network_estimate(sim, suffix)
+    if held is not None:
+        return held
     ro = {n: r.read() for n, r in sim.model.readouts.items()}
     rec = sim.model.populations["rec0"]
     x = np.stack([rec.state[rec.index[c]].ravel() for c in "xyz"], -1)
@@ -403,12 +430,15 @@ def compare_feedback(config: str, steps: int, overrides: Sequence[str] = ()) -> 
     return out
 
 
-def size_overrides(height: int, width: int, focal_length: float, bodies: int = 0) -> list[str]:
+def size_overrides(height: int, width: int, focal_length: float, bodies: int = 0,
+                   members_axis: bool = True) -> list[str]:
     """``--set`` values that size ``networks/combined.yaml`` for an image of
     ``height`` x ``width`` px and a focal length in px: one members bin per pixel, and
     the 3-d flow units' focal length.  ``bodies`` > 0: a several-bodies network
     (``networks/combined_bodies.yaml``, ``members_1`` .. ``members_<bodies>``, frame pair 0
-    only).
+    only).  ``members_axis`` False: the members are retinotopic units (the ``consistency``
+    unit of ``networks/combined_bodies_fine.yaml``), sized by the retina, so only the focal
+    length is set.
 
     Examples
     --------
@@ -417,10 +447,13 @@ def size_overrides(height: int, width: int, focal_length: float, bodies: int = 0
     >>> size_overrides(32, 32, 32.0, bodies=2)[2:]
     ['populations.members_2.axis.bins=1024', 'populations.members_2.axis.range=[0, 1023]', \
 'populations.rec0.unit.focal_length=32.0']
+    >>> size_overrides(32, 32, 32.0, bodies=4, members_axis=False)
+    ['populations.rec0.unit.focal_length=32.0']
     """
     n = int(height) * int(width)
     out = []
-    for name in ([f"members_{b}" for b in range(1, bodies + 1)] if bodies else ["members"]):
+    names = [f"members_{b}" for b in range(1, bodies + 1)] if bodies else ["members"]
+    for name in names if members_axis else []:
         out += [f"populations.{name}.axis.bins={n}", f"populations.{name}.axis.range=[0, {n - 1}]"]
     out += [f"populations.rec{k}.unit.focal_length={float(focal_length)}"
             for k in (range(1) if bodies else range(3))]
@@ -432,6 +465,9 @@ SMALL = ["stimulus.image_size=[32, 32]", "stimulus.focal_length=32"] + size_over
 #: The same for ``networks/combined_bodies.yaml`` (four bodies).
 SMALL_BODIES = (["stimulus.image_size=[32, 32]", "stimulus.focal_length=32"]
                 + size_overrides(32, 32, 32, bodies=4))
+#: The same for ``networks/combined_bodies_fine.yaml`` (retinotopic members).
+SMALL_FINE = (["stimulus.image_size=[32, 32]", "stimulus.focal_length=32"]
+              + size_overrides(32, 32, 32, bodies=4, members_axis=False))
 
 
 def measure(scenes: Sequence[str] = ("one_body", "two_bodies"), steps: int = 300,
