@@ -150,6 +150,8 @@ def build(spec: NetworkSpec, retina: tuple[int, int] | None = None,
                 masks.append(LINK_KINDS[ls.kind].cls(ls, pops[ls.source], links[ls.target]))
             except NetsimError as exc:
                 raise _located(exc, spec, ("links", name)) from None
+    for mask in masks:  # several masks onto one family AND their bits (MaskLinks.apply)
+        mask.family.masks = tuple(m for m in masks if m.family is mask.family)
     return Model(spec, pops, links, masks, readouts)
 
 

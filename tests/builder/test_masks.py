@@ -371,3 +371,26 @@ def test_a_readout_winner_masks_its_records_out_of_the_votes():
     sim.step()  # 5: the next winner's records
     assert model.readouts["winner"].read().best[0] == 7.0
     np.testing.assert_array_equal(sim["members"].field("potential"), x == 7.0)
+
+
+def test_two_masks_onto_one_family_and_their_bits(rng):
+    """A source votes only where both masks enable it, whichever mask's source changes
+    last: the accumulator is hough_line's of the edges both masks leave."""
+    shape = (24, 30)
+    data = hough_data(shape)
+    data["populations"]["keep"] = {"kind": "retinotopic", "fields": ["output"]}
+    data["links"]["also"] = {"kind": "mask", "from": "keep", "to": "votes", "invert": True}
+    model = build(network_from_data(data))
+    edges = rng.random(shape) < 0.2
+    marks, drop = rng.random(shape) < 0.6, rng.random(shape) < 0.3
+    model.populations["edges"].state[0] = edges
+    model.populations["marks"].state[0] = marks
+    model.populations["keep"].state[0] = drop
+    fam = model.links["votes"]
+    for order in (model.masks, model.masks[::-1]):  # the last one applied sets nothing alone
+        fam.set_enabled(np.ones(shape, bool))
+        for mask in order:
+            mask.apply()
+        np.testing.assert_array_equal(fam.enabled, marks & ~drop)
+        want, _, _ = hough_line(edges & marks & ~drop, theta=THETA)
+        np.testing.assert_array_equal(fam.votes(), want)

@@ -198,4 +198,11 @@ class MaskLinks:
         return out ^ self.invert if self.invert else out
 
     def apply(self) -> bool:
-        return self.family.set_enabled(self.compute())
+        """Set the family's bits from the marks; with several masks onto one family
+        (``family.masks``, set by the builder) a bit is enabled only where every one of
+        them enables it (AND), whichever mask's source changed."""
+        bits = self.compute()
+        for other in getattr(self.family, "masks", ()):
+            if other is not self:
+                bits = bits & other.compute()
+        return self.family.set_enabled(bits)
