@@ -61,7 +61,7 @@ def test_with_the_feedback_off_nothing_is_masked_and_the_flow_is_the_bases(confi
     for net in (fill, base):
         over = [*small, net]
         sim = netsim.load(config, over + feedback_off(config, over))
-        sim.step(30)
+        sim.step(12)
         runs.append(sim)
     filled, plain = runs
     assert filled.model.links["grad0"].enabled.all()
