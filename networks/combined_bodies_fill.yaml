@@ -13,7 +13,7 @@ populations:
     kind: retinotopic
     doc: "The records within reach px of a change of the cut's labels: 1 on both sides of every cut link."
     fields: [output]
-    unit: {function: boundary_marks, reach: 2}
+    unit: {function: boundary_marks, reach: 1}   # 2 loses two_bodies gravel's box (docs/combined.md)
     sites: {labels: {function: sum}}
 links:
   edge_in: {kind: one_to_one, from: labels, fields: [potential], to: edge.labels}
