@@ -19,6 +19,7 @@ from netsim.paper.combined import (
     FEEDBACK_OFF,
     SMALL,
     SMALL_BODIES,
+    bodies_errors,
     feedback_off,
     flow_errors,
     motion_errors,
@@ -109,3 +110,21 @@ def test_without_the_fill_mask_the_boundary_error_goes_back_up(one_body):
     """The cut alone (combined_warped: the same network without edge and trust<k>) leaves
     the band error well above the filled network's: the mask does the work."""
     assert one_body["cut_only"]["band"] > 1.2 * one_body["fill"]["band"]
+
+
+@pytest.mark.slow
+def test_several_bodies_filled_in_both_found_and_the_band_down_30_percent():
+    """two_bodies, gravel on both bodies, combined_bodies_fill (reach 1): both bodies found
+    once, as without the fill, and the band error at least 30 % below the feedback-off
+    run's (measured -36.9 %), the interior no worse than +2 % (-17.8 %)."""
+    over = ["network=../networks/combined_bodies_fill.yaml", "stimulus.textures=[gravel, gravel]"]
+    runs = {}
+    for key, extra in (("on", []), ("off", feedback_off(TWO, over))):
+        sim = netsim.load(TWO, over + extra)
+        sim.step(STEPS)
+        runs[key] = dict(flow_errors(sim), **bodies_errors(sim))
+        print(key, runs[key])
+    on, off = runs["on"], runs["off"]
+    assert on["count_ok"] and on["n_found"] == 2, on
+    assert on["band"] / off["band"] - 1.0 <= -0.30, (on["band"], off["band"])
+    assert on["interior"] / off["interior"] - 1.0 <= 0.02, (on["interior"], off["interior"])
