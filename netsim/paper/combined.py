@@ -25,7 +25,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy import ndimage
 
 import netsim
 from netsim.relations.rigid import estimate_from_readouts
@@ -86,19 +85,10 @@ def boundary_band(labels: np.ndarray, width: int = 3) -> np.ndarray:
     >>> boundary_band(lab, 3).astype(int).tolist()
     [[0, 0, 1, 1, 1, 1, 1, 1, 0, 0]]
     """
-    labels = np.asarray(labels)
-    edge = np.zeros(labels.shape, bool)
-    for axis in range(labels.ndim):
-        d = np.diff(labels, axis=axis) != 0
-        lo = [slice(None)] * labels.ndim
-        hi = [slice(None)] * labels.ndim
-        lo[axis], hi[axis] = slice(0, -1), slice(1, None)
-        edge[tuple(lo)] |= d
-        edge[tuple(hi)] |= d
-    if width <= 1:
-        return edge
-    return ndimage.binary_dilation(edge, structure=np.ones((3,) * labels.ndim, bool),
-                                   iterations=width - 1)
+    from netsim.builder.units.marks import label_boundary
+
+    # The band the boundary_marks unit masks (combined_fill.yaml), from the true labels.
+    return label_boundary(labels, max(1, int(width)))
 
 
 def flow_errors(sim, *, width: int = 3, border: int = 5, population: str = "flow0",

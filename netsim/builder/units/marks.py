@@ -17,10 +17,11 @@ from netsim.spec.schema import Scalar
 
 
 def label_boundary(labels: np.ndarray, reach: int) -> np.ndarray:
-    """The pixels within ``reach`` px (chessboard) of a pixel whose 4-neighbour has
-    another label: ``reach`` 1 is the pixels on either side of every change, each more
-    adds a ring (``scipy.ndimage.binary_dilation`` with a 3 x 3 square).  NaN labels count
-    as equal to each other (no change).  ``reach`` 0: nothing.
+    """The pixels within ``reach`` px (chessboard) of a pixel whose neighbour along an
+    axis has another label: ``reach`` 1 is the pixels on either side of every change, each
+    more adds a ring (``scipy.ndimage.binary_dilation`` with a 3 x 3 square).  NaN labels
+    count as equal to each other (no change).  ``reach`` 0: nothing.  Any number of
+    dimensions (the band :func:`netsim.paper.combined.boundary_band` scores is this).
 
     Examples
     --------
@@ -35,19 +36,24 @@ def label_boundary(labels: np.ndarray, reach: int) -> np.ndarray:
     >>> int(label_boundary(lab, 2).sum()), int(label_boundary(np.ones((5, 7)), 2).sum())
     (25, 0)
     """
-    lab = np.asarray(labels, float)
+    lab = np.asarray(labels)
     out = np.zeros(lab.shape, bool)
-    if reach <= 0 or lab.ndim != 2:
+    if reach <= 0:
         return out
-    with np.errstate(invalid="ignore"):
-        dy = (lab[1:] != lab[:-1]) & ~(np.isnan(lab[1:]) & np.isnan(lab[:-1]))
-        dx = (lab[:, 1:] != lab[:, :-1]) & ~(np.isnan(lab[:, 1:]) & np.isnan(lab[:, :-1]))
-    out[1:] |= dy
-    out[:-1] |= dy
-    out[:, 1:] |= dx
-    out[:, :-1] |= dx
+    nan = np.isnan(lab) if lab.dtype.kind == "f" else None
+    for axis in range(lab.ndim):
+        lo = [slice(None)] * lab.ndim
+        hi = [slice(None)] * lab.ndim
+        lo[axis], hi[axis] = slice(0, -1), slice(1, None)
+        lo, hi = tuple(lo), tuple(hi)
+        with np.errstate(invalid="ignore"):
+            d = lab[hi] != lab[lo]
+        if nan is not None:
+            d &= ~(nan[hi] & nan[lo])
+        out[lo] |= d
+        out[hi] |= d
     if reach > 1 and out.any():
-        out = ndimage.binary_dilation(out, structure=np.ones((3, 3), bool),
+        out = ndimage.binary_dilation(out, structure=np.ones((3,) * lab.ndim, bool),
                                       iterations=reach - 1)
     return out
 
