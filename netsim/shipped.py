@@ -17,6 +17,11 @@ from netsim.errors import NetsimError
 KINDS = ("configs", "networks")
 #: The shipped sweep files (``netsim sweep NAME``), a folder of the configs.
 SWEEPS = "configs/sweeps"
+#: The networks ``netsim figures --combined --combined-network`` runs
+#: (:mod:`netsim.paper.combined_report`); here, so that the command line knows them
+#: without importing the paper's modules.
+COMBINED_NETWORKS = ("combined", "combined_velocity_pairs", "combined_warped",
+                     "combined_fill")
 
 _PACKAGE = Path(__file__).resolve().parent
 _CHECKOUT = _PACKAGE.parent

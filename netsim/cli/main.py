@@ -157,9 +157,7 @@ def _parser() -> argparse.ArgumentParser:
                     help="with --combined: the scene's image size (default: the config's 128)")
     fg.add_argument("--combined-steps", type=int, default=None, metavar="N",
                     help="with --combined: steps per run (default: the config's run.steps)")
-    from netsim.paper.combined_report import NETWORKS as COMBINED_NETWORKS
-
-    fg.add_argument("--combined-network", default=None, choices=COMBINED_NETWORKS,
+    fg.add_argument("--combined-network", default=None, choices=shipped.COMBINED_NETWORKS,
                     help="with --combined: the network, networks/<name>.yaml (default: the "
                          "config's, combined; combined_fill: the cut's records filled in "
                          "from their own side, docs/combined.md)")

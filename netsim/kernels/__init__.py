@@ -151,6 +151,98 @@ def threads_taken() -> Iterator[None]:
         _TAKEN.reset(token)
 
 
+#: The :class:`~netsim.kernels.board.Board` of the step whose populations are spread over
+#: the threads (:func:`sharing`), on which a kernel posts parts that idle threads take.
+_BOARD: contextvars.ContextVar = contextvars.ContextVar("netsim_board", default=None)
+
+
+def current_board():
+    """The :class:`~netsim.kernels.board.Board` of the running step (inside
+    :func:`sharing`), else None.
+
+    Examples
+    --------
+    >>> from netsim.kernels.board import Board
+    >>> current_board() is None
+    True
+    >>> with sharing(Board()):
+    ...     print(type(current_board()).__name__, threads())
+    Board 1
+    """
+    return _BOARD.get()
+
+
+def sharers() -> int:
+    """How many threads may share one kernel's parts: :func:`threads`, or, inside
+    :func:`sharing`, every core (the threads that run out of populations help).
+
+    Examples
+    --------
+    >>> from netsim.kernels.board import Board
+    >>> with sharing(Board()):
+    ...     print(sharers() == _cores())
+    True
+    """
+    return _cores() if _BOARD.get() is not None else threads()
+
+
+@contextlib.contextmanager
+def sharing(b) -> Iterator[None]:
+    """Within this block (and in threads started with a copy of its context), every
+    thread is taken (:func:`threads_taken`) and kernels post their parts on the board
+    ``b`` for the threads that run out of work.
+
+    Examples
+    --------
+    >>> from netsim.kernels.board import Board
+    >>> b = Board()
+    >>> with sharing(b):
+    ...     print(current_board() is b, threads())
+    True 1
+    >>> current_board() is None
+    True
+    """
+    token = _BOARD.set(b)
+    try:
+        with threads_taken():
+            yield
+    finally:
+        _BOARD.reset(token)
+
+
+def map_threads(fn, items) -> list:
+    """``[fn(x) for x in items]``, the items taken in turn by this thread and, when
+    :func:`threads` is more than 1, the pool's; the results in order, so the numbers are
+    those of one after another.  It pays when ``fn`` releases the GIL (numpy on large
+    arrays, the compiled kernels).  This thread never waits for a pool thread that has
+    not started.
+
+    Examples
+    --------
+    >>> map_threads(lambda x: x * x, [1, 2, 3, 4])
+    [1, 4, 9, 16]
+    """
+    import itertools
+
+    items = list(items)
+    n = min(threads(), len(items))
+    if n <= 1:
+        return [fn(x) for x in items]
+    out: list = [None] * len(items)
+    nxt = itertools.count()  # next() of a count is atomic under the GIL
+
+    def work() -> None:
+        while (j := next(nxt)) < len(items):
+            out[j] = fn(items[j])
+
+    futures = [pool().submit(contextvars.copy_context().run, work) for _ in range(n - 1)]
+    work()
+    for f in futures:  # a thread that had not started when the items ran out took none
+        if f.running() or f.done():
+            f.result()
+    return out
+
+
 #: The kernels of the family whose relation is running (:func:`using`): ``numpy`` unless
 #: a family compiled with ``numba`` set it.
 _ACTIVE: contextvars.ContextVar = contextvars.ContextVar("netsim_kernels", default="numpy")
@@ -264,4 +356,4 @@ def _start_all(executor, n: int) -> None:
 
 
 __all__ = ["KERNELS", "active", "numba_available", "pool", "resolve", "threads",
-           "threads_taken", "using"]
+           "threads_taken", "using", "current_board", "sharers", "sharing", "map_threads"]

@@ -54,7 +54,7 @@ class Layout:
     of ``terms[d]`` products); ``widen[d]``: delta (!= 1/2) widens votes along axis d;
     ``spread_full[d]``: whether the spread flags of a widened axis vary point to point
     (else they are all true); ``shift[d]``/``scale[d]``: the anchor centre is not 0 /
-    the step is not 1 (so the point is shifted / divided, as in the reference);
+    the step is not 1 (so the point is shifted / scaled, as in the reference);
     ``tiled``: the votes are taken a tile of :data:`TILE` sources at a time, sample by
     sample within a tile (:func:`tileable` says when that gives the same numbers);
     ``narrow``: the accumulator has fewer than 2^31 bins, so a layout with one bin per
@@ -92,7 +92,7 @@ def _quantise(d: int, lay: Layout, p: str, ind: str, i: str, k: str) -> list[str
         out.append(f"{ind}q{d} = {p} - c0_{d}")
         q = f"q{d}"
     if lay.scale[d]:
-        out.append(f"{ind}q{d} = {q} / step_{d}")
+        out.append(f"{ind}q{d} = {q} * istep_{d}")
         q = f"q{d}"
 
     def rnd(name: str, expr: str) -> list[str]:
@@ -174,6 +174,9 @@ def source(lay: Layout) -> str:
     for d in range(nd):
         L.append(f"    c0_{d}, step_{d}, i0_{d}, bins_{d}, cs_{d} = c0[{d}], step[{d}], "
                  f"i0[{d}], bins[{d}], cstride[{d}]")
+        # The reference's one division per axis (constraint._bin_rows): a product a
+        # vote, not a division (a quarter of the rigid network's scatter time).
+        L.append(f"    istep_{d} = 1.0 / step_{d}")
     # Axes that are the same for every source are quantised once.
     for d in range(nd):
         if modes[d] not in ("row", "rowflat"):
@@ -300,7 +303,7 @@ def _shift_scale(lay: Layout, d: int, p: str, ind: str, L: list[str]) -> str:
         L.append(f"{ind}q{d} = {q} - c0_{d}")
         q = f"q{d}"
     if lay.scale[d]:
-        L.append(f"{ind}q{d} = {q} / step_{d}")
+        L.append(f"{ind}q{d} = {q} * istep_{d}")
         q = f"q{d}"
     return q
 
@@ -441,7 +444,7 @@ def _tiled(lay: Layout, modes: list[str]) -> list[str]:
     if lay.shift[d]:
         L += [f"{ind}    lo = lo - c0_{d}", f"{ind}    hi = hi - c0_{d}"]
     if lay.scale[d]:
-        L += [f"{ind}    lo = lo / step_{d}", f"{ind}    hi = hi / step_{d}"]
+        L += [f"{ind}    lo = lo * istep_{d}", f"{ind}    hi = hi * istep_{d}"]
     L += [f"{ind}    if not (hi >= qmin and lo <= qmax):",
           f"{ind}        continue"]
     L += [f"{ind}ta{j}[m] = a{j}" for j in range(nt)]

@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from netsim.shipped import COMBINED_NETWORKS
+
 __all__ = ["ACCEPTANCE", "CombinedRun", "report_lines", "run_combined", "summary_line",
            "write_combined_figures"]
 
@@ -82,7 +84,7 @@ def _met(key: str, value: float) -> bool:
 
 #: The one-body combined networks ``netsim figures --combined-network`` may name
 #: (``networks/<name>.yaml``; docs/combined.md).
-NETWORKS = ("combined", "combined_velocity_pairs", "combined_warped", "combined_fill")
+NETWORKS = COMBINED_NETWORKS
 
 
 def run_combined(scene: str = "one_body", *, size: int | None = None,

@@ -35,6 +35,7 @@ relation reads exactly the readouts it needs, in any order of the link's ``reado
 from __future__ import annotations
 
 import functools
+import threading
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -920,8 +921,10 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
         xv = np.stack((*x_all, *v_all), axis=1)
     sigma = float(params["velocity_noise"]) * _rms_speed_of(v_all)
     o0, o1, o2 = omega[0], omega[1], omega[2]
-    cols, los, his = [], [], []
-    for perm in _partners(int(params["seed"]), len(x_all[0]), int(params["pairs"])):
+
+    def one_pairing(perm: np.ndarray):
+        """The votes of the pairs (record, perm[record]): their signed-log M, or with
+        velocity noise the ends (lo, hi) of their bands."""
         if compiled is not None:  # the same bits in one compiled pass (kernels: numba)
             m, w2, same = np.empty(n), np.empty(n), np.empty(n, bool)
             compiled(xv, position, perm, float(o0), float(o1), float(o2), m, w2, same)
@@ -943,17 +946,26 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
                 else 0.0
             bad = ~(lever > params["min_lever"] * rms_lever) | same
         m = np.where(bad, np.nan, m)
-        cols.append(m)
-        if sigma > 0:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                e = params["band"] * np.sqrt(2.0) * sigma / lever
-                # A band wider than max_band of its own value says almost nothing (and
-                # would cover thousands of bins): such pairs do not vote.
-                wide = ~(e <= params["max_band"] * np.abs(m))
-            los.append(np.where(wide, np.nan, m - e))
-            his.append(np.where(wide, np.nan, m + e))
+        if sigma <= 0:
+            return signed_log(m)  # elementwise: the bits of the stacked columns'
+        with np.errstate(divide="ignore", invalid="ignore"):
+            e = params["band"] * np.sqrt(2.0) * sigma / lever
+            # A band wider than max_band of its own value says almost nothing (and
+            # would cover thousands of bins): such pairs do not vote.
+            wide = ~(e <= params["max_band"] * np.abs(m))
+        return np.where(wide, np.nan, m - e), np.where(wide, np.nan, m + e)
+
+    # The pairings are independent (numpy and the compiled pass release the GIL): on
+    # the pool's threads too when the step has not taken them (map_threads keeps the
+    # order, so the votes are the same).
+    from netsim.kernels import map_threads
+
+    cols = map_threads(one_pairing,
+                       list(_partners(int(params["seed"]), len(x_all[0]),
+                                      int(params["pairs"]))))
     if sigma <= 0:
-        return Votes((signed_log(np.stack(cols, axis=1)),), distinct=True)
+        return Votes((np.stack(cols, axis=1),), distinct=True)
+    los, his = [lo for lo, _ in cols], [hi for _, hi in cols]
     return _band_votes(np.concatenate(los), np.concatenate(his), space, len(cols), n)
 
 
@@ -1106,6 +1118,10 @@ def _records(src: Sources) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 _ESTIMATES: list = []  # one entry: (key, whole, readout values, result); see _estimate
+#: Held while a per-step cache (_ESTIMATES, _CENTROIDS) is filled: the families of one
+#: step that run on several threads at once (the nine-frame spaces, the members) and ask
+#: for the same estimate wait for the first one's instead of each computing it.
+_FILLING = threading.RLock()
 _OMEGAS: list = []  # one entry: (readouts, names, omega); see _omega_once
 
 
@@ -1142,10 +1158,14 @@ def records_centroid(src: Sources) -> np.ndarray:
     hit = _CENTROIDS[0] if _CENTROIDS else None  # one read: another thread may replace it
     if hit is not None and hit[0] is whole:
         return hit[1]
-    x = np.stack(whole.values[0:3], axis=-1)
-    x = x[np.all(np.isfinite(x), axis=1)]
-    c = x.mean(axis=0) if len(x) else np.zeros(3)
-    _CENTROIDS[:] = [(whole, c)]
+    with _FILLING:
+        hit = _CENTROIDS[0] if _CENTROIDS else None  # filled while this thread waited?
+        if hit is not None and hit[0] is whole:
+            return hit[1]
+        x = np.stack(whole.values[0:3], axis=-1)
+        x = x[np.all(np.isfinite(x), axis=1)]
+        c = x.mean(axis=0) if len(x) else np.zeros(3)
+        _CENTROIDS[:] = [(whole, c)]
     return c
 
 
@@ -1168,10 +1188,24 @@ def _estimate(src: Sources, params: dict
            tuple(params["translation"]), tuple(params["translation_fine"]),
            tuple(params.get("magnitude", ())), params.get("translation_origin", "fixed"))
     values = tuple(src.readouts.get(name) for name in names)
-    hit = _ESTIMATES[0] if _ESTIMATES else None  # one read: another thread may replace it
-    if hit is not None and hit[0] == key and hit[1] is whole and \
-            all(a is b for a, b in zip(hit[2], values)):
-        return hit[3]
+
+    def cached():
+        hit = _ESTIMATES[0] if _ESTIMATES else None  # one read: another thread may replace it
+        if hit is not None and hit[0] == key and hit[1] is whole and \
+                all(a is b for a, b in zip(hit[2], values)):
+            return hit[3]
+        return None
+
+    if (hit := cached()) is not None:
+        return hit
+    with _FILLING:
+        if (hit := cached()) is not None:  # filled while this thread waited
+            return hit
+        return _fill_estimate(src, params, whole, key, values)
+
+
+def _fill_estimate(src: Sources, params: dict, whole: Sources, key: tuple, values: tuple):
+    """:func:`_estimate` computed, and kept in :data:`_ESTIMATES` (with _FILLING held)."""
     # rho from the three position columns alone (the velocities are not needed here):
     # the same stack and difference as _records(whole)[0] - origin0.
     rho = np.stack(whole.values[0:3], axis=-1) - np.asarray(params["origin0"], float)

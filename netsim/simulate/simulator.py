@@ -199,6 +199,11 @@ def _evaluate(pops: list, heavy: set[str], threads: int, rng, n_steps: int,
     order = sorted(pops, key=lambda p: p.name not in heavy)  # the heavy ones first
     nxt = itertools.count()  # next() of a count is atomic under the GIL
     failed: list[BaseException] = []
+    done = itertools.count(1)
+    finished = [False]
+    from netsim.kernels.board import Board
+
+    board = Board()
 
     def work() -> None:
         while not failed and (j := next(nxt)) < len(order):
@@ -207,15 +212,23 @@ def _evaluate(pops: list, heavy: set[str], threads: int, rng, n_steps: int,
                 pop.unit.fn(UnitContext(pop, rng, n_steps, changed))
             except BaseException as exc:  # noqa: BLE001 - re-raised by the caller's thread
                 failed.append(exc)
+                finished[0] = True
+                board.wake()
                 raise
+            if next(done) == len(order):
+                finished[0] = True
+                board.wake()
+        # Out of populations: help the kernels still running with their parts.
+        board.help_until(lambda: finished[0] or bool(failed))
 
     from concurrent.futures import wait
 
-    from netsim.kernels import pool, threads_taken
+    from netsim.kernels import pool, sharing
 
-    # Every core has a population: the kernels inside run on their caller's thread (a
-    # family splitting its votes as well measured 10-15 % slower on the rigid network).
-    with threads_taken():
+    # Every core has a population: the kernels inside run on their caller's thread, and
+    # post their parts on the board for the threads that have run out of populations
+    # (netsim.kernels.board).
+    with sharing(board):
         futures = [pool().submit(contextvars.copy_context().run, work)
                    for _ in range(n - 1)]
         try:
@@ -223,12 +236,16 @@ def _evaluate(pops: list, heavy: set[str], threads: int, rng, n_steps: int,
         except BaseException as exc:  # a Ctrl-C here: no thread takes another population
             if not failed:
                 failed.append(exc)
+            finished[0] = True
+            board.wake()
             raise
         finally:
             try:
                 wait(futures)  # a unit's exception is in failed, raised below
             except BaseException as exc:  # a Ctrl-C while waiting: the same, once they
                 failed.append(exc)       # are done (none then writes during a later step)
+                finished[0] = True
+                board.wake()
                 wait(futures)
                 raise
     if failed:

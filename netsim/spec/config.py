@@ -9,7 +9,6 @@ others go to the config itself (``--set run.steps=10``).
 
 from __future__ import annotations
 
-import copy
 import inspect
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -27,6 +26,7 @@ from netsim.spec.yamlio import (
     LineMap,
     Loader,
     check_bounds,
+    copy_data,
     format_path,
     load_yaml,
     parse_path,
@@ -323,7 +323,7 @@ def load_config(path: str | Path, overrides: Sequence[str] = ()) -> ExperimentSp
     if not isinstance(data, dict):
         raise NetsimError("expected a mapping of config keys at the top", file=str(path),
                           line=1)
-    data = copy.deepcopy(data)
+    data = copy_data(data)
     net_overrides: list = []
     cli = [parse_set(item) for item in overrides]
     for kp, value in cli:
@@ -341,7 +341,7 @@ def load_config(path: str | Path, overrides: Sequence[str] = ()) -> ExperimentSp
         if kp[0] in NETWORK_KEYS:
             net_overrides.append((kp, value, ("--set", None)))
     if isinstance(cfg["network"], dict):
-        net_data = copy.deepcopy(cfg["network"])
+        net_data = copy_data(cfg["network"])
         sub = LineMap(str(path), {k[1:]: v for k, v in lines.lines.items()
                                   if k[:1] == ("network",)})
         net_data, sub = expand_network(net_data, sub, str(path))

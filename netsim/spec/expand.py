@@ -31,7 +31,6 @@ YAML's own anchors and merge keys (``<<: *anchor``) are read by :mod:`netsim.spe
 
 from __future__ import annotations
 
-import copy
 import hashlib
 import itertools
 import re
@@ -39,7 +38,7 @@ from pathlib import Path
 from typing import Any
 
 from netsim.errors import NetsimError
-from netsim.spec.yamlio import KeyPath, LineMap, format_path, load_yaml
+from netsim.spec.yamlio import KeyPath, LineMap, copy_data, format_path, load_yaml
 
 #: The mappings whose entries may carry ``foreach``.
 SECTIONS = ("populations", "links")
@@ -70,12 +69,20 @@ def expand_network(data: Any, lines: LineMap | None = None, file: str | None = N
         return data, None
     if not isinstance(data, dict):
         return data, lines
-    data = copy.deepcopy(data)
+    data = copy_data(data)
     out_lines = LineMap(lines.file, {}, dict(lines.origins), dict(lines.files))
     base_ref = data.pop("extends", None)
+    # The paths of each entry, (section, name) -> its paths, found in one pass: a scan of
+    # every line per entry was quadratic in a large network's entries (the combined
+    # networks: most of their loading time).
+    entries: dict[KeyPath, list[KeyPath]] = {}
+    for p in lines.lines:
+        if len(p) >= 2 and p[0] in SECTIONS:
+            entries.setdefault(p[:2], []).append(p)
     for section in SECTIONS:
         if isinstance(data.get(section), dict):
-            data[section] = _expand_section(data[section], (section,), lines, out_lines)
+            data[section] = _expand_section(data[section], (section,), lines, out_lines,
+                                            entries)
     _copy_other_lines(data, lines, out_lines)
     if base_ref is None:
         return data, out_lines
@@ -85,13 +92,14 @@ def expand_network(data: Any, lines: LineMap | None = None, file: str | None = N
 # ----------------------------------------------------------------------------- foreach
 
 
-def _expand_section(section: dict, path: KeyPath, lines: LineMap, out: LineMap) -> dict:
+def _expand_section(section: dict, path: KeyPath, lines: LineMap, out: LineMap,
+                    entries: dict[KeyPath, list[KeyPath]]) -> dict:
     result: dict = {}
     for name, entry in section.items():
         epath = path + (name,)
         if not (isinstance(entry, dict) and "foreach" in entry):
             _add(result, name, entry, epath, lines)
-            _copy_lines(lines, epath, out, epath)
+            _copy_lines(lines, entries.get(epath, ()), epath, out, epath)
             continue
         for values in _combinations(entry["foreach"], name, epath, lines):
             body = {k: v for k, v in entry.items() if k != "foreach"}
@@ -101,7 +109,7 @@ def _expand_section(section: dict, path: KeyPath, lines: LineMap, out: LineMap) 
                              f"of letters, digits and _")
             new_path = path + (new_name,)
             _add(result, new_name, _substitute(body, values), new_path, lines, template=name)
-            _copy_lines(lines, epath, out, new_path, values)
+            _copy_lines(lines, entries.get(epath, ()), epath, out, new_path, values)
     return result
 
 
@@ -136,6 +144,8 @@ def _combinations(spec: Any, name: str, epath: KeyPath, lines: LineMap) -> list[
 
 def _substitute(x: Any, values: dict) -> Any:
     if isinstance(x, str):
+        if "<" not in x:  # most strings: every mutant of a network expands its entries
+            return x
         for var, value in values.items():
             if x == f"<{var}>":
                 return value
@@ -247,26 +257,28 @@ def _expanded_base(base_path: Path, seen: tuple[str, ...]) -> tuple[dict, LineMa
         except OSError:  # a file gone: read it again, so the error names it
             fresh = False
         if fresh:
-            return copy.deepcopy(hit[1]), hit[2]
+            return copy_data(hit[1]), hit[2]
     base_data, base_lines = load_yaml(base_path)
     if not isinstance(base_data, dict):
         raise NetsimError("expected a mapping of network keys at the top",
                           file=str(base_path), line=1)
     base, blines = expand_network(base_data, base_lines, key, seen)
     files = {key, *blines.files.values()} | ({blines.file} if blines.file else set())
-    _BASES[key] = (tuple(_stamp(f) for f in sorted(files)), copy.deepcopy(base), blines)
+    _BASES[key] = (tuple(_stamp(f) for f in sorted(files)), copy_data(base), blines)
     return base, blines
 
 
 # ------------------------------------------------------------------------------ lines
 
 
-def _copy_lines(src: LineMap, old: KeyPath, dst: LineMap, new: KeyPath,
+def _copy_lines(src: LineMap, paths, old: KeyPath, dst: LineMap, new: KeyPath,
                 values: dict | None = None) -> None:
-    """Lines (and files) of every path under ``old`` in ``src``, under ``new`` in ``dst``;
-    keys inside an expanded entry are substituted as the entry's keys were."""
+    """Lines (and files) of the paths ``paths`` under ``old`` in ``src`` (every path of
+    ``src`` that starts with ``old``), under ``new`` in ``dst``; keys inside an expanded
+    entry are substituted as the entry's keys were."""
     n = len(old)
-    for p, line in src.lines.items():
+    for p in paths:
+        line = src.lines[p]
         if p[:n] == old:
             rest = tuple(_substitute(k, values) if values and isinstance(k, str) else k
                          for k in p[n:])

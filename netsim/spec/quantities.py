@@ -23,6 +23,7 @@ the text is parsed with :mod:`ast` and only those nodes are allowed.
 from __future__ import annotations
 
 import ast
+import functools
 import math
 from collections.abc import Mapping
 
@@ -121,6 +122,13 @@ def evaluate(text: str, values: Mapping[str, float]) -> float:
 def _parse(text: str) -> ast.Expression:
     if not isinstance(text, str) or not text.strip():
         raise ValueError("expected a number or an expression over stimulus quantities")
+    return _parse_text(text)
+
+
+@functools.lru_cache(maxsize=1024)
+def _parse_text(text: str) -> ast.Expression:
+    # Cached: a network's few expressions are read at every load (a sweep's points, the
+    # tests' mutants); the tree is only walked, never changed.
     if len(text) > _MAX_LENGTH:
         raise ValueError(f"an axis range expression is at most {_MAX_LENGTH} characters")
     try:

@@ -42,6 +42,36 @@ class LineMap:
         return self.where(path)[1]
 
 
+def copy_data(data: Any) -> Any:
+    """A copy of parsed YAML data: new mappings and lists, the (immutable) scalars shared.
+
+    What :func:`copy.deepcopy` gives for the data :func:`parse_yaml` makes (it makes a
+    new object for every alias, so nothing in it is shared), several times faster: a
+    network is copied at every load of a variant that ``extends`` it, and a sweep or the
+    tests' mutants load thousands.  Other objects are deep-copied.
+
+    Examples
+    --------
+    >>> data = {"populations": {"p": {"axes": [{"bins": 3}]}}, "name": "n"}
+    >>> out = copy_data(data)
+    >>> out == data, out["populations"]["p"]["axes"][0] is data["populations"]["p"]["axes"][0]
+    (True, False)
+    """
+    kind = type(data)
+    if kind is dict:
+        return {k: copy_data(v) for k, v in data.items()}
+    if kind is list:
+        return [copy_data(v) for v in data]
+    if kind in _IMMUTABLE:
+        return data
+    import copy
+
+    return copy.deepcopy(data)
+
+
+_IMMUTABLE = frozenset({str, int, float, bool, type(None)})
+
+
 MERGE_TAG = "tag:yaml.org,2002:merge"
 
 

@@ -10,11 +10,12 @@ weights (``numpy.bincount`` on flat indices).  No list of units x bins links is 
 
 Quantisation
 ------------
-Along each axis a point p has the fractional bin offset q = (p - c0) / step from the
+Along each axis a point p has the fractional bin offset q = (p - c0) (1 / step) from the
 anchor centre c0, the bin centre nearest 0 (so a symmetric axis quantises the value
-itself, sign-symmetrically).  With tolerance delta (in bins) the point votes for every
-bin k with ``round(q - (delta - 1/2)) <= k - i0 <= round(q + (delta - 1/2))``, i.e. the
-bins whose centres lie within delta bins of it; delta = 1/2 is plain rounding.
+itself, sign-symmetrically); the reciprocal of the bin width is taken once per axis.
+With tolerance delta (in bins) the point votes for every bin k with
+``round(q - (delta - 1/2)) <= k - i0 <= round(q + (delta - 1/2))``, i.e. the bins whose
+centres lie within delta bins of it; delta = 1/2 is plain rounding.
 ``rounding: half_away`` breaks ties away from the anchor (C's ``round``, as
 ``skimage.transform.hough_line``); ``half_even`` is numpy's ``rint``.  Points outside the
 axes are dropped.  Axes a relation enumerates bin by bin are not widened.
@@ -27,6 +28,7 @@ whose winning values b1* the relation also reads, so <a1, b1, f1> followed by
 from __future__ import annotations
 
 import itertools
+import threading
 
 import numpy as np
 
@@ -381,24 +383,28 @@ class ConstraintLinks(LinkFamily):
         key = (tuple(self._value_rows), self.weight_field, self.weight_value,
                self.min_weight, id(self) if masked else None)
         cache = self.source.__dict__.setdefault("_shared_sources", {})
-        hit = cache.get(key)
-        # Within one simulator step no unit writes a population's state (the synchronous
-        # contract), so sources taken earlier in the same step need no comparison.
-        step = current_step()
-        if hit is not None and step is not None and hit[3] is step and \
-                (not masked or _same_bits(self.enabled, hit[1])):
-            base = hit[2]
-        elif hit is not None and hit[0].shape[1:] == state.shape[1:] and \
-                hit[0].dtype == state.dtype and \
-                all(_same_bits(state[r], hit[0][j]) for j, r in enumerate(rows)) and \
-                (not masked or _same_bits(self.enabled, hit[1])):
-            base = hit[2]
-            cache[key] = (*hit[:3], step)
-        else:
-            base = self._take_sources(state, masked)
-            cache[key] = (state[list(rows)] if rows else
-                          np.zeros((0,) + state.shape[1:], state.dtype),
-                          self.enabled.copy() if masked else None, base, step)
+        # Families evaluated on several threads at once (the populations of one step)
+        # take them one at a time: the first takes the sources, the others reuse them.
+        with _SOURCES_LOCK:
+            hit = cache.get(key)
+            # Within one simulator step no unit writes a population's state (the
+            # synchronous contract), so sources taken earlier in the same step need no
+            # comparison.
+            step = current_step()
+            if hit is not None and step is not None and hit[3] is step and \
+                    (not masked or _same_bits(self.enabled, hit[1])):
+                base = hit[2]
+            elif hit is not None and hit[0].shape[1:] == state.shape[1:] and \
+                    hit[0].dtype == state.dtype and \
+                    all(_same_bits(state[r], hit[0][j]) for j, r in enumerate(rows)) and \
+                    (not masked or _same_bits(self.enabled, hit[1])):
+                base = hit[2]
+                cache[key] = (*hit[:3], step)
+            else:
+                base = self._take_sources(state, masked)
+                cache[key] = (state[list(rows)] if rows else
+                              np.zeros((0,) + state.shape[1:], state.dtype),
+                              self.enabled.copy() if masked else None, base, step)
         return Sources(base.values, base.coords, base.weight, base.index,
                        self._readout_values(), base.whole, base.position)
 
@@ -570,8 +576,8 @@ class ConstraintLinks(LinkFamily):
                     bad = ~finite
                     p = np.where(finite, p, 0.0)
             q = p - c0 if c0 != 0.0 else p
-            if axis.step != 1.0:
-                q = q / axis.step
+            if axis.step != 1.0:  # times 1/step: one division per axis, not per vote
+                q = q * (1.0 / axis.step)
             sp = spreads[d]
             if self._widened(sp):
                 half = self.delta - 0.5
@@ -740,17 +746,21 @@ def _parts(shape: tuple[int, int], weighted: bool, distinct: bool, size: int = 0
     ``PARALLEL_PER_BIN`` times more votes than accumulator bins (each extra thread zeroes
     and adds one of ``size`` bins); four ranges a thread, which the threads take as they
     come (:func:`_shared`)."""
-    from netsim.kernels import threads
+    from netsim.kernels import sharers
 
     n, k = shape
     m = 1
     if not weighted and distinct and n * k >= PARALLEL_PER_BIN * size:
-        m = min(threads(), n * k // PARALLEL_MIN, n)
+        m = min(sharers(), n * k // PARALLEL_MIN, n)
     if m <= 1:
         return [(0, n)]
     m = min(n, 4 * m)
     edges = np.linspace(0, n, m + 1).astype(int)
     return [(int(a), int(b)) for a, b in zip(edges[:-1], edges[1:])]
+
+
+#: Held while a family looks up or takes its shared sources (:meth:`ConstraintLinks.sources`).
+_SOURCES_LOCK = threading.Lock()
 
 
 def _shared(run, n_parts: int, target: np.ndarray, size: int):
@@ -764,8 +774,12 @@ def _shared(run, n_parts: int, target: np.ndarray, size: int):
     import itertools
     import threading
 
-    from netsim.kernels import pool, threads
+    from netsim.kernels import current_board, pool, threads
 
+    if (b := current_board()) is not None:  # every thread is taken: those that run out help
+        from netsim.kernels.board import Job
+
+        return b.share(Job(run, n_parts, size), target)
     nxt = itertools.count()  # next() of a count is atomic under the GIL
     lock = threading.Lock()
     closed, started = [False], []
