@@ -15,6 +15,7 @@ import math
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from types import MappingProxyType
 from typing import Any
 
 from netsim.errors import NetsimError, closest
@@ -442,13 +443,21 @@ def frozen(x: Any) -> Any:
     ...
     TypeError: 'mappingproxy' object does not support item assignment
     """
-    from types import MappingProxyType
-
+    kind = type(x)  # the exact types first: a network of a thousand entries is frozen
+    if kind is dict:  # at every load (a sweep's points, the tests' mutants)
+        return MappingProxyType({k: frozen(v) for k, v in x.items()})
+    if kind is list or kind is tuple:
+        return tuple([frozen(v) for v in x])
+    if kind in _SCALARS:
+        return x
     if isinstance(x, dict):
         return MappingProxyType({k: frozen(v) for k, v in x.items()})
     if isinstance(x, (list, tuple)):
         return tuple(frozen(v) for v in x)
     return x
+
+
+_SCALARS = frozenset({str, int, float, bool, type(None)})
 
 
 def thawed(x: Any) -> Any:
