@@ -281,8 +281,9 @@ class ReadoutLinks:
         return result
 
     def _peaks(self, x: np.ndarray, vals: np.ndarray, centres: list) -> ReadoutValue:
-        peaks = peak_local_max(x, min_distance=self.sep, threshold_abs=self.threshold,
-                               num_peaks=self.k, exclude_border=False)
+        peaks = best_peak(x, self.sep, self.threshold) if self.k == 1 else \
+            peak_local_max(x, min_distance=self.sep, threshold_abs=self.threshold,
+                           num_peaks=self.k, exclude_border=False)
         if peaks.size:
             # Strictly above the threshold and positive; best first (peak_local_max sorts).
             conf = x[tuple(peaks.T)]
@@ -304,6 +305,44 @@ class ReadoutLinks:
         return {"population": self.source.name, "axes": list(r.axes),
                 "values": r.values.tolist(), "confidence": r.confidence.tolist(),
                 "bins": r.bins.tolist()}
+
+
+def best_peak(x: np.ndarray, min_distance: int, threshold: float) -> np.ndarray:
+    """``peak_local_max(x, min_distance=min_distance, threshold_abs=threshold,
+    num_peaks=1, exclude_border=False)``, the same peak, without its maximum filter.
+
+    The global maximum is always a local maximum, and of several equal ones
+    ``peak_local_max`` keeps the first in C order (a stable sort of the candidates in
+    ``numpy.nonzero`` order): ``numpy.argmax``'s.  It finds none when the maximum is not
+    above the threshold, or when the image is constant (with a window wider than one
+    bin: every bin is then its window's maximum, "a trivial image").  A space with a
+    non-finite value goes to ``peak_local_max`` itself.  Every readout of one winner (the
+    default ``k: 1``) reads its space at every step it changes; the maximum filter was
+    most of that time.
+
+    Examples
+    --------
+    >>> x = np.array([[0.0, 2.0, 1.0], [2.0, 0.0, 0.0]])
+    >>> best_peak(x, 1, 0.0).tolist(), peak_local_max(x, 1, 0.0, num_peaks=1,
+    ...                                               exclude_border=False).tolist()
+    ([[0, 1]], [[0, 1]])
+    >>> best_peak(np.ones((3, 3)), 1, 0.0).shape
+    (0, 2)
+    """
+    flat = x.reshape(-1)
+    if not np.isfinite(flat).all():
+        return peak_local_max(x, min_distance=min_distance, threshold_abs=threshold,
+                              num_peaks=1, exclude_border=False)
+    none = np.zeros((0, x.ndim), np.intp)
+    if flat.size == 0:
+        return none
+    j = int(np.argmax(flat))
+    top = flat[j]
+    if not top > threshold:
+        return none
+    if flat.size > 1 and min_distance >= 1 and top == flat.min():  # a trivial image
+        return none
+    return np.array([np.unravel_index(j, x.shape)], np.intp)
 
 
 def _same(a: ReadoutValue | None, b: ReadoutValue | None) -> bool:
