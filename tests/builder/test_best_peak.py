@@ -34,7 +34,10 @@ def test_best_peak_is_peak_local_max_with_one_peak(shape, levels, seed, min_dist
         x[:] = levels - 1
     elif special is not None:
         x.flat[rng.integers(x.size)] = np.nan if special == "nan" else np.inf
-    got, want = best_peak(x, min_distance, threshold), _reference(x, min_distance, threshold)
+    with warnings.catch_warnings():  # the non-finite spaces go to peak_local_max itself
+        warnings.simplefilter("ignore", RuntimeWarning)
+        got = best_peak(x, min_distance, threshold)
+    want = _reference(x, min_distance, threshold)
     assert got.shape == want.shape and got.tolist() == want.tolist(), (x, got, want)
 
 
