@@ -1140,6 +1140,26 @@ def _omega_once(readouts, names) -> np.ndarray | None:
 _CENTROIDS: list = []  # one entry: (whole, centroid); see records_centroid
 
 
+def _finite_mean3(cols: Sequence[np.ndarray]) -> np.ndarray:
+    """The mean of the rows ``(x, y, z)`` of three columns that are finite in all three
+    (zeros for none): ``x[np.all(np.isfinite(x), axis=1)].mean(axis=0)`` of their
+    ``(N, 3)`` stack, the same bits (that reduction adds the rows one after another, as
+    ``cumsum`` does), column by column without the stack: a quarter of its time.
+
+    Examples
+    --------
+    >>> _finite_mean3((np.array([0.0, 2.0, np.nan]), np.array([1.0, 3.0, 0.0]),
+    ...                np.zeros(3))).tolist()
+    [1.0, 2.0, 0.0]
+    """
+    ok = np.isfinite(cols[0]) & np.isfinite(cols[1]) & np.isfinite(cols[2])
+    n = int(np.count_nonzero(ok))
+    if n == 0:
+        return np.zeros(3)
+    every = n == ok.size
+    return np.array([np.cumsum(c if every else c[ok])[-1] for c in cols]) / n
+
+
 def records_centroid(src: Sources) -> np.ndarray:
     """The centroid of the positions of all voting records of the call
     (:meth:`Sources.everyone`, non-finite records left out): the origin ``origin:
@@ -1162,9 +1182,7 @@ def records_centroid(src: Sources) -> np.ndarray:
         hit = _CENTROIDS[0] if _CENTROIDS else None  # filled while this thread waited?
         if hit is not None and hit[0] is whole:
             return hit[1]
-        x = np.stack(whole.values[0:3], axis=-1)
-        x = x[np.all(np.isfinite(x), axis=1)]
-        c = x.mean(axis=0) if len(x) else np.zeros(3)
+        c = _finite_mean3(whole.values[0:3])
         _CENTROIDS[:] = [(whole, c)]
     return c
 
@@ -1394,8 +1412,10 @@ def rigid_membership(src: Sources, space: Space, params: dict) -> Votes:
     floor = params.get("speed_floor", 0.0)
     noise = params.get("velocity_noise", 0.0)
     if floor or noise:
-        v_all = _records(whole)[1]
-        speeds = np.sqrt(np.sum(v_all * v_all, axis=1))
+        # |v| column by column: np.sum over the (N, 3) stack's last axis adds its three
+        # components in this order (as norm3), so the same bits without the stack.
+        v0, v1, v2 = whole.values[3:6]
+        speeds = np.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
         speeds = speeds[np.isfinite(speeds)]
         if floor and speeds.size:
             tol = max(tol, floor * float(speeds.max()))

@@ -256,6 +256,7 @@ class RigidEstimateLinks(LinkFamily):
         v_T carried from the point they voted about to origin0 by (2.5), then (4.2)."""
         from netsim.relations.rigid import (
             RigidEstimate,
+            _finite_mean3,
             advanced_translation,
             estimate_from_readouts,
             translation_from_readouts,
@@ -265,9 +266,12 @@ class RigidEstimateLinks(LinkFamily):
         if not len(x):
             return out
         centre = None
-        good = x[np.all(np.isfinite(x), axis=1)]  # as records_centroid: finite records
+        # As records_centroid: the finite records, their mask and mean column by column
+        # (the same bits as the (N, 3) reductions, a fraction of their time).
+        cols = x.T
+        good = x[np.isfinite(cols[0]) & np.isfinite(cols[1]) & np.isfinite(cols[2])]
         if self.origin == "centroid":
-            centre = good.mean(axis=0) if len(good) else np.zeros(3)
+            centre = _finite_mean3(cols)
         if self.combine == "ridge" and not self.magnitude:  # reconcile about the centroid
             tr = translation_from_readouts(values, self.translation, self.translation_fine)
             if tr is None:
