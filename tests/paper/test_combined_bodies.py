@@ -14,8 +14,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from _combined_runs import LazyRuns
 
-import netsim
 from netsim.paper.combined import bodies_errors, feedback_off, flow_errors
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -34,37 +34,17 @@ links:
 """ + "".join(f"  gate_exclude_{b}: null\n  member_mask_{b}: null\n" for b in (1, 2, 3, 4))
 
 
-class _Runs(dict):
-    """Runs by key, each run the first time a test asks for it."""
-
-    def __init__(self, unmasked: str):
-        super().__init__()
-        self.runs = {
-            "gravel": (TWO, [BODIES, GRAVEL]),
-            "gravel_off": (TWO, [BODIES, GRAVEL]),   # + feedback_off below
-            "gravel_unmasked": (TWO, [f"network={unmasked}", GRAVEL]),
-            "default": (TWO, [BODIES]),
-        }
-
-    def __missing__(self, key):
-        config, overrides = self.runs[key]
-        if key.endswith("_off"):
-            overrides = overrides + feedback_off(config, overrides)
-        sim = netsim.load(config, overrides)
-        sim.step(STEPS)
-        self[key] = dict(flow_errors(sim), **bodies_errors(sim))
-        print(key, self[key])   # the numbers docs/combined.md quotes (pytest -s)
-        return self[key]
-
-    def change(self, on: str, off: str, what: str) -> float:
-        return self[on][what] / self[off][what] - 1.0
-
-
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    path = tmp_path_factory.mktemp("bodies") / "unmasked.yaml"
-    path.write_text(UNMASKED.format(base=ROOT / "networks" / "combined_bodies.yaml"))
-    return _Runs(str(path))
+    """The runs by key (tests/_combined_runs.py), each run the first time a test asks."""
+    unmasked = tmp_path_factory.mktemp("bodies") / "unmasked.yaml"
+    unmasked.write_text(UNMASKED.format(base=ROOT / "networks" / "combined_bodies.yaml"))
+    return LazyRuns({
+        "gravel": (TWO, [BODIES, GRAVEL]),
+        "gravel_off": (TWO, [BODIES, GRAVEL]),   # + feedback_off (the _off keys)
+        "gravel_unmasked": (TWO, [f"network={unmasked}", GRAVEL]),
+        "default": (TWO, [BODIES]),
+    }, STEPS, lambda sim: dict(flow_errors(sim), **bodies_errors(sim)), extra=feedback_off)
 
 
 def _by_truth(run: dict) -> dict:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from _combined_runs import LazyRuns
 
 import netsim
 from netsim.builder.units.marks import label_boundary
@@ -73,27 +74,16 @@ def test_with_the_feedback_off_nothing_is_masked_and_the_flow_is_the_bases(confi
 STEPS = 300
 
 
-class _Runs(dict):
-    RUNS = {"fill": (ONE, [FILL]), "fill_off": (ONE, [FILL, FEEDBACK_OFF]),
-            "cut_only": (ONE, [WARPED]),
-            "gravel": (ONE, [FILL, "stimulus.texture=gravel"]),
-            "gravel_off": (ONE, [FILL, "stimulus.texture=gravel", FEEDBACK_OFF])}
-
-    def __missing__(self, key):
-        config, over = self.RUNS[key]
-        sim = netsim.load(config, over)
-        sim.step(STEPS)
-        self[key] = dict(flow_errors(sim), **motion_errors(sim))
-        print(key, self[key])  # the numbers docs/combined.md quotes (pytest -s)
-        return self[key]
-
-    def change(self, on: str, off: str, what: str) -> float:
-        return self[on][what] / self[off][what] - 1.0
+ONE_BODY_RUNS = {"fill": (ONE, [FILL]), "fill_off": (ONE, [FILL, FEEDBACK_OFF]),
+                 "cut_only": (ONE, [WARPED]),
+                 "gravel": (ONE, [FILL, "stimulus.texture=gravel"]),
+                 "gravel_off": (ONE, [FILL, "stimulus.texture=gravel", FEEDBACK_OFF])}
 
 
 @pytest.fixture(scope="module")
 def one_body():
-    return _Runs()
+    return LazyRuns(ONE_BODY_RUNS, STEPS, lambda sim: dict(flow_errors(sim),
+                                                           **motion_errors(sim)))
 
 
 @pytest.mark.slow

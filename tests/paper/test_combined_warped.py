@@ -13,8 +13,8 @@ median brightness gradient 1.8 grey levels per px) and gravel (7.6; stimulus.tex
 from __future__ import annotations
 
 import pytest
+from _combined_runs import LazyRuns
 
-import netsim
 from netsim.paper.combined import FEEDBACK_OFF, flow_errors, motion_errors, segmentation_iou
 
 ONE = "configs/combined_one_body.yaml"
@@ -23,26 +23,20 @@ GRAVEL = "stimulus.texture=gravel"
 STEPS = 300
 
 
-class _Runs(dict):
-    """The runs by key, each run the first time a test asks for it."""
+#: The runs by key (tests/_combined_runs.py): each run the first time a test asks for it.
+RUNS = {"feedback": (ONE, [WARPED]), "no_feedback": (ONE, [WARPED, FEEDBACK_OFF]),
+        "plain_flow": (ONE, [FEEDBACK_OFF]),           # combined.yaml: flow without warping
+        "gravel": (ONE, [WARPED, GRAVEL]),
+        "gravel_no_feedback": (ONE, [WARPED, GRAVEL, FEEDBACK_OFF])}
 
-    RUNS = {"feedback": [WARPED], "no_feedback": [WARPED, FEEDBACK_OFF],
-            "plain_flow": [FEEDBACK_OFF],           # combined.yaml: flow without warping
-            "gravel": [WARPED, GRAVEL], "gravel_no_feedback": [WARPED, GRAVEL, FEEDBACK_OFF]}
 
-    def __missing__(self, key):
-        sim = netsim.load(ONE, self.RUNS[key])
-        sim.step(STEPS)
-        self[key] = dict(flow_errors(sim), iou=segmentation_iou(sim), **motion_errors(sim))
-        return self[key]
-
-    def change(self, on: str, off: str, what: str) -> float:
-        return self[on][what] / self[off][what] - 1.0
+def _score(sim) -> dict:
+    return dict(flow_errors(sim), iou=segmentation_iou(sim), **motion_errors(sim))
 
 
 @pytest.fixture(scope="module")
 def one_body():
-    return _Runs()
+    return LazyRuns(RUNS, STEPS, _score)
 
 
 @pytest.mark.slow
