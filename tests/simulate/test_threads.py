@@ -166,3 +166,26 @@ def test_a_forked_child_steps_on_threads_of_its_own():
         proc.join(timeout=10)
         if proc.is_alive():
             proc.kill()
+
+
+@pytest.mark.skipif(len(__import__("os").sched_getaffinity(0)) < 2, reason="needs 2 cores")
+def test_a_thread_out_of_populations_takes_parts_of_the_last_kernels(monkeypatch):
+    # Three (|Omega|, v_Tk) spaces a step on two threads: the thread that finishes first
+    # helps with the third's votes (netsim.kernels.board), and the bits stay the serial's.
+    from netsim.kernels import board as board_module
+
+    helped: list[int] = []
+    original = board_module.Job.help
+
+    def counted(job):
+        before = len(job._done)
+        original(job)
+        if len(job._done) > before:
+            helped.append(threading.get_ident())
+
+    monkeypatch.setattr(board_module.Job, "help", counted)
+    _, serial, _ = _frames("experiment2.yaml", RECORDS, 1, 63, 7)
+    assert not helped  # one thread: no board
+    _, threaded, _ = _frames("experiment2.yaml", RECORDS, 2, 63, 7)
+    assert helped, "no thread took part of another population's kernel"
+    _same(serial, threaded)
