@@ -84,6 +84,8 @@ def run_network(overrides: list[str], kernels: str, threads: int = 0,
     err = motion_errors(frame, sim.stimulus)
     return {"kernels": kernels, "threads": sim.threads, "build_s": build, "frames_s": times,
             "s_per_frame": float(np.median(times[2:])),  # frames 3..9: every stage votes
+            # the fastest of those frames: the statistic least squares is timed by (best of)
+            "best_frame_s": float(np.min(times[2:])),
             # CPU seconds of the process (all its threads): less moved by other jobs
             "cpu_per_frame": float(np.median(cpu[2:])),
             "x": x, "v": v,
@@ -126,8 +128,11 @@ def main(argv=None) -> int:
     rows = [{"what": f"network ({r['kernels']}, {r['threads']} threads), one frame",
              "records": n,
              "seconds": r["s_per_frame"], "ratio": r["s_per_frame"] / lstsq} for r in runs]
-    rows.append({"what": "lstsq (4.6), one frame", "records": n, "seconds": lstsq,
-                 "ratio": 1.0})
+    rows += [{"what": f"  the same ({r['threads']} threads), its fastest frame of 3..9",
+              "records": n, "seconds": r["best_frame_s"],
+              "ratio": r["best_frame_s"] / lstsq} for r in runs]
+    rows.append({"what": "lstsq (4.6), one frame, best of --repeats", "records": n,
+                 "seconds": lstsq, "ratio": 1.0})
     print()
     table(rows, [("what", "method", ""), ("records", "records", "d"),
                  ("seconds", "s/frame", ".4f"), ("ratio", "x lstsq", ".1f")])
@@ -145,7 +150,9 @@ def main(argv=None) -> int:
     for r in runs:
         ratio = r["s_per_frame"] / lstsq
         print(f"goal ({r['kernels']}, {r['threads']} threads): network <= {GOAL:g}x least "
-              f"squares per frame: {ratio:.1f}x ({'met' if ratio <= GOAL else 'NOT met'})")
+              f"squares per frame: {ratio:.1f}x ({'met' if ratio <= GOAL else 'NOT met'}; the "
+              f"median frame against the best least squares; fastest frame "
+              f"{r['best_frame_s'] / lstsq:.1f}x)")
     print(f"load average: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
     if args.json:
         write_json(args.json, {"machine": info, "records": n, "lstsq_s": lstsq, "runs": [
