@@ -185,7 +185,9 @@ def _evaluate(pops: list, heavy: set[str], threads: int, rng, n_steps: int,
     synchronous contract), so they are independent: with ``threads`` > 1 and at least
     two ``heavy`` ones among them, they are taken by this thread and ``threads - 1``
     others, each taking the next when it is free (numpy and the compiled kernels release
-    the GIL).  The bits are the same as one after another (``tests/simulate/
+    the GIL).  A thread that runs out of populations helps with the parts the running
+    ones' kernels post on the step's board (:mod:`netsim.kernels.board`) until every
+    population is done.  The bits are the same as one after another (``tests/simulate/
     test_threads.py``); each thread runs in a copy of this one's context, so a readout's
     peaks are still computed once in the step (:func:`one_step`)."""
     n = min(threads, sum(p.name in heavy for p in pops))  # threads to use

@@ -770,7 +770,9 @@ def _shared(run, n_parts: int, target: np.ndarray, size: int):
 
     This thread works into ``target`` and never waits for a pool thread that has not
     started (on a busy machine it may then do every part itself), only for one busy
-    with a part."""
+    with a part.  While the step's populations hold every thread (a board is up,
+    :mod:`netsim.kernels.board`), the parts go on the board instead, for the threads
+    that run out of populations."""
     import itertools
     import threading
 
