@@ -48,7 +48,7 @@ from netsim.rigid.filtering import consistent, velocity_spread
 from netsim.rigid.motion import rigid_velocity, screw_axis
 from netsim.rigid.rotation import fold_hemisphere, pair_axes, plane_to_omega
 from netsim.rigid.translation import resolve_sign
-from netsim.rigid.vec import cross3
+from netsim.rigid.vec import cross3, finite_mean3
 from netsim.spec.schema import List, Scalar
 
 __all__ = [
@@ -1140,26 +1140,6 @@ def _omega_once(readouts, names) -> np.ndarray | None:
 _CENTROIDS: list = []  # one entry: (whole, centroid); see records_centroid
 
 
-def _finite_mean3(cols: Sequence[np.ndarray]) -> np.ndarray:
-    """The mean of the rows ``(x, y, z)`` of three columns that are finite in all three
-    (zeros for none): ``x[np.all(np.isfinite(x), axis=1)].mean(axis=0)`` of their
-    ``(N, 3)`` stack, the same bits (that reduction adds the rows one after another, as
-    ``cumsum`` does), column by column without the stack: a quarter of its time.
-
-    Examples
-    --------
-    >>> _finite_mean3((np.array([0.0, 2.0, np.nan]), np.array([1.0, 3.0, 0.0]),
-    ...                np.zeros(3))).tolist()
-    [1.0, 2.0, 0.0]
-    """
-    ok = np.isfinite(cols[0]) & np.isfinite(cols[1]) & np.isfinite(cols[2])
-    n = int(np.count_nonzero(ok))
-    if n == 0:
-        return np.zeros(3)
-    every = n == ok.size
-    return np.array([np.cumsum(c if every else c[ok])[-1] for c in cols]) / n
-
-
 def records_centroid(src: Sources) -> np.ndarray:
     """The centroid of the positions of all voting records of the call
     (:meth:`Sources.everyone`, non-finite records left out): the origin ``origin:
@@ -1182,7 +1162,7 @@ def records_centroid(src: Sources) -> np.ndarray:
         hit = _CENTROIDS[0] if _CENTROIDS else None  # filled while this thread waited?
         if hit is not None and hit[0] is whole:
             return hit[1]
-        c = _finite_mean3(whole.values[0:3])
+        c = finite_mean3(whole.values[0:3])
         _CENTROIDS[:] = [(whole, c)]
     return c
 

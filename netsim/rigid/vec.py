@@ -1,4 +1,5 @@
-"""``np.cross`` and ``np.linalg.norm`` of 3-vectors, column by column: the same bits.
+"""``np.cross``, ``np.linalg.norm`` and the finite rows' mean of 3-vectors, column by column: the
+same bits.
 
 For arrays of 3-vectors (shape ``(..., 3)``, broadcast against each other) numpy's
 ``cross`` forms ``a1 b2 - a2 b1``, ``a2 b0 - a0 b2``, ``a0 b1 - a1 b0`` and
@@ -9,6 +10,8 @@ vectors), which the rigid network's per-frame estimates and membership test call
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -38,3 +41,23 @@ def norm3(x: np.ndarray) -> np.ndarray:
     """
     x0, x1, x2 = x[..., 0], x[..., 1], x[..., 2]
     return np.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+
+
+def finite_mean3(cols: Sequence[np.ndarray]) -> np.ndarray:
+    """The mean of the rows ``(x, y, z)`` of three columns that are finite in all three
+    (zeros for none): ``x[np.all(np.isfinite(x), axis=1)].mean(axis=0)`` of their
+    ``(N, 3)`` stack, the same bits (that reduction adds the rows one after another, as
+    ``cumsum`` does), column by column without the stack: a quarter of its time.
+
+    Examples
+    --------
+    >>> finite_mean3((np.array([0.0, 2.0, np.nan]), np.array([1.0, 3.0, 0.0]),
+    ...               np.zeros(3))).tolist()
+    [1.0, 2.0, 0.0]
+    """
+    ok = np.isfinite(cols[0]) & np.isfinite(cols[1]) & np.isfinite(cols[2])
+    n = int(np.count_nonzero(ok))
+    if n == 0:
+        return np.zeros(3)
+    every = n == ok.size
+    return np.array([np.cumsum(c if every else c[ok])[-1] for c in cols]) / n

@@ -234,17 +234,3 @@ def test_netsim_run_refuses_more_records_than_members_bins(cli, tmp_path):
     assert "200 record bins" in line and "300 records" in line
     assert "{bins: 300, range: [0, 299]}" in line
 
-
-def test_finite_mean3_is_the_stacked_rows_mean_bit_for_bit():
-    from netsim.relations.rigid import _finite_mean3
-
-    rng = np.random.default_rng(3)
-    for n, holes in ((1, 0), (7, 2), (100_003, 50), (4096, 0)):
-        cols = [rng.standard_normal(n) * 10 ** rng.uniform(-3, 3) + rng.uniform(-5, 5)
-                for _ in range(3)]
-        for _ in range(holes):
-            cols[rng.integers(3)][rng.integers(n)] = rng.choice([np.nan, np.inf, -np.inf])
-        x = np.stack(cols, axis=-1)
-        x = x[np.all(np.isfinite(x), axis=1)]
-        want = x.mean(axis=0) if len(x) else np.zeros(3)
-        assert np.array_equal(_finite_mean3(cols).view(np.uint64), want.view(np.uint64))

@@ -11,7 +11,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from netsim.rigid.vec import cross3, norm3
+from netsim.rigid.vec import cross3, finite_mean3, norm3
 
 special = st.sampled_from([0.0, -0.0, np.nan, np.inf, -np.inf, 1e-310, 1e300])
 
@@ -70,3 +70,16 @@ def test_velocity_spread_equals_the_axis_sums_bit_for_bit(seed, n, scale, specia
             ref = max(float(np.sqrt(np.mean(np.sum((x - x.mean(axis=0)) ** 2, axis=-1)))),
                       1e-9 * float(np.sqrt(np.mean(np.sum(x * x, axis=-1)))))
             assert np.float64(velocity_spread(x)).tobytes() == np.float64(ref).tobytes()
+
+
+def test_finite_mean3_is_the_stacked_rows_mean_bit_for_bit():
+    rng = np.random.default_rng(3)
+    for n, holes in ((1, 0), (7, 2), (100_003, 50), (4096, 0)):
+        cols = [rng.standard_normal(n) * 10 ** rng.uniform(-3, 3) + rng.uniform(-5, 5)
+                for _ in range(3)]
+        for _ in range(holes):
+            cols[rng.integers(3)][rng.integers(n)] = rng.choice([np.nan, np.inf, -np.inf])
+        x = np.stack(cols, axis=-1)
+        x = x[np.all(np.isfinite(x), axis=1)]
+        want = x.mean(axis=0) if len(x) else np.zeros(3)
+        assert np.array_equal(finite_mean3(cols).view(np.uint64), want.view(np.uint64))

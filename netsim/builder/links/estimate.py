@@ -38,7 +38,7 @@ import numpy as np
 from netsim.builder.links.base import IncomingLink, LinkFamily
 from netsim.errors import closest
 from netsim.registry import link_kind
-from netsim.rigid.vec import cross3
+from netsim.rigid.vec import cross3, finite_mean3
 from netsim.spec.schema import List, Scalar
 
 #: What a ``rigid_estimate`` family delivers, in this order.  ``found``: 0 nothing, 1 the
@@ -256,7 +256,6 @@ class RigidEstimateLinks(LinkFamily):
         v_T carried from the point they voted about to origin0 by (2.5), then (4.2)."""
         from netsim.relations.rigid import (
             RigidEstimate,
-            _finite_mean3,
             advanced_translation,
             estimate_from_readouts,
             translation_from_readouts,
@@ -271,7 +270,7 @@ class RigidEstimateLinks(LinkFamily):
         cols = x.T
         good = x[np.isfinite(cols[0]) & np.isfinite(cols[1]) & np.isfinite(cols[2])]
         if self.origin == "centroid":
-            centre = _finite_mean3(cols)
+            centre = finite_mean3(cols)
         if self.combine == "ridge" and not self.magnitude:  # reconcile about the centroid
             tr = translation_from_readouts(values, self.translation, self.translation_fine)
             if tr is None:
