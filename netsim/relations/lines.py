@@ -123,16 +123,25 @@ def _line_points(nx: np.ndarray, ny: np.ndarray, c: np.ndarray, space: Space) ->
     votes: lines enumerated along X and lines enumerated along Y.
     """
     ax, ay = space.axes[0], space.axes[1]
-    xs, ys = ax.centres, ay.centres
     with np.errstate(invalid="ignore"):
         by_x = np.abs(nx) * ax.step <= np.abs(ny) * ay.step  # |dY/dX| <= 1 bin per bin
         by_y = ~by_x & np.isfinite(nx) & np.isfinite(ny)
     rx, ry = np.flatnonzero(by_x), np.flatnonzero(by_y)
-    # Solved coordinates Y = c/ny - (nx/ny) X and X = c/nx - (ny/nx) Y as lazy sums of
-    # outer products (per source, per bin centre).
+    # Solved coordinates Y = c/ny - (nx/ny) X and X = c/nx - (ny/nx) Y.
     with np.errstate(divide="ignore", invalid="ignore"):
-        y_solved = Outer([(c[rx] / ny[rx], np.ones(xs.size)), (-nx[rx] / ny[rx], xs)])
-        x_solved = Outer([(c[ry] / nx[ry], np.ones(ys.size)), (-ny[ry] / nx[ry], ys)])
+        return _line_votes(rx, c[rx] / ny[rx], -nx[rx] / ny[rx],
+                           ry, c[ry] / nx[ry], -ny[ry] / nx[ry], space)
+
+
+def _line_votes(rx: np.ndarray, a0x: np.ndarray, a1x: np.ndarray, ry: np.ndarray,
+                a0y: np.ndarray, a1y: np.ndarray, space: Space) -> list[Votes]:
+    """:func:`_line_points`' two groups from their terms: the rows ``rx`` sampled at
+    every X bin centre with ``Y = a0x + a1x X``, the rows ``ry`` at every Y bin centre
+    with ``X = a0y + a1y Y``, as lazy sums of outer products (per source, per bin
+    centre); only the solved coordinate is spread by delta."""
+    xs, ys = space.axes[0].centres, space.axes[1].centres
+    y_solved = Outer([(a0x, np.ones(xs.size)), (a1x, xs)])
+    x_solved = Outer([(a0y, np.ones(ys.size)), (a1y, ys)])
     return [Votes((xs[None, :], y_solved), spread=(False, True), distinct=True, rows=rx),
             Votes((x_solved, ys[None, :]), spread=(True, False), distinct=True, rows=ry)]
 

@@ -43,7 +43,7 @@ import numpy as np
 
 from netsim.errors import NetsimError
 from netsim.relations import ReadoutValue, Sources, Space, Votes, relation
-from netsim.relations.lines import _line_points
+from netsim.relations.lines import _line_points, _line_votes
 from netsim.rigid.filtering import consistent, velocity_spread
 from netsim.rigid.motion import rigid_velocity, screw_axis
 from netsim.rigid.rotation import fold_hemisphere, pair_axes, plane_to_omega
@@ -992,6 +992,20 @@ def _compiled_pairs(x_all: Sequence[np.ndarray], v_all: Sequence[np.ndarray]):
     return pair_terms
 
 
+def _compiled_lines(xi: np.ndarray, xj: np.ndarray, vk: np.ndarray, origin: np.ndarray):
+    """The compiled line terms (:func:`netsim.kernels.lines.translation_line_terms`)
+    under ``kernels: numba`` with float64 records and one origin for all (shape (3,)),
+    else None (the numpy path, the reference)."""
+    from netsim import kernels
+
+    if kernels.active() != "numba" or np.shape(origin) != (3,) or \
+            any(c.dtype != np.float64 for c in (xi, xj, vk)):
+        return None
+    from netsim.kernels.lines import translation_line_terms
+
+    return translation_line_terms
+
+
 def _compiled_axes(cols: Sequence[np.ndarray]):
     """The compiled :func:`~netsim.rigid.rotation.pair_axes`
     (:func:`netsim.kernels.pairs.axis_terms`) under ``kernels: numba`` with float64
@@ -1300,30 +1314,42 @@ def rigid_translation_component(src: Sources, space: Space, params: dict
     if origin is None:
         return nan
     k = _COMPONENT[params["component"]]
+    scaled = bool(params.get("magnitude", ()))
+    spin = 0.0
+    if scaled:  # |Omega| = M* r: the line in (r, V)
+        spin = magnitude_from_readouts(src.readouts, params.get("magnitude", ()))
+        if spin is None:
+            return nan
+    m0 = v0 = 0.0
+    if params["centre"]:
+        centre = _get(src.readouts, params["centre"][0])
+        if centre is None:
+            return nan
+        m0, v0 = float(centre[0]), float(centre[1])
+        if scaled:
+            m0 = 0.0  # around M* itself: the coarse r is ill-conditioned when lines are flat
     # v_Tk = v_k + slope |Omega|: the k-th component of np.cross(omega, rho) alone, by
     # the same products and difference (the same bits), from the two columns of
     # rho = x - origin it needs (x - origin column by column: the same bits as the
     # (N, 3) difference, without stacking the records).
     i, j = (k + 1) % 3, (k + 2) % 3
+    compiled = _compiled_lines(src.values[i], src.values[j], src.values[3 + k], origin)
+    if compiled is not None:  # the same bits in one compiled pass (kernels: numba)
+        terms = compiled(src.values[i], src.values[j], src.values[3 + k],
+                         float(origin[i]), float(origin[j]), float(omega[i]),
+                         float(omega[j]), float(spin), scaled, bool(params["centre"]),
+                         m0, v0, space.axes[0].step, space.axes[1].step)
+        return _line_votes(*terms, space)
     rho_i, rho_j = (src.values[c] - origin[..., c] for c in (i, j))
     slope = -(omega[i] * rho_j - omega[j] * rho_i)
     intercept = src.values[3 + k]
-    if params.get("magnitude", ()):  # |Omega| = M* r: the line in (r, V)
-        spin = magnitude_from_readouts(src.readouts, params.get("magnitude", ()))
-        if spin is None:
-            return nan
+    if scaled:
         if params["centre"]:  # the finer space: |Omega| = M* (1 + dr), around r = 1
             intercept = intercept + slope * spin
         slope = slope * spin
     # The line  slope * M - V = -intercept  in (M, V) = (|Omega|, v_Tk).
     c = -intercept
     if params["centre"]:
-        centre = _get(src.readouts, params["centre"][0])
-        if centre is None:
-            return nan
-        m0, v0 = float(centre[0]), float(centre[1])
-        if params.get("magnitude", ()):
-            m0 = 0.0  # around M* itself: the coarse r is ill-conditioned when lines are flat
         c = c - slope * m0 + v0  # offsets: M = m0 + dM, V = v0 + dV
     return _line_points(slope, -np.ones(n), c, space)
 

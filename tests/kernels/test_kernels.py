@@ -312,6 +312,7 @@ def votes_of(sc: Scenario, kernels: str) -> tuple[np.ndarray, int]:
     model = build(network_from_data(sc.network()), kernels=kernels)
     model.populations["src"].state[1] = sc.w.reshape(1, sc.n)
     fam = model.links["votes"]
+    _CURRENT["family"] = fam
     with np.errstate(invalid="ignore", over="ignore"):  # casts of +-inf / 1e300 bins
         h = fam.votes()
     return h, fam.last_votes
@@ -322,6 +323,13 @@ def check_scenario(sc: Scenario) -> None:
     fast, n_fast = votes_of(sc, "numba")
     assert_bits_equal(ref, fast, "votes")
     assert n_ref == n_fast, "last_votes"
+    # A second call takes votes found lazy ones of weight 1 on the first in one chunk
+    # (constraint._compiled_votes), the others chunked again: the same numbers.
+    fam = _CURRENT["family"]
+    with np.errstate(invalid="ignore", over="ignore"):
+        again = fam.votes()
+    assert_bits_equal(ref, again, "votes, second call")
+    assert fam.last_votes == n_ref, "last_votes, second call"
 
 
 HEALTH = [HealthCheck.too_slow, HealthCheck.data_too_large]
@@ -343,6 +351,41 @@ def test_random_votes_are_bit_identical(sc):
 @given(scenarios())
 def test_random_votes_are_bit_identical_explore(sc):
     check_scenario(sc)
+
+
+@needs_numba
+@pytest.mark.parametrize("chunk", [90, 1000])  # about 10 sources a chunk, or all
+def test_votes_lazy_once_and_weighted_the_next_call_are_chunked_again(chunk):
+    """A family whose votes were lazy ones of weight 1 takes the next call's in one
+    chunk; when that call's are weighted (a weight field no longer all 1), it starts
+    again with the reference's chunks: the numpy numbers on every call, in any order of
+    the two."""
+    rng = np.random.default_rng(5)
+    n, k = 40, 9
+    ax = [axis(-3.0, 3.0, 13), axis(-1.0, 1.0, 9)]
+    b = np.linspace(-1.0, 1.0, k)
+    group = Group(points=[OuterSpec([(rng.normal(size=n), np.ones(k)),
+                                     (rng.normal(size=n), b)]),
+                          Arr("row", b[None, :])],
+                  spread=None, weight=None, distinct=True, finite=True, by_rows=False)
+    # Weights whose sums round: a chunking other than the reference's changes bits.
+    weights = [np.ones(n), rng.uniform(0.1, 3.0, n), np.ones(n)]
+
+    def family(kernels):
+        sc = Scenario(axes=ax, n=n, w=weights[0], labels=np.zeros(n, int), groups=[group],
+                      as_list=False, link={"weight": "w", "chunk": chunk}, dtype="float64")
+        _CURRENT["scenario"] = sc
+        model = build(network_from_data(sc.network()), kernels=kernels)
+        return model.populations["src"], model.links["votes"]
+
+    (ref_src, ref), (fast_src, fast) = family("numpy"), family("numba")
+    for w in weights:
+        ref_src.state[1] = w.reshape(1, n)
+        fast_src.state[1] = w.reshape(1, n)
+        assert_bits_equal(ref.votes(), fast.votes(), "votes")
+        assert ref.last_votes == fast.last_votes
+        if chunk >= n * k:  # one chunk: lazy exactly when every weight is 1
+            assert fast._lazy_votes == bool(np.all(w == 1.0))
 
 
 @needs_numba

@@ -286,6 +286,9 @@ class ConstraintLinks(LinkFamily):
         self.delta = float(p.get("delta", 0.5))
         self.rounding = p.get("rounding", "half_away")
         self.chunk = int(p.get("chunk", 1_000_000))
+        # Whether the compiled path found this family's votes lazy ones of weight 1 on
+        # its last call (:meth:`_compiled_votes`): then it takes them in one call.
+        self._lazy_votes = False
         self.min_weight = float(p.get("min_weight", 0.0))
         w = p.get("weight", 1.0)
         self.weight_field = source.index[w] if isinstance(w, str) else None
@@ -448,34 +451,21 @@ class ConstraintLinks(LinkFamily):
         totals: dict[tuple[int, ...], np.ndarray] = {}
         count = 0
         if src.n:
-            step = max(1, self.chunk // max(1, self.n_links // max(1, self.source.size)))
-            scatter = _Scatter(self, size) if compiled else None
-            if src.whole is None and src.n > step:  # positions among all: once, not per chunk
+            chunk = max(1, self.chunk // max(1, self.n_links // max(1, self.source.size)))
+            if src.whole is None and src.n > chunk:  # positions among all: once, not per chunk
                 src = Sources(src.values, src.coords, src.weight, src.index, src.readouts,
                               src, np.arange(src.n))
-            start = 0
-            while start < src.n:
-                sub = _take(src, slice(start, start + step))
-                start += step
-                if compiled:
-                    lazy = True
-                    for n_src, weight, votes in self._groups(sub):
-                        count += scatter.add(totals, n_src, weight, votes)
-                        lazy = lazy and scatter.last_lazy
-                    # Votes the kernel computes as it adds them (no (N, K) array held)
-                    # and ones into whole-number sums, exact in any grouping: the rest of
-                    # the sources in one call, the same numbers without the per-chunk
-                    # overhead (the relation's, the kernel call's, the threads').
-                    if lazy:
-                        step = max(step, src.n - start)
-                    continue
-                for flat, weight, order in self.bins(sub):
-                    count += flat.size
-                    acc = totals.setdefault(order, np.zeros(size, np.float64))
-                    if weight is None:
-                        acc += np.bincount(flat, minlength=size)
-                    else:
-                        acc += np.bincount(flat, weights=weight, minlength=size)
+            # Votes that were lazy last time (below) are taken in one call from the
+            # start: the relation once, one kernel call, no first chunk to find it out.
+            counted = None
+            if compiled and self._lazy_votes:
+                counted = self._compiled_votes(src, size, src.n, totals, attempt=True)
+                if counted is None:  # not lazy after all: chunked, as the reference is
+                    totals.clear()
+            if counted is None:
+                counted = (self._compiled_votes(src, size, chunk, totals) if compiled
+                           else self._reference_votes(src, size, chunk, totals))
+            count = counted
         self.last_votes = count
         if compiled:  # accumulators in C order already
             if len(totals) == 1:
@@ -489,6 +479,48 @@ class ConstraintLinks(LinkFamily):
             # ``order``: the axes of the flat index space, slowest first.
             out += np.transpose(acc.reshape([shape[d] for d in order]), np.argsort(order))
         return out
+
+    def _reference_votes(self, src: Sources, size: int, chunk: int, totals: dict) -> int:
+        """The numpy path: each chunk's votes added with ``numpy.bincount``; the votes
+        cast."""
+        count = 0
+        for start in range(0, src.n, chunk):
+            for flat, weight, order in self.bins(_take(src, slice(start, start + chunk))):
+                count += flat.size
+                acc = totals.setdefault(order, np.zeros(size, np.float64))
+                if weight is None:
+                    acc += np.bincount(flat, minlength=size)
+                else:
+                    acc += np.bincount(flat, weights=weight, minlength=size)
+        return count
+
+    def _compiled_votes(self, src: Sources, size: int, chunk: int, totals: dict,
+                        attempt: bool = False) -> int | None:
+        """The compiled kernels: each chunk's votes added in the reference's order; the
+        votes cast.  Votes the kernel computes as it adds them (no (N, K) array held)
+        and ones into whole-number sums are exact in any grouping, so once a chunk's are
+        such, the rest of the sources go in one call: the same numbers without the
+        per-chunk overhead (the relation's, the kernel call's, the threads').  Whether
+        they were is kept (``_lazy_votes``) for the next call.  With ``attempt`` (every
+        source in one chunk because the last call's votes were such), None as soon as
+        a group's are not (the caller starts again with the reference's chunks)."""
+        scatter = _Scatter(self, size)
+        count, start = 0, 0
+        while start < src.n:
+            sub = _take(src, slice(start, start + chunk))
+            lazy = True
+            for n_src, weight, votes in self._groups(sub):
+                if attempt and not scatter.lazy(n_src, weight, votes):
+                    self._lazy_votes = False
+                    return None
+                count += scatter.add(totals, n_src, weight, votes)
+                lazy = lazy and scatter.last_lazy
+            if start == 0:
+                self._lazy_votes = lazy
+            start += chunk
+            if lazy:
+                chunk = max(chunk, src.n - start)
+        return count
 
     def _groups(self, src: Sources):
         """The relation's votes for ``src``: (number of sources, their weights, Votes) for
@@ -906,31 +938,53 @@ class _Scatter:
         column, 46 KiB at 2,000 pixels: in the first-level cache)."""
         return self.mod.tileable(tuple(kinds), widen, weighted, distinct, self.size)
 
-    def add(self, totals: dict, n_src: int, src_weight: np.ndarray, votes: Votes) -> int:
+    def _kinds(self, n_src: int, votes: Votes):
+        """How each axis's points vary (:class:`netsim.kernels.scatter.Layout` kinds),
+        with the points, the (N, K) shape, the spread flags and which axes delta widens
+        (and with flags that vary point to point)."""
         fam, mod = self.family, self.mod
         ndim = len(fam.space.axes)
         points = fam._check_votes(votes, materialise=False)
         shape = np.broadcast_shapes((n_src, 1), *(p.shape for p in points))
         spreads = [np.asarray(sp) for sp in (votes.spread or (True,) * ndim)]
-        order = fam._order(points, spreads, shape)
         widen = tuple(fam._widened(sp) for sp in spreads)
         spread_full = tuple(w and not bool(sp.all()) for w, sp in zip(widen, spreads))
-        kinds, terms, args = [], [], []
+        kinds = []
         for d, p in enumerate(points):
-            sp = np.broadcast_to(spreads[d].astype(bool), shape)
             if isinstance(p, Outer):
                 kinds.append(mod.OUTER)
-                terms.append(len(p.terms))
-                args += [self.none, np.stack([a for a, _ in p.terms]),
-                         np.stack([b for _, b in p.terms]), sp]
                 continue
             eff = np.broadcast_shapes(p.shape, (1, 1))
             if spread_full[d]:
                 eff = np.broadcast_shapes(eff, spreads[d].shape)
             kinds.append(mod.ROW if eff[0] == 1 else mod.COL if eff[1] == 1 else mod.FULL)
-            terms.append(0)
-            args += [np.broadcast_to(p, shape), self.none, self.none, sp]
-        weighted = votes.weight is not None or not bool(np.all(src_weight == 1.0))
+        return kinds, points, shape, spreads, widen, spread_full
+
+    @staticmethod
+    def _weighted(src_weight: np.ndarray, votes: Votes) -> bool:
+        return votes.weight is not None or not bool(np.all(src_weight == 1.0))
+
+    def lazy(self, n_src: int, src_weight: np.ndarray, votes: Votes) -> bool:
+        """Whether :meth:`add` would find these votes lazy ones of weight 1
+        (:attr:`last_lazy`) into a fresh accumulator, without adding them."""
+        return not self._weighted(src_weight, votes) and \
+            self.mod.FULL not in self._kinds(n_src, votes)[0]
+
+    def add(self, totals: dict, n_src: int, src_weight: np.ndarray, votes: Votes) -> int:
+        fam, mod = self.family, self.mod
+        kinds, points, shape, spreads, widen, spread_full = self._kinds(n_src, votes)
+        order = fam._order(points, spreads, shape)
+        terms, args = [], []
+        for d, p in enumerate(points):
+            sp = np.broadcast_to(spreads[d].astype(bool), shape)
+            if kinds[d] == mod.OUTER:
+                terms.append(len(p.terms))
+                args += [self.none, np.stack([a for a, _ in p.terms]),
+                         np.stack([b for _, b in p.terms]), sp]
+            else:
+                terms.append(0)
+                args += [np.broadcast_to(p, shape), self.none, self.none, sp]
+        weighted = self._weighted(src_weight, votes)
         vote_weight = np.broadcast_to(
             np.asarray(votes.weight if votes.weight is not None else 1.0, np.float64), shape)
         distinct = bool(votes.distinct) or shape[1] <= 1
