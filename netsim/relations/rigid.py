@@ -1401,19 +1401,26 @@ def rigid_membership(src: Sources, space: Space, params: dict) -> Votes:
     Example network: ``networks/rigid_motion.yaml``.
     """
     n = src.n
-    x, v, _ = _records(src)
-    rho = x - np.asarray(params["origin0"], float)
+    origin0 = np.asarray(params["origin0"], float)
     # The estimate and the tolerance's scale are taken over all voting records, not the
     # family's chunk or the one record `netsim inspect` asks about.
     est, whole, rho_all, _ = _estimate(src, params)
     if est.Omega is None or n == 0:
         return Votes((np.full((n, 1), np.nan),), distinct=True)
+    compiled = _compiled_members(src, whole, origin0, est)
     # The per-frame spaces found v_T at the fixed point origin0: v = v_T + Omega x rho.
-    predicted = rigid_velocity(rho_all, np.zeros(3), est.v_T, est.Omega)
-    if params["scale"] == "rms_speed":
-        scale = float(np.sqrt(np.mean(np.sum(predicted ** 2, axis=1))))
+    if compiled is not None:  # the same bits, the per-record terms in compiled loops
+        dev, sq = compiled[0](*whole.values[0:3], origin0, est.Omega, est.v_T)
+        if params["scale"] == "rms_speed":
+            scale = float(np.sqrt(np.mean(sq)))
+        else:  # velocity_spread's operations on the same terms
+            scale = max(float(np.sqrt(np.mean(dev))), 1e-9 * float(np.sqrt(np.mean(sq))))
     else:
-        scale = velocity_spread(predicted)
+        predicted = rigid_velocity(rho_all, np.zeros(3), est.v_T, est.Omega)
+        if params["scale"] == "rms_speed":
+            scale = float(np.sqrt(np.mean(np.sum(predicted ** 2, axis=1))))
+        else:
+            scale = velocity_spread(predicted)
     tol = params["tolerance"] * scale
     floor = params.get("speed_floor", 0.0)
     noise = params.get("velocity_noise", 0.0)
@@ -1428,7 +1435,29 @@ def rigid_membership(src: Sources, space: Space, params: dict) -> Votes:
         if noise and speeds.size:
             sigma = noise * float(np.sqrt(np.mean(speeds ** 2)))
             tol = max(tol, params.get("noise_tolerance", 3.4) * sigma)
-    mask = consistent(rho, v, np.zeros(3), est.v_T, est.Omega, tolerance=1.0,
+    if compiled is not None:
+        index = compiled[1](*src.values[0:6], src.index, origin0, est.Omega, est.v_T,
+                            max(tol, 1e-300))
+        return Votes((index[:, None],), distinct=True)
+    x, v, _ = _records(src)
+    mask = consistent(x - origin0, v, np.zeros(3), est.v_T, est.Omega, tolerance=1.0,
                       scale=max(tol, 1e-300))
     index = np.where(mask, src.index.astype(float), np.nan)
     return Votes((index[:, None],), distinct=True)
+
+
+def _compiled_members(src: Sources, whole: Sources, origin0: np.ndarray, est):
+    """The compiled terms of :func:`rigid_membership`
+    (:func:`netsim.kernels.membership.spread_terms`, :func:`~netsim.kernels.membership.
+    member_index`) under ``kernels: numba`` with float64 records and parameters and at
+    least one record, else None (the numpy path, the reference)."""
+    from netsim import kernels
+
+    if kernels.active() != "numba" or whole.n == 0 or \
+            any(np.asarray(a).dtype != np.float64 or np.shape(a) != (3,)
+                for a in (origin0, est.Omega, est.v_T)) or \
+            any(c.dtype != np.float64 for c in (*src.values[0:6], *whole.values[0:3])):
+        return None
+    from netsim.kernels.membership import member_index, spread_terms
+
+    return spread_terms, member_index
