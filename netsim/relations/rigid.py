@@ -1219,8 +1219,11 @@ def _estimate(src: Sources, params: dict
 def _fill_estimate(src: Sources, params: dict, whole: Sources, key: tuple, values: tuple):
     """:func:`_estimate` computed, and kept in :data:`_ESTIMATES` (with _FILLING held)."""
     # rho from the three position columns alone (the velocities are not needed here):
-    # the same stack and difference as _records(whole)[0] - origin0.
-    rho = np.stack(whole.values[0:3], axis=-1) - np.asarray(params["origin0"], float)
+    # the same stack and difference as _records(whole)[0] - origin0.  With the spin
+    # stage's |Omega| (magnitude) the estimate does not weigh the spaces by rho: then it
+    # is left to whoever needs it (None).
+    rho = None if params.get("magnitude", ()) else \
+        np.stack(whole.values[0:3], axis=-1) - np.asarray(params["origin0"], float)
     centroid = params.get("translation_origin", "fixed") == "centroid"
     origin = records_centroid(src) if centroid else None
     est = estimate_from_readouts(src.readouts, params["omega"], params["translation"],
@@ -1416,6 +1419,8 @@ def rigid_membership(src: Sources, space: Space, params: dict) -> Votes:
         else:  # velocity_spread's operations on the same terms
             scale = max(float(np.sqrt(np.mean(dev))), 1e-9 * float(np.sqrt(np.mean(sq))))
     else:
+        if rho_all is None:  # not taken by the estimate (magnitude given)
+            rho_all = np.stack(whole.values[0:3], axis=-1) - origin0
         predicted = rigid_velocity(rho_all, np.zeros(3), est.v_T, est.Omega)
         if params["scale"] == "rms_speed":
             scale = float(np.sqrt(np.mean(np.sum(predicted ** 2, axis=1))))

@@ -268,7 +268,10 @@ class RigidEstimateLinks(LinkFamily):
         # As records_centroid: the finite records, their mask and mean column by column
         # (the same bits as the (N, 3) reductions, a fraction of their time).
         cols = x.T
-        good = x[np.isfinite(cols[0]) & np.isfinite(cols[1]) & np.isfinite(cols[2])]
+        # The finite records, for what weighs the spaces by rho: not with the spin
+        # stage's |Omega| (magnitude), which estimate_from_readouts then takes instead.
+        good = None if self.magnitude else \
+            x[np.isfinite(cols[0]) & np.isfinite(cols[1]) & np.isfinite(cols[2])]
         if self.origin == "centroid":
             centre = finite_mean3(cols)
         if self.combine == "ridge" and not self.magnitude:  # reconcile about the centroid
@@ -281,7 +284,8 @@ class RigidEstimateLinks(LinkFamily):
                                 v_c + np.cross(mag * omega, self.origin0 - centre), centre, v_c)
         else:
             est = estimate_from_readouts(values, self.omega, self.translation,
-                                         self.translation_fine, rho=good - self.origin0,
+                                         self.translation_fine,
+                                         rho=None if good is None else good - self.origin0,
                                          magnitude=self.magnitude, origin=centre,
                                          origin0=self.origin0)
         if est.Omega is None:
