@@ -111,3 +111,39 @@ def _predicted(x0: float, x1: float, x2: float, origin0: np.ndarray, Omega: np.n
     return (v_T[0] + (Omega[1] * r2 - Omega[2] * r1),
             v_T[1] + (Omega[2] * r0 - Omega[0] * r2),
             v_T[2] + (Omega[0] * r1 - Omega[1] * r0))
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def finite_mean3(x0: np.ndarray, x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+    """:func:`netsim.rigid.vec.finite_mean3` of three columns, the same bits: the mean
+    of the rows finite in all three, each column's kept values added one after another
+    from the first (as ``numpy.cumsum``), divided by their number (zeros for none).  The
+    records' centroid, which the rigid network's estimate and its centroid-origin spaces
+    take every frame, without cumsum's output array.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from netsim.kernels.membership import finite_mean3
+    >>> finite_mean3(np.array([0.0, 2.0, np.nan]), np.array([1.0, 3.0, 0.0]),
+    ...              np.zeros(3)).tolist()
+    [1.0, 2.0, 0.0]
+    """
+    out = np.zeros(3)
+    n = 0
+    s0 = 0.0
+    s1 = 0.0
+    s2 = 0.0
+    for r in range(x0.size):
+        a0, a1, a2 = x0[r], x1[r], x2[r]
+        if np.isfinite(a0) and np.isfinite(a1) and np.isfinite(a2):
+            if n == 0:  # cumsum starts from the first value itself (-0.0 stays -0.0)
+                s0, s1, s2 = a0, a1, a2
+            else:
+                s0 += a0
+                s1 += a1
+                s2 += a2
+            n += 1
+    if n:
+        out[0], out[1], out[2] = s0 / n, s1 / n, s2 / n
+    return out

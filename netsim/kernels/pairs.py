@@ -99,3 +99,37 @@ def axis_terms(a0: np.ndarray, a1: np.ndarray, a2: np.ndarray, b0: np.ndarray,
         elif w > 1.0:
             w = 1.0
         weight[i] = w
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def folded_plane_votes(omega: np.ndarray, cond: np.ndarray, lo: float, hi: float):
+    """The coarse axis space's votes of :func:`~netsim.relations.rigid.
+    rotation_axis_from_accelerations`: ``(y, z)`` of each axis folded onto
+    ``omega_x >= 0`` (:func:`netsim.rigid.rotation.fold_hemisphere`: times -1 when
+    x < 0, or x = 0 and y < 0, or x = y = 0 and z < 0), NaN where its conditioning
+    ``cond`` is not in ``(0, inf)`` and ``[lo, hi]``; the numpy path's bits.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from netsim.kernels.pairs import folded_plane_votes
+    >>> y, z = folded_plane_votes(np.array([[-0.6, 0.8, 0.0], [0.0, 0.6, 0.8]]),
+    ...                           np.array([0.3, 0.0]), 0.0, 0.5)
+    >>> y.tolist(), z.tolist()
+    ([-0.8, nan], [-0.0, nan])
+    """
+    n = cond.size
+    y = np.empty(n)
+    z = np.empty(n)
+    for i in range(n):
+        c = cond[i]
+        if c > 0 and c >= lo and c <= hi:
+            a, b, d = omega[i, 0], omega[i, 1], omega[i, 2]
+            negative = (a < 0) or (a == 0 and (b < 0 or (b == 0 and d < 0)))
+            s = -1.0 if negative else 1.0
+            y[i] = b * s
+            z[i] = d * s
+        else:
+            y[i] = np.nan
+            z[i] = np.nan
+    return y, z

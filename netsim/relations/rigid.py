@@ -481,6 +481,12 @@ def rotation_axis_from_accelerations(src: Sources, space: Space, params: dict) -
         nan = np.full((src.n, 1), np.nan)
         return Votes((nan, nan), distinct=True)
     if centre is False:
+        if compiled is not None:  # the fold and the gate in one compiled pass too
+            from netsim.kernels.pairs import folded_plane_votes
+
+            y, z = folded_plane_votes(omega, cond, float(params["min_conditioning"]),
+                                      float(params["max_conditioning"]))
+            return Votes((y[:, None], z[:, None]), distinct=True)
         folded, _ = fold_hemisphere(omega)
         y = np.where(ok, folded[:, 1], np.nan)
         z = np.where(ok, folded[:, 2], np.nan)
@@ -992,6 +998,19 @@ def _compiled_pairs(x_all: Sequence[np.ndarray], v_all: Sequence[np.ndarray]):
     return pair_terms
 
 
+def _centroid(cols: Sequence[np.ndarray]) -> np.ndarray:
+    """:func:`~netsim.rigid.vec.finite_mean3` of the position columns, compiled
+    (:func:`netsim.kernels.membership.finite_mean3`, the same bits) under ``kernels:
+    numba`` with float64 columns."""
+    from netsim import kernels
+
+    if kernels.active() == "numba" and all(c.dtype == np.float64 for c in cols):
+        from netsim.kernels.membership import finite_mean3 as compiled
+
+        return compiled(*cols)
+    return finite_mean3(cols)
+
+
 def _compiled_lines(xi: np.ndarray, xj: np.ndarray, vk: np.ndarray, origin: np.ndarray):
     """The compiled line terms (:func:`netsim.kernels.lines.translation_line_terms`)
     under ``kernels: numba`` with float64 records and one origin for all (shape (3,)),
@@ -1176,7 +1195,7 @@ def records_centroid(src: Sources) -> np.ndarray:
         hit = _CENTROIDS[0] if _CENTROIDS else None  # filled while this thread waited?
         if hit is not None and hit[0] is whole:
             return hit[1]
-        c = finite_mean3(whole.values[0:3])
+        c = _centroid(whole.values[0:3])
         _CENTROIDS[:] = [(whole, c)]
     return c
 

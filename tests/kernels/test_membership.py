@@ -127,3 +127,36 @@ def test_the_spread_terms_give_velocity_spread_bit_for_bit(n, seed, scale, speci
     rms = float(np.sqrt(np.mean(np.sum(predicted ** 2, axis=1))))
     assert np.array(float(np.sqrt(np.mean(sq)))).tobytes() == np.array(rms).tobytes() or \
         (np.isnan(rms) and np.isnan(np.sqrt(np.mean(sq))))
+
+
+@settings(max_examples=100, deadline=None, derandomize=True)
+@given(n=st.integers(0, 300), seed=st.integers(0, 2**31),
+       specials=st.lists(st.sampled_from([0.0, -0.0, np.nan, np.inf, -np.inf, 1e300, -1e300]),
+                         max_size=8))
+def test_the_compiled_centroid_is_finite_mean3_bit_for_bit(n, seed, specials):
+    """The records' centroid (the centroid-origin spaces' and the estimate's): rows with a
+    non-finite value left out, -0.0 first values kept (cumsum starts from the first), no
+    finite row at all."""
+    from netsim.kernels.membership import finite_mean3 as compiled
+    from netsim.rigid.vec import finite_mean3
+
+    rng = np.random.default_rng(seed)
+    cols = [rng.normal(size=n) * 10.0 ** rng.integers(-5, 6, n) for _ in range(3)]
+    for s in specials:
+        if n:
+            cols[int(rng.integers(3))][int(rng.integers(n))] = s
+    with np.errstate(over="ignore", invalid="ignore"):
+        want = finite_mean3(cols)
+        got = compiled(*cols)
+    assert got.tobytes() == want.tobytes()
+
+
+def test_the_compiled_centroid_keeps_the_sign_of_a_zero_sum():
+    """cumsum's first value is the first element itself: one record at -0.0 has the
+    centroid -0.0 (0.0 + -0.0 would be +0.0), and NaN rows do not count."""
+    from netsim.kernels.membership import finite_mean3 as compiled
+    from netsim.rigid.vec import finite_mean3
+
+    cols = [np.array([np.nan, -0.0, -0.0]), np.array([1.0, -0.0, 0.0]), np.zeros(3)]
+    assert np.signbit(finite_mean3(cols)[0])
+    assert compiled(*cols).tobytes() == finite_mean3(cols).tobytes()

@@ -38,7 +38,7 @@ import numpy as np
 from netsim.builder.links.base import IncomingLink, LinkFamily
 from netsim.errors import closest
 from netsim.registry import link_kind
-from netsim.rigid.vec import cross3, finite_mean3
+from netsim.rigid.vec import cross3
 from netsim.spec.schema import List, Scalar
 
 #: What a ``rigid_estimate`` family delivers, in this order.  ``found``: 0 nothing, 1 the
@@ -273,7 +273,7 @@ class RigidEstimateLinks(LinkFamily):
         good = None if self.magnitude else \
             x[np.isfinite(cols[0]) & np.isfinite(cols[1]) & np.isfinite(cols[2])]
         if self.origin == "centroid":
-            centre = finite_mean3(cols)
+            centre = _centroid(cols, self.target.kernels)
         if self.combine == "ridge" and not self.magnitude:  # reconcile about the centroid
             tr = translation_from_readouts(values, self.translation, self.translation_fine)
             if tr is None:
@@ -343,6 +343,16 @@ class RigidEstimateLinks(LinkFamily):
 #: do: (its key, their params key, the default of both).
 _AGREE = (("origin0", "origin0", (0.0, 0.0, 0.0)), ("origin", "origin", "fixed"),
           ("magnitude", "magnitude", ()), ("reference_time", "reference_time", 0.0))
+
+
+def _centroid(cols, kernels: str) -> np.ndarray:
+    """``finite_mean3(cols)``, compiled under ``kernels: numba`` (the same bits:
+    :func:`netsim.relations.rigid._centroid`)."""
+    from netsim.kernels import using
+    from netsim.relations.rigid import _centroid as centroid
+
+    with using(kernels):
+        return centroid(cols)
 
 
 def _check_voters(spec, p, error) -> None:
