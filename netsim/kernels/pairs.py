@@ -133,3 +133,61 @@ def folded_plane_votes(omega: np.ndarray, cond: np.ndarray, lo: float, hi: float
             y[i] = np.nan
             z[i] = np.nan
     return y, z
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def gated_magnitudes(m: np.ndarray, w2: np.ndarray, same: np.ndarray, floor: float):
+    """The spin relation's gate on the pairs' magnitudes ``m``: NaN where the lever
+    ``sqrt(w2)`` is not above ``floor`` or a record is paired with itself, and the
+    gated values' absolute values (for the one ``numpy.log`` of the signed-log axis):
+    ``(gated, |gated|)``, the numpy path's bits.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from netsim.kernels.pairs import gated_magnitudes
+    >>> g, a = gated_magnitudes(np.array([-0.5, 0.5, 0.5]), np.array([4.0, 0.01, 4.0]),
+    ...                         np.array([False, False, True]), 0.2)
+    >>> g.tolist(), a.tolist()
+    ([-0.5, nan, nan], [0.5, nan, nan])
+    """
+    n = m.size
+    g = np.empty(n)
+    a = np.empty(n)
+    for i in range(n):
+        if np.sqrt(w2[i]) > floor and not same[i]:
+            g[i] = m[i]
+            a[i] = abs(m[i])
+        else:
+            g[i] = np.nan
+            a[i] = np.nan
+    return g, a
+
+
+@numba.njit(cache=True, nogil=True, error_model="numpy")
+def signed_log_of(m: np.ndarray, log_abs: np.ndarray, out: np.ndarray) -> None:
+    """:func:`netsim.relations.rigid.signed_log` of ``m`` given ``log_abs =
+    numpy.log(abs(m))`` (numpy's log, so its bits): ``sign(m) max(log|m| + 16, 0)``
+    where that is finite, NaN where ``m`` is NaN, else 0; written into ``out``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from netsim.kernels.pairs import signed_log_of
+    >>> m = np.array([0.5, -0.5, 0.0, np.nan])
+    >>> out = np.empty(4)
+    >>> with np.errstate(divide="ignore"):
+    ...     signed_log_of(m, np.log(np.abs(m)), out)
+    >>> np.round(out, 4).tolist()
+    [15.3069, -15.3069, 0.0, nan]
+    """
+    for i in range(m.size):
+        s = log_abs[i] + 16.0
+        if np.isfinite(s):
+            x = m[i]
+            sign = 1.0 if x > 0 else (-1.0 if x < 0 else 0.0)  # numpy.sign of a number
+            out[i] = sign * (s if s > 0.0 else 0.0)
+        elif np.isnan(m[i]):
+            out[i] = np.nan
+        else:
+            out[i] = 0.0

@@ -943,13 +943,23 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
             with np.errstate(divide="ignore", invalid="ignore"):
                 m = ((v[0] - v_all[0][partner]) * w0 + (v[1] - v_all[1][partner]) * w1
                      + (v[2] - v_all[2][partner]) * w2_) / w2
-        lever = np.sqrt(w2)
         # The floor is min_lever of the RMS lever over every record's pair, not the
         # chunk's: a chunk's votes must not depend on how the family split the records.
         w2_all = w2 if n == len(x_all[0]) else _pair_levers2(x_all, perm, omega)
         with np.errstate(divide="ignore", invalid="ignore"):
             rms_lever = float(np.sqrt(np.nanmean(w2_all))) if np.any(np.isfinite(w2_all)) \
                 else 0.0
+        if compiled is not None and sigma <= 0:  # the gate and the signed log compiled
+            from netsim.kernels.pairs import gated_magnitudes, signed_log_of
+
+            gated, size = gated_magnitudes(m, w2, same, params["min_lever"] * rms_lever)
+            with np.errstate(divide="ignore"):
+                log_abs = np.log(size)  # numpy's log: the reference's bits
+            out = np.empty(n)
+            signed_log_of(gated, log_abs, out)
+            return out
+        lever = np.sqrt(w2)
+        with np.errstate(divide="ignore", invalid="ignore"):
             bad = ~(lever > params["min_lever"] * rms_lever) | same
         m = np.where(bad, np.nan, m)
         if sigma <= 0:

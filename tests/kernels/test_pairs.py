@@ -153,3 +153,26 @@ def test_compiled_pair_axes_give_the_numpy_votes(n, seed, specials, fine, parall
     ref_omega, ref_weight = pair_axes(np.stack(cols[:3], -1), np.stack(cols[3:], -1))
     assert omega.tobytes() == ref_omega.tobytes()
     assert weight.tobytes() == ref_weight.tobytes()
+
+
+@settings(max_examples=80, deadline=None, derandomize=True)
+@given(n=st.integers(0, 200), seed=st.integers(0, 2**31),
+       specials=st.lists(st.sampled_from([0.0, -0.0, np.nan, np.inf, -np.inf, 1e-300,
+                                          -1e-8, np.exp(-16.0), -np.exp(-16.0)]),
+                         max_size=8))
+def test_the_compiled_signed_log_is_signed_log_bit_for_bit(n, seed, specials):
+    """The spin axis coordinate over many magnitudes: below exp(-16) (clipped to 0), at
+    it, zeros of both signs, NaN and infinities."""
+    from netsim.kernels.pairs import signed_log_of
+    from netsim.relations.rigid import signed_log
+
+    rng = np.random.default_rng(seed)
+    m = rng.normal(size=n) * 10.0 ** rng.integers(-12, 6, n)
+    for s in specials:
+        if n:
+            m[int(rng.integers(n))] = s
+    out = np.empty(n)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        signed_log_of(m, np.log(np.abs(m)), out)
+        want = signed_log(m)
+    assert out.tobytes() == want.tobytes()
