@@ -928,9 +928,15 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
     sigma = float(params["velocity_noise"]) * _rms_speed_of(v_all)
     o0, o1, o2 = omega[0], omega[1], omega[2]
 
-    def one_pairing(perm: np.ndarray):
-        """The votes of the pairs (record, perm[record]): their signed-log M, or with
-        velocity noise the ends (lo, hi) of their bands."""
+    perms = list(_partners(int(params["seed"]), len(x_all[0]), int(params["pairs"])))
+    # The compiled path writes each pairing's signed-log M into its column of the votes.
+    stacked = np.empty((n, len(perms))) if compiled is not None and sigma <= 0 else None
+
+    def one_pairing(job: tuple[int, np.ndarray]):
+        """The votes of the pairs (record, perm[record]): their signed-log M (into
+        column j of ``stacked`` when there is one), or with velocity noise the ends
+        (lo, hi) of their bands."""
+        j, perm = job
         if compiled is not None:  # the same bits in one compiled pass (kernels: numba)
             m, w2, same = np.empty(n), np.empty(n), np.empty(n, bool)
             compiled(xv, position, perm, float(o0), float(o1), float(o2), m, w2, same)
@@ -955,9 +961,8 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
             gated, size = gated_magnitudes(m, w2, same, params["min_lever"] * rms_lever)
             with np.errstate(divide="ignore"):
                 log_abs = np.log(size)  # numpy's log: the reference's bits
-            out = np.empty(n)
-            signed_log_of(gated, log_abs, out)
-            return out
+            signed_log_of(gated, log_abs, stacked[:, j])
+            return None
         lever = np.sqrt(w2)
         with np.errstate(divide="ignore", invalid="ignore"):
             bad = ~(lever > params["min_lever"] * rms_lever) | same
@@ -976,9 +981,9 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
     # order, so the votes are the same).
     from netsim.kernels import map_threads
 
-    cols = map_threads(one_pairing,
-                       list(_partners(int(params["seed"]), len(x_all[0]),
-                                      int(params["pairs"]))))
+    cols = map_threads(one_pairing, list(enumerate(perms)))
+    if stacked is not None:
+        return Votes((stacked,), distinct=True)
     if sigma <= 0:
         return Votes((np.stack(cols, axis=1),), distinct=True)
     los, his = [lo for lo, _ in cols], [hi for _, hi in cols]
