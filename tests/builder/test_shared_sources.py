@@ -103,3 +103,28 @@ def test_a_masked_family_keeps_its_own_sources():
     va.set_enabled(enabled)
     assert va.sources().n == N - 5
     assert vb.sources().n == N and vb.sources().everyone()[0] is shared.everyone()[0]
+
+
+@pytest.mark.parametrize("change", ["weight", "negated_weight", "same"])
+def test_when_every_unit_votes_the_sources_own_copies_are_compared(change):
+    """Every unit voting: the cache compares the state with the sources' own copies of
+    the rows (no second copy), and still sees every changed bit; unchanged rows keep the
+    shared sources."""
+    model = _model()
+    edges = model.populations["edges"]
+    edges.state[0] = 1.0
+    va, vb = model.links["va"], model.links["vb"]
+    before = va.sources()
+    assert before.n == N
+    if change == "weight":
+        edges.state[0, 0, 2] = 2.0
+    elif change == "negated_weight":  # 1.0 -> -1.0: still voting, other bits
+        edges.state[0, 0, 4] = -1.0
+    after = vb.sources()
+    _same(after, _fresh(vb))
+    if change == "same":
+        assert after.everyone()[0] is before.everyone()[0]
+    else:
+        assert after.everyone()[0] is not before.everyone()[0]
+        assert after.weight.tobytes() != before.weight.tobytes()
+    assert model.links["va"].votes().tobytes() == vb.votes().tobytes()

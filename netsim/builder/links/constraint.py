@@ -397,19 +397,30 @@ class ConstraintLinks(LinkFamily):
             if hit is not None and step is not None and hit[3] is step and \
                     (not masked or _same_bits(self.enabled, hit[1])):
                 base = hit[2]
-            elif hit is not None and hit[0].shape[1:] == state.shape[1:] and \
-                    hit[0].dtype == state.dtype and \
+            elif hit is not None and len(hit[0]) == len(rows) and \
                     all(_same_bits(state[r], hit[0][j]) for j, r in enumerate(rows)) and \
                     (not masked or _same_bits(self.enabled, hit[1])):
                 base = hit[2]
                 cache[key] = (*hit[:3], step)
             else:
                 base = self._take_sources(state, masked)
-                cache[key] = (state[list(rows)] if rows else
-                              np.zeros((0,) + state.shape[1:], state.dtype),
+                cache[key] = (self._reference_rows(state, rows, base),
                               self.enabled.copy() if masked else None, base, step)
         return Sources(base.values, base.coords, base.weight, base.index,
                        self._readout_values(), base.whole, base.position)
+
+    def _reference_rows(self, state: np.ndarray, rows: tuple, base: Sources) -> tuple:
+        """The rows ``rows`` of ``state`` as they were when ``base`` was taken from them,
+        for the next call's comparison: when every unit votes, the sources' own copies
+        (the values, and the weight field's), shaped as the state's rows, else copies."""
+        shape = state.shape[1:]
+        if base.n == self.source.size:
+            own = [v.reshape(shape) for v in base.values]
+            if self.weight_field is not None:
+                own.append(base.weight.reshape(shape))
+            if len(own) == len(rows) and all(a.dtype == state.dtype for a in own):
+                return tuple(own)
+        return tuple(state[r].copy() for r in rows)
 
     def _take_sources(self, state: np.ndarray, masked: bool) -> Sources:
         n = self.source.size
