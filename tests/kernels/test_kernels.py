@@ -512,6 +512,10 @@ CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint 
         *COMBINED_SMALL_FINE, "run.steps=20", "network=../networks/combined_bodies_fine.yaml"]),
     "combined_bodies_core": ("configs/combined_two_bodies.yaml", [
         *COMBINED_SMALL_FINE, "run.steps=20", "network=../networks/combined_bodies_core.yaml"]),
+    # The core network with pairs within one depth region and the moving regions' prior.
+    "combined_bodies_moving": ("configs/combined_two_bodies.yaml", [
+        *COMBINED_SMALL_FINE, "run.steps=20",
+        "network=../networks/combined_bodies_moving.yaml"]),
 }
 
 

@@ -325,3 +325,80 @@ def region_axis_consistency(ctx):
     out[i_p] = region_ratio.reshape(ctx.pop.shape)
     out[i_o] = (region_ratio <= ctx.params["tolerance"]).reshape(ctx.pop.shape) \
         & ~_excluded(ctx)
+
+
+@unit_function(
+    "region_moving",
+    fields=("potential", "output", "still"),
+    sites=("speed", "region"),
+    params={
+        "threshold": Scalar("float", default=0.03, minimum=0.0,
+                            doc="A record moves when its speed is at least this (length "
+                                "per frame)."),
+        "fraction": Scalar("float", default=0.25, minimum=0.0, maximum=1.0,
+                           doc="A depth region moves when at least this fraction of its "
+                               "records do."),
+    },
+    stateless=True,
+    pure=True,
+)
+def region_moving(ctx):
+    """The records of the depth regions that move as a whole: a prior for who votes.
+
+    A rigid body's depth-continuous surface (``depth_regions``) moves everywhere, so most
+    of its records are above the speed ``threshold``; the static background moves only in
+    a fringe along the bodies' occluding edges, where Horn-Schunck's smoothing carries a
+    body's flow onto it.  ``potential``: the fraction of each record's region that moves;
+    ``output``: the record's speed where that fraction is at least ``fraction``, else 0,
+    so that a gate's ``prior_threshold`` below ``threshold`` admits a moving region's slow
+    records too (a slowly turning body's records near its axis) and none of a still
+    region's fringe; ``still``: 1 for the records of the other regions (an ``exclude``
+    for the members: the fringe, which mimics a body's flow along its edge, is no body's).
+    With a moving camera every region moves: each is a body.  Beyond
+    the paper; the depth is given (Section 4).
+
+    Example network: ``networks/combined_bodies_moving.yaml``.
+
+    Examples
+    --------
+    Region 1 (three records) moves in two of them, region 2 in one of three:
+
+    >>> from netsim.builder.context import UnitContext
+    >>> from netsim.builder.builder import build
+    >>> from netsim.spec.network import network_from_data
+    >>> model = build(network_from_data({"name": "m", "retina": [2, 3], "populations": {
+    ...     "rec": {"kind": "retinotopic", "fields": ["speed", "region"]},
+    ...     "mv": {"kind": "retinotopic", "fields": ["potential", "output", "still"],
+    ...            "unit": {"function": "region_moving", "threshold": 0.03,
+    ...                     "fraction": 0.5},
+    ...            "sites": {"speed": {}, "region": {}}}},
+    ...     "links": {"s": {"kind": "one_to_one", "from": "rec", "fields": ["speed"],
+    ...                     "to": "mv.speed"},
+    ...               "r": {"kind": "one_to_one", "from": "rec", "fields": ["region"],
+    ...                     "to": "mv.region"}}}))
+    >>> rec = model.populations["rec"]
+    >>> rec.state[0] = [[0.05, 0.01, 0.04], [0.0, 0.2, 0.0]]
+    >>> rec.state[1] = [[1, 1, 1], [2, 2, 2]]
+    >>> mv = model.populations["mv"]
+    >>> region_moving(UnitContext(mv, np.random.default_rng(0), 0, set()))
+    >>> mv.next[mv.index["output"]].tolist()
+    [[0.05, 0.01, 0.04], [0.0, 0.0, 0.0]]
+    >>> np.round(mv.next[mv.index["potential"]], 3).tolist()
+    [[0.667, 0.667, 0.667], [0.333, 0.333, 0.333]]
+    >>> mv.next[mv.index["still"]].tolist()
+    [[0.0, 0.0, 0.0], [1.0, 1.0, 1.0]]
+    """
+    speed = ctx.site("speed")[0]
+    region = np.rint(ctx.site("region")[0]).astype(np.int64)
+    s, lab = speed.ravel(), region.ravel()
+    lab = lab - min(int(lab.min()), 0) if lab.size else lab  # labels from 0 up
+    moving = np.isfinite(s) & (s >= ctx.params["threshold"])
+    counts = np.bincount(lab)
+    frac = np.bincount(lab, weights=moving) / np.maximum(counts, 1)
+    share = frac[lab]
+    out = ctx.out
+    out[ctx.index("potential")] = share.reshape(speed.shape)
+    moves = share >= ctx.params["fraction"]
+    out[ctx.index("output")] = np.where(moves, np.where(np.isfinite(s), s, 0.0), 0.0
+                                        ).reshape(speed.shape)
+    out[ctx.index("still")] = (~moves).reshape(speed.shape)
