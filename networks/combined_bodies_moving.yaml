@@ -11,7 +11,9 @@
 #   gate_<b>      prior = moving, prior_threshold 0.005 (a moving region's slow records
 #                 vote too: a slowly turning body's), min_marks 0.2 (a body found holds
 #                 its own votes once its members are a fifth of the unclaimed moving
-#                 records: with three bodies none is half of them)
+#                 records: with three bodies none is half of them), hold (once closed on
+#                 its members it stays closed while found, whatever the other bodies'
+#                 claims do to the count of unclaimed moving records)
 extends: combined_bodies_core.yaml
 name: combined_bodies_moving
 description: combined_bodies_core with velocity pairs within one depth region and the gates' prior from the depth regions that move as a whole.
@@ -39,7 +41,7 @@ populations:
     kind: retinotopic
     doc: "Body <b>'s masks: output, who votes; marks, its members (0 when not found); closed = 1 - output; found, the confidence threshold."
     fields: [output, marks, closed, found]
-    unit: {function: body_gate, prior_threshold: 0.005, min_marks: 0.2, min_found: 0.02, enabled: true}
+    unit: {function: body_gate, prior_threshold: 0.005, min_marks: 0.2, min_found: 0.02, hold: true, enabled: true}
     sites: {marks: {function: sum}, prior: {function: sum}, exclude: {function: sum}}
 links:
   regions_depth: {kind: one_to_one, from: image, fields: [z0], to: regions.depth}

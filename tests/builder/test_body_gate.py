@@ -88,3 +88,43 @@ def test_switched_off_the_gate_is_open_and_finds_nothing():
     g = _gate([1, 0, 1, 0], [1, 0, 0, 0], [1, 1, 1, 1], enabled=False)
     assert g["output"].tolist() == [1.0] * 4 and g["marks"].tolist() == [1.0] * 4
     assert g["found"].max() == 0.0
+
+
+@pytest.mark.parametrize("hold", [False, True])
+def test_a_held_gate_stays_closed_while_the_prior_grows(hold):
+    """Marks on 2 of 4 admitted units close the gate at min_marks 0.5; the prior then
+    admits 8 (another body's claim released): without hold the gate reopens to the prior,
+    with hold it keeps the marks while the body is found, and reopens once it is lost."""
+    from netsim.simulate.simulator import InputSchedule
+
+    n = 8
+    model = build(network_from_data({
+        "name": "g", "retina": [1, n],
+        "populations": {
+            "m": {"kind": "retinotopic", "fields": ["mark", "prior", "ex"]},
+            "g": {"kind": "retinotopic", "fields": ["output", "marks", "closed", "found"],
+                  "unit": {"function": "body_gate", "prior_threshold": 0.5,
+                           "min_marks": 0.5, "min_found": 0.2, "hold": hold},
+                  "sites": {"marks": {}, "prior": {}, "exclude": {}}}},
+        "links": {s: {"kind": "one_to_one", "from": "m", "fields": [f], "to": f"g.{s}"}
+                  for s, f in (("marks", "mark"), ("prior", "prior"), ("exclude", "ex"))}}),
+        kernels="numpy")
+    marks = np.array([1, 1, 0, 0, 0, 0, 0, 0.0])
+    one = np.array([1, 0, 0, 0, 0, 0, 0, 0.0])
+    half, every = np.array([1, 1, 1, 1, 0, 0, 0, 0.0]), np.ones(n)
+    # (mark, prior, exclude) per frame, three frames of each: closed on 2 of 4 admitted;
+    # the prior grows to 8; then 1 of 8 marks, below min_found: the body is lost.
+    phases = [(marks, half), (marks, every), (one, every)]
+    frames = np.stack([np.stack([mk, pr, np.zeros(n)])[:, None, :]
+                       for mk, pr in phases for _ in range(3)])
+    sim = Simulator(model, inputs=InputSchedule(frames, "m", ("mark", "prior", "ex"),
+                                                every=1, stacked=True))
+    sim.step(3)
+    assert sim["g"].output.tolist() == [marks.tolist()]  # closed: 2 of 4 admitted
+    sim.step(3)  # the marks are now a quarter of the admitted units
+    want = marks if hold else every
+    assert sim["g"].output.tolist() == [want.tolist()]
+    assert sim["g"].field("found").max() == 1.0
+    sim.step(3)  # lost: open again, held or not
+    assert sim["g"].field("found").max() == 0.0
+    assert sim["g"].output.tolist() == [every.tolist()]

@@ -283,9 +283,14 @@ def _gate(ctx, exclude: bool) -> None:
         if not found:
             marks = np.zeros_like(marks)
     admitted = prior.sum() if prior is not None else marks.size
+    # body_gate's hold: closed on the marks in the previous step (found, and its output
+    # was its marks) stays closed while found.
+    held = bool(p.get("hold", False)) and found and \
+        float(ctx.prev[ctx.index("found")].max(initial=0.0)) >= 0.5 and \
+        bool(np.array_equal(ctx.prev[ctx.index("output")], ctx.prev[ctx.index("marks")]))
     if not p["enabled"]:
         out[...] = 1.0
-    elif found and marks.sum() >= p["min_marks"] * admitted:
+    elif found and (held or marks.sum() >= p["min_marks"] * admitted):
         out[...] = marks
     elif prior is not None:
         out[...] = prior
@@ -326,9 +331,17 @@ _GATE_PARAMS = {
     "body_gate",
     fields=("output", "marks", "closed", "found"),
     sites=("marks", "prior", "exclude"),
-    params=_GATE_PARAMS,
+    params={**_GATE_PARAMS,
+            "hold": Scalar("bool", default=False,
+                           doc="true: once the output is the marks (the body holds its own "
+                               "votes), it stays the marks while the body is found, "
+                               "whatever fraction of the prior's units they are (a "
+                               "hysteresis: the prior's count moves with the other bodies' "
+                               "claims)."),
+            },
     stateless=True,
-    pure=True,
+    # With hold the next state depends on the state (whether the gate was closed).
+    pure=lambda params: not params.get("hold", False),
 )
 def body_gate(ctx):
     """open_until_marked for body b of several (backward masking, Section 6): the units
