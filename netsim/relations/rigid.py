@@ -468,7 +468,7 @@ def rotation_axis_from_accelerations(src: Sources, space: Space, params: dict) -
 
     Example network: ``networks/rigid_motion.yaml``.
     """
-    compiled = _compiled_axes(src.values[0:6])
+    compiled = _twin("pairs.axis_terms", src.values[0:6])
     if compiled is not None:  # pair_axes's bits in one compiled pass (kernels: numba)
         omega, cond = np.empty((src.n, 3)), np.empty(src.n)
         compiled(*src.values[0:6], omega, cond)
@@ -920,7 +920,7 @@ def rigid_magnitude_from_velocity_differences(src: Sources, space: Space, params
     # Per coordinate (columns, not (N, 3) rows): the same operations in the same order
     # as np.cross and a sum over three components, so the same bits, in fewer passes.
     x_all, v_all = whole.values[0:3], whole.values[3:6]
-    compiled = _compiled_pairs(x_all, v_all)
+    compiled = _twin("pairs.pair_terms", (*x_all, *v_all))
     if compiled is None:
         x, v = [c[position] for c in x_all], [c[position] for c in v_all]
     else:  # the records in rows: a partner drawn at random is one cache line
@@ -999,58 +999,29 @@ def _pair_levers2(x_all: Sequence[np.ndarray], perm: np.ndarray, omega) -> np.nd
     return w0 * w0 + w1 * w1 + w2_ * w2_
 
 
-def _compiled_pairs(x_all: Sequence[np.ndarray], v_all: Sequence[np.ndarray]):
-    """The compiled pair terms (:func:`netsim.kernels.pairs.pair_terms`) when the family
-    runs with ``kernels: numba`` and the records are float64 (the numpy path's dtypes),
-    else None: the numpy path, the reference."""
+def _twin(name: str, arrays, ok: bool = True):
+    """The compiled twin ``netsim.kernels.<name>`` (``"pairs.pair_terms"``) of a loop of
+    the numpy path, when the family runs with ``kernels: numba`` (:func:`netsim.kernels.
+    active`), ``ok``, and every array of ``arrays`` is float64 (the numpy path's dtype),
+    else None: the numpy path, the reference.  Every twin gives its bits
+    (``tests/kernels/``)."""
     from netsim import kernels
 
-    if kernels.active() != "numba" or \
-            any(c.dtype != np.float64 for c in (*x_all, *v_all)):
+    if not ok or kernels.active() != "numba" or \
+            any(np.asarray(a).dtype != np.float64 for a in arrays):
         return None
-    from netsim.kernels.pairs import pair_terms
+    import importlib
 
-    return pair_terms
+    module, function = name.split(".")
+    return getattr(importlib.import_module(f"netsim.kernels.{module}"), function)
 
 
 def _centroid(cols: Sequence[np.ndarray]) -> np.ndarray:
     """:func:`~netsim.rigid.vec.finite_mean3` of the position columns, compiled
     (:func:`netsim.kernels.membership.finite_mean3`, the same bits) under ``kernels:
     numba`` with float64 columns."""
-    from netsim import kernels
-
-    if kernels.active() == "numba" and all(c.dtype == np.float64 for c in cols):
-        from netsim.kernels.membership import finite_mean3 as compiled
-
-        return compiled(*cols)
-    return finite_mean3(cols)
-
-
-def _compiled_lines(xi: np.ndarray, xj: np.ndarray, vk: np.ndarray, origin: np.ndarray):
-    """The compiled line terms (:func:`netsim.kernels.lines.translation_line_terms`)
-    under ``kernels: numba`` with float64 records and one origin for all (shape (3,)),
-    else None (the numpy path, the reference)."""
-    from netsim import kernels
-
-    if kernels.active() != "numba" or np.shape(origin) != (3,) or \
-            any(c.dtype != np.float64 for c in (xi, xj, vk)):
-        return None
-    from netsim.kernels.lines import translation_line_terms
-
-    return translation_line_terms
-
-
-def _compiled_axes(cols: Sequence[np.ndarray]):
-    """The compiled :func:`~netsim.rigid.rotation.pair_axes`
-    (:func:`netsim.kernels.pairs.axis_terms`) under ``kernels: numba`` with float64
-    accelerations, else None (the numpy path, the reference)."""
-    from netsim import kernels
-
-    if kernels.active() != "numba" or any(c.dtype != np.float64 for c in cols):
-        return None
-    from netsim.kernels.pairs import axis_terms
-
-    return axis_terms
+    compiled = _twin("membership.finite_mean3", cols)
+    return finite_mean3(cols) if compiled is None else compiled(*cols)
 
 
 def _band_votes(lo: np.ndarray, hi: np.ndarray, space: Space, groups: int, n: int
@@ -1370,7 +1341,10 @@ def rigid_translation_component(src: Sources, space: Space, params: dict
     # rho = x - origin it needs (x - origin column by column: the same bits as the
     # (N, 3) difference, without stacking the records).
     i, j = (k + 1) % 3, (k + 2) % 3
-    compiled = _compiled_lines(src.values[i], src.values[j], src.values[3 + k], origin)
+    # one origin for all records (an advanced origin, one per record, stays numpy)
+    compiled = _twin("lines.translation_line_terms",
+                     (src.values[i], src.values[j], src.values[3 + k], origin),
+                     ok=np.shape(origin) == (3,))
     if compiled is not None:  # the same bits in one compiled pass (kernels: numba)
         terms = compiled(src.values[i], src.values[j], src.values[3 + k],
                          float(origin[i]), float(origin[j]), float(omega[i]),
@@ -1444,7 +1418,12 @@ def rigid_membership(src: Sources, space: Space, params: dict) -> Votes:
     est, whole, rho_all, _ = _estimate(src, params)
     if est.Omega is None or n == 0:
         return Votes((np.full((n, 1), np.nan),), distinct=True)
-    compiled = _compiled_members(src, whole, origin0, est)
+    # the per-record terms compiled, with float64 records and parameters (3-vectors)
+    params3 = (origin0, est.Omega, est.v_T)
+    spread = _twin("membership.spread_terms",
+                   (*src.values[0:6], *whole.values[0:3], *params3),
+                   ok=whole.n > 0 and all(np.shape(a) == (3,) for a in params3))
+    compiled = None if spread is None else (spread, _twin("membership.member_index", ()))
     # The per-frame spaces found v_T at the fixed point origin0: v = v_T + Omega x rho.
     if compiled is not None:  # the same bits, the per-record terms in compiled loops
         dev, sq = compiled[0](*whole.values[0:3], origin0, est.Omega, est.v_T)
@@ -1485,18 +1464,3 @@ def rigid_membership(src: Sources, space: Space, params: dict) -> Votes:
     return Votes((index[:, None],), distinct=True)
 
 
-def _compiled_members(src: Sources, whole: Sources, origin0: np.ndarray, est):
-    """The compiled terms of :func:`rigid_membership`
-    (:func:`netsim.kernels.membership.spread_terms`, :func:`~netsim.kernels.membership.
-    member_index`) under ``kernels: numba`` with float64 records and parameters and at
-    least one record, else None (the numpy path, the reference)."""
-    from netsim import kernels
-
-    if kernels.active() != "numba" or whole.n == 0 or \
-            any(np.asarray(a).dtype != np.float64 or np.shape(a) != (3,)
-                for a in (origin0, est.Omega, est.v_T)) or \
-            any(c.dtype != np.float64 for c in (*src.values[0:6], *whole.values[0:3])):
-        return None
-    from netsim.kernels.membership import member_index, spread_terms
-
-    return spread_terms, member_index

@@ -123,3 +123,25 @@ def test_float32_records_stay_on_the_numpy_path():
     space = Space((Axis("m", -2.0, 2.0, 65), Axis("v", -1.0, 1.0, 65)))
     src = Sources(tuple(cols), (), np.ones(50), np.arange(50), readouts)
     assert _votes(src, space, params, "numba") == _votes(src, space, params, "numpy")
+
+
+def test_the_numba_path_takes_the_compiled_terms(monkeypatch):
+    """The bit test would pass if the twin were never called: under ``kernels: numba``
+    the relation calls it (once), under numpy not."""
+    import netsim.kernels.lines as lines
+
+    calls = []
+    real = lines.translation_line_terms
+    monkeypatch.setattr(lines, "translation_line_terms",
+                        lambda *a: calls.append(1) or real(*a))
+    rng = np.random.default_rng(0)
+    cols = [rng.normal(size=20) for _ in range(7)]
+    params = {"component": "x", "omega": ["w"], "magnitude": [], "centre": [],
+              "origin": "fixed", "origin0": [0.0, 0.0, 0.0], "translation": [],
+              "translation_fine": [], "translation_origin": "fixed", "reference_time": 0.0}
+    space = Space((Axis("m", -1.0, 1.0, 17), Axis("v", -1.0, 1.0, 17)))
+    src = Sources(tuple(cols), (), np.ones(20), np.arange(20), {"w": _readout([0.3, 0.1])})
+    _votes(src, space, params, "numpy")
+    assert calls == []
+    _votes(src, space, params, "numba")
+    assert calls == [1]

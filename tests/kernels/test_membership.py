@@ -160,3 +160,31 @@ def test_the_compiled_centroid_keeps_the_sign_of_a_zero_sum():
     cols = [np.array([np.nan, -0.0, -0.0]), np.array([1.0, -0.0, 0.0]), np.zeros(3)]
     assert np.signbit(finite_mean3(cols)[0])
     assert compiled(*cols).tobytes() == finite_mean3(cols).tobytes()
+
+
+def test_the_numba_path_takes_the_compiled_terms():
+    """Under ``kernels: numba`` the membership test and the centroid use their twins
+    (the bit tests would pass were they never called); float32 records do not."""
+    import netsim.kernels.membership as membership
+
+    calls = []
+    with pytest.MonkeyPatch.context() as mp:
+        for name in ("spread_terms", "member_index", "finite_mean3"):
+            real = getattr(membership, name)
+            mp.setattr(membership, name,
+                       lambda *a, _r=real, _n=name: calls.append(_n) or _r(*a))
+        rng = np.random.default_rng(3)
+        x = rng.normal(size=(50, 3))
+        src = Sources((*x.T.copy(), *x.T.copy(), np.zeros(50)), (), np.ones(50),
+                      np.arange(50), {})
+        params = {"origin0": [0.0, 0.0, 0.0], "tolerance": 0.02, "scale": "spread",
+                  "speed_floor": 0.0, "velocity_noise": 0.0}
+        est = SimpleNamespace(Omega=np.array([0.0, 0.0, 0.1]), v_T=np.zeros(3))
+        _votes(src, params, est, "numpy")
+        assert calls == []
+        _votes(src, params, est, "numba")
+        assert calls == ["spread_terms", "member_index"]
+        calls.clear()
+        with using("numba"):
+            rigid._centroid(src.values[0:3])
+        assert calls == ["finite_mean3"]
