@@ -46,7 +46,13 @@ from netsim.relations import ReadoutValue, Sources, Space, Votes, relation
 from netsim.relations.lines import _line_points, _line_votes
 from netsim.rigid.filtering import consistent, velocity_spread
 from netsim.rigid.motion import rigid_velocity, screw_axis
-from netsim.rigid.rotation import fold_hemisphere, pair_axes, plane_to_omega
+from netsim.rigid.rotation import (
+    CHARTS,
+    chart_to_omega,
+    fold_hemisphere,
+    omega_to_equal_area,
+    pair_axes,
+)
 from netsim.rigid.translation import resolve_sign
 from netsim.rigid.vec import cross3, finite_mean3
 from netsim.spec.schema import List, Scalar
@@ -154,8 +160,9 @@ def omega_from_readouts(readouts: Mapping[str, ReadoutValue], names: Sequence[st
     coarse = _get(readouts, names[0])
     if coarse is None:
         return None
-    # The centre the rescaled space was voted around: folded, as the relations fold it.
-    w0 = fold_hemisphere(plane_to_omega(coarse)[0])[0]
+    # The centre the rescaled space was voted around: folded, as the relations fold it;
+    # the coarse space's axis names say its chart (orthographic or equal-area).
+    w0 = fold_hemisphere(chart_to_omega(coarse, readouts[names[0]].axes)[0])[0]
     if len(names) > 1:
         fine = _get(readouts, names[1])
         if fine is not None:
@@ -444,6 +451,17 @@ def _axis_domain(params: dict) -> dict[int, tuple[float, float]] | None:
     return None if params.get("centre") else {0: (-1.0, 1.0), 1: (-1.0, 1.0)}
 
 
+def _chart(space: Space, relation: str, equal_area: bool = True) -> str:
+    """The chart of a coarse axis space, by its axes' names (:data:`CHARTS`): with
+    ``equal_area`` False the relation votes the orthographic chart only."""
+    names = tuple(a.name for a in space.axes)
+    chart = CHARTS.get(names, "orthographic")
+    if chart == "equal_area" and not equal_area:
+        raise NetsimError(f"{relation}: the equal-area chart (axes {list(names)}) is not "
+                          "supported here; name the space's axes omega_y, omega_z")
+    return chart
+
+
 def _centre_axis(src: Sources, params: dict) -> np.ndarray | None | bool:
     """The coarse axis to vote around, ``False`` when voting into the coarse space."""
     names = params["centre"]
@@ -480,6 +498,10 @@ def rotation_axis_from_accelerations(src: Sources, space: Space, params: dict) -
     if centre is None:
         nan = np.full((src.n, 1), np.nan)
         return Votes((nan, nan), distinct=True)
+    if centre is False and _chart(space, "rotation_axis_from_accelerations") == "equal_area":
+        y, z = np.moveaxis(omega_to_equal_area(omega), -1, 0)
+        return Votes((np.where(ok, y, np.nan)[:, None], np.where(ok, z, np.nan)[:, None]),
+                     distinct=True)
     if centre is False:
         if compiled is not None:  # the fold and the gate in one compiled pass too
             from netsim.kernels.pairs import folded_plane_votes
@@ -530,15 +552,23 @@ def _circle_votes(vectors: list[np.ndarray], centre, space: Space, oversample: f
         nan = np.full((n, 1), np.nan)
         return Votes((nan, nan), distinct=True)
     if centre is False:
-        # The half circle is pi long on the sphere and no longer in projection.
-        k = int(np.ceil(oversample * np.pi / min(ax.step for ax in space.axes))) + 1
+        equal_area = _chart(space, "the axis circles") == "equal_area"
+        if equal_area and rim_weight:
+            raise NetsimError("rim_weight evens out the orthographic chart's rim; the "
+                              "equal-area chart (axes lambert_y, lambert_z) needs none: set "
+                              "rim_weight: false")
+        # The half circle is pi long on the sphere and no longer in the orthographic
+        # projection; the equal-area one stretches it by up to sqrt(2) (at the rim).
+        stretch = np.sqrt(2.0) if equal_area else 1.0
+        k = int(np.ceil(oversample * stretch * np.pi / min(ax.step for ax in space.axes))) + 1
         ys, zs, ws = [], [], []
         for d in vectors:
             good = np.linalg.norm(d, axis=1) > 0
             circle = great_circle(np.where(good[:, None], d, np.array([1.0, 0.0, 0.0])),
                                   n=k)  # (N, k, 3), folded
-            ys.append(np.where(good[:, None], circle[..., 1], np.nan))
-            zs.append(np.where(good[:, None], circle[..., 2], np.nan))
+            plane = omega_to_equal_area(circle) if equal_area else circle[..., 1:3]
+            ys.append(np.where(good[:, None], plane[..., 0], np.nan))
+            zs.append(np.where(good[:, None], plane[..., 1], np.nan))
             ws.append(_rim_weight(circle[..., 0]))
         return Votes((np.concatenate(ys, axis=1), np.concatenate(zs, axis=1)),
                      weight=np.concatenate(ws, axis=1) if rim_weight else None)
@@ -675,6 +705,7 @@ def _band_circle_votes(vectors: list[np.ndarray], sigmas: list[np.ndarray], cent
             continue
         unit = d[rows] / np.linalg.norm(d[rows], axis=1, keepdims=True)
         if centre is False:
+            _chart(space, "axis bands (velocity_noise > 0)", equal_area=False)
             groups += _coarse_band(unit, s[rows], rows, space, band, profile, step,
                                    norm_step, rim_weight)
         else:
@@ -795,6 +826,16 @@ def _fine_band(unit, s, rows, centre: np.ndarray, space: Space, band: float, pro
                                    "seeded permutation.  A neighbourhood in which the "
                                    "records are mostly of one body, so that pairs do not "
                                    "straddle bodies."),
+              "partners_from": Scalar("str", default="radius", choices=("radius", "region"),
+                                      doc="Where a record's partners come from.  radius "
+                                          "(default): within ``radius`` px (0: all voting "
+                                          "records).  region: any voting record of the "
+                                          "record's own region, at any distance "
+                                          "(:func:`_region_partners`; needs the region "
+                                          "field, implies same_region, radius unused): a "
+                                          "body's pairs get the levers of its whole "
+                                          "surface, and a small region loses no partner to "
+                                          "the disc reaching past its edge."),
               "same_region": Scalar("bool", default=False,
                                     doc="Pair records of one region only: the link reads "
                                         "a fourth field, the record's region label (e.g. "
@@ -829,7 +870,11 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
     the link's fourth field is a region label per record (the depth-continuous regions
     of ``depth_regions``: an occluding boundary is a depth discontinuity) and only
     partners of the record's own label make a pair, so pairs never straddle an
-    occluding boundary (docs/combined.md, "Several bodies").
+    occluding boundary (docs/combined.md, "Several bodies"); with ``partners_from:
+    region`` the partners are any of the region's voting records, at any distance
+    (:func:`_region_partners`).  The coarse space may be the paper's orthographic
+    (omega_y, omega_z) plane or the equal-area chart (axes ``lambert_y, lambert_z``,
+    :func:`netsim.rigid.rotation.omega_to_equal_area`), which needs no ``rim_weight``.
 
     With ``velocity_noise`` > 0 (``sigma``, that fraction of the records' RMS speed, per
     component) a pair's circle is uncertain by ``s = sqrt(2) sigma / |v_i - v_j|``
@@ -846,18 +891,23 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
     v = v_all[position]
     diffs = []
     radius = float(params.get("radius", 0.0))
-    if radius > 0:
+    by_region = params.get("partners_from", "radius") == "region"
+    region = None
+    if params.get("same_region", False) or by_region:
+        if len(whole.values) < 4:
+            what = "partners_from: region" if by_region else "same_region"
+            raise NetsimError(f"rotation_axis_from_velocity_differences: {what} needs "
+                              "a fourth field, the records' region label (fields: [vx, vy, "
+                              "vz, region])")
+        region = np.asarray(whole.values[3])
+    if by_region:
+        partners = _region_partners(int(params["seed"]), whole.coords, region,
+                                    int(params["pairs"]))
+    elif radius > 0:
         partners = _near_partners(int(params["seed"]), whole.coords, int(params["pairs"]),
                                   radius)
     else:
         partners = _partners(int(params["seed"]), len(v_all), int(params["pairs"]))
-    region = None
-    if params.get("same_region", False):
-        if len(whole.values) < 4:
-            raise NetsimError("rotation_axis_from_velocity_differences: same_region needs "
-                              "a fourth field, the records' region label (fields: [vx, vy, "
-                              "vz, region])")
-        region = np.asarray(whole.values[3])
     for perm in partners:
         partner = perm[position]
         if region is not None:  # another region's partner: no pair
@@ -1122,6 +1172,47 @@ def _near_partners(seed: int, coords: tuple[np.ndarray, ...], pairs: int, radius
         p = np.full(cx.size, -1, np.int64)
         p[inside] = where[py[inside], px[inside]]
         out.append(p)
+    return out
+
+
+def _region_partners(seed: int, coords: tuple[np.ndarray, ...], region: np.ndarray,
+                     pairs: int) -> list[np.ndarray]:
+    """For each record, ``pairs`` partners among the records of its own ``region`` label:
+    the one at rank ``floor(u n)`` of the region's ``n`` records (in the records' order),
+    ``u`` a uniform number hashed from the seed, the draw and the record's pixel
+    (:func:`_pixel_uniform`), the next rank when that is the record itself, -1 in a
+    region of one record.  A pixel keeps its partner while the region's voters stay the
+    same, and records of other regions never move it.
+
+    Examples
+    --------
+    >>> x = np.arange(6.0); y = np.zeros(6); region = np.array([1, 1, 2, 2, 2, 3])
+    >>> p, = _region_partners(0, (x, y), region, 1)
+    >>> bool(np.all(region[p[:5]] == region[:5])), bool(np.all(p[:5] != np.arange(5)))
+    (True, True)
+    >>> int(p[5])
+    -1
+    """
+    cx = np.rint(np.asarray(coords[0], float)).astype(np.int64)
+    cy = np.rint(np.asarray(coords[1], float)).astype(np.int64)
+    n = cx.size
+    if n == 0:
+        return [np.zeros(0, np.int64) for _ in range(pairs)]
+    order = np.argsort(region, kind="stable")  # the records grouped by label
+    _, start, group, count = np.unique(region[order], return_index=True,
+                                       return_inverse=True, return_counts=True)
+    rank_of = np.empty(n, np.int64)
+    rank_of[order] = np.arange(n) - start[group]
+    g = np.empty(n, np.int64)
+    g[order] = group
+    size, first = count[g], start[g]
+    out = []
+    for k in range(pairs):
+        rank = np.minimum((_pixel_uniform(seed, k, cx, cy, 2) * size).astype(np.int64),
+                          size - 1)
+        rank = np.where(rank == rank_of, (rank + 1) % size, rank)  # never itself
+        p = order[first + rank]
+        out.append(np.where(size > 1, p, -1))
     return out
 
 

@@ -45,6 +45,18 @@ Votes are folded onto ``omega_x >= 0`` so that ``(omega_y, omega_z)`` on the uni
 parameterises the axis, the paper's ``H(omega_y, omega_z)`` over ``[-1, 1]^2`` (figure
 labels OY, OZ).  On the rim (``omega_x = 0``) ties go to ``omega_y > 0``, then
 ``omega_z >= 0``; axes near the rim have both signs close to opposite ends of the disc.
+
+The equal-area chart
+--------------------
+The paper's plane is the orthographic projection of the hemisphere: a bin near the rim
+spans ``1 / omega_x`` times more of the sphere radially than one at the centre, so
+random great circles (noise) cross it more often, while a body's peak, one vote per
+consistent record, is no higher there.  Weighting the rim down (the relations'
+``rim_weight``) evens the background out but lowers a true axis near the rim by the same
+factor (0.27 at ``omega_x = 0.16``, the two-body scene's box).  The Lambert azimuthal
+equal-area projection about ``+x`` (:func:`omega_to_equal_area`, axes ``lambert_y,
+lambert_z`` on the disc of radius ``sqrt(2)``) gives every bin the same solid angle,
+so neither the background nor a peak depends on where the axis is (beyond the paper).
 """
 
 from __future__ import annotations
@@ -55,8 +67,11 @@ from numpy.typing import ArrayLike
 from netsim.rigid.vec import cross3, norm3
 
 __all__ = [
+    "CHARTS",
     "accelerations",
     "axial_mean",
+    "chart_to_omega",
+    "equal_area_to_omega",
     "axis_angle",
     "fold_hemisphere",
     "great_circle",
@@ -66,6 +81,7 @@ __all__ = [
     "pair_axes_paper",
     "pair_votes",
     "plane_to_omega",
+    "omega_to_equal_area",
     "omega_to_plane",
 ]
 
@@ -225,6 +241,73 @@ def plane_to_omega(plane: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     yz = p * scale[..., None]
     x = np.sqrt(np.clip(1.0 - np.sum(yz * yz, axis=-1), 0.0, None))
     return np.concatenate([x[..., None], yz], axis=-1), inside
+
+
+def omega_to_equal_area(omega: ArrayLike) -> np.ndarray:
+    """``(lambert_y, lambert_z)`` of the folded unit axes: the Lambert azimuthal
+    equal-area projection about ``+x``, ``sqrt(2 / (1 + omega_x)) (omega_y, omega_z)``,
+    on the disc of radius ``sqrt(2)`` (module docstring, "The equal-area chart").
+
+    Examples
+    --------
+    >>> omega_to_equal_area([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [-0.6, 0.0, -0.8]]).round(6) + 0.0
+    array([[0.      , 0.      ],
+           [1.414214, 0.      ],
+           [0.      , 0.894427]])
+    """
+    w = fold_hemisphere(omega)[0]
+    w = w / np.maximum(np.linalg.norm(w, axis=-1, keepdims=True), 1e-300)
+    k = np.sqrt(2.0 / (1.0 + np.clip(w[..., 0], 0.0, 1.0)))
+    return w[..., 1:3] * k[..., None]
+
+
+def equal_area_to_omega(plane: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """Unit axes from points ``(..., 2)`` of the equal-area chart
+    (:func:`omega_to_equal_area`'s inverse): ``omega_x = 1 - r^2 / 2``, ``(omega_y,
+    omega_z) = sqrt(1 - r^2 / 4) p``.
+
+    Returns
+    -------
+    omega : ndarray, shape (..., 3)
+        Points outside the disc of radius ``sqrt(2)`` are projected onto its rim.
+    inside : ndarray of bool, shape (...)
+        ``r^2 <= 2`` (to within 1e-12).
+
+    Examples
+    --------
+    >>> w, inside = equal_area_to_omega([[0.0, 0.894427191], [2.0, 2.0]])
+    >>> w[0].round(6), bool(inside[0]), bool(inside[1])
+    (array([0.6, 0. , 0.8]), True, False)
+    """
+    p = np.asarray(plane, dtype=np.float64)
+    if p.shape[-1:] != (2,):
+        raise ValueError(f"plane must have shape (..., 2), got {p.shape}")
+    r2 = np.sum(p * p, axis=-1)
+    inside = r2 <= 2.0 + 1e-12
+    p = p * np.where(r2 <= 2.0, 1.0, np.sqrt(2.0 / np.maximum(r2, 1e-300)))[..., None]
+    r2 = np.minimum(r2, 2.0)
+    yz = p * np.sqrt(np.maximum(1.0 - r2 / 4.0, 0.0))[..., None]
+    return np.concatenate([(1.0 - r2 / 2.0)[..., None], yz], axis=-1), inside
+
+
+#: The coarse axis spaces' charts, by the names of their two axes.
+CHARTS = {("omega_y", "omega_z"): "orthographic", ("lambert_y", "lambert_z"): "equal_area"}
+
+
+def chart_to_omega(plane: ArrayLike, axes: tuple[str, ...] = ("omega_y", "omega_z")
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """Unit axes from points of the coarse space whose axes are named ``axes``:
+    :func:`equal_area_to_omega` for ``lambert_y, lambert_z`` (:data:`CHARTS`), else the
+    paper's plane, :func:`plane_to_omega` (whatever a network names its axes).
+
+    Examples
+    --------
+    >>> chart_to_omega([[0.6, 0.0]])[0], chart_to_omega([[0.0, 0.0]], ("lambert_y", "lambert_z"))[0]
+    (array([[0.8, 0.6, 0. ]]), array([[1., 0., 0.]]))
+    """
+    if CHARTS.get(tuple(axes)) == "equal_area":
+        return equal_area_to_omega(plane)
+    return plane_to_omega(plane)
 
 
 def pair_votes(

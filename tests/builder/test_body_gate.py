@@ -128,3 +128,55 @@ def test_a_held_gate_stays_closed_while_the_prior_grows(hold):
     sim.step(3)  # lost: open again, held or not
     assert sim["g"].field("found").max() == 0.0
     assert sim["g"].output.tolist() == [every.tolist()]
+
+
+@pytest.mark.parametrize("freeze", [False, True])
+def test_a_frozen_gate_keeps_the_voters_it_closed_on(freeze):
+    """Closed on marks [1, 1, 1, 0 ...], then the marks move to [0, 1, 1, 1, 1 ...] and
+    record 2 is claimed by an earlier body: a held gate follows the marks, a frozen one
+    keeps the voters it closed on less the claimed record; both say held; once the body
+    is lost both open again."""
+    from netsim.simulate.simulator import InputSchedule
+
+    n = 8
+    model = build(network_from_data({
+        "name": "g", "retina": [1, n],
+        "populations": {
+            "m": {"kind": "retinotopic", "fields": ["mark", "prior", "ex"]},
+            "g": {"kind": "retinotopic",
+                  "fields": ["output", "marks", "closed", "found", "held"],
+                  "unit": {"function": "body_gate", "prior_threshold": 0.5,
+                           "min_marks": 0.3, "min_found": 0.2, "hold": True,
+                           "freeze": freeze},
+                  "sites": {"marks": {}, "prior": {}, "exclude": {}}}},
+        "links": {s: {"kind": "one_to_one", "from": "m", "fields": [f], "to": f"g.{s}"}
+                  for s, f in (("marks", "mark"), ("prior", "prior"), ("exclude", "ex"))}}),
+        kernels="numpy")
+    first = np.array([1, 1, 1, 0, 0, 0, 0, 0.0])
+    moved = np.array([0, 1, 1, 1, 1, 0, 0, 0.0])
+    lost = np.array([0, 0, 0, 0, 0, 0, 0, 1.0])
+    claim = np.array([0, 0, 1, 0, 0, 0, 0, 0.0])
+    every, none = np.ones(n), np.zeros(n)
+    phases = [(first, none), (moved, claim), (lost, none)]
+    frames = np.stack([np.stack([mk, every, ex])[:, None, :]
+                       for mk, ex in phases for _ in range(3)])
+    sim = Simulator(model, inputs=InputSchedule(frames, "m", ("mark", "prior", "ex"),
+                                                every=1, stacked=True))
+    sim.step(3)
+    assert sim["g"].output.tolist() == [first.tolist()]
+    assert sim["g"].field("held").max() == 1.0
+    sim.step(3)
+    want = first * (1 - claim) if freeze else moved * (1 - claim)
+    assert sim["g"].output.tolist() == [want.tolist()]
+    assert sim["g"].field("marks").tolist() == [(moved * (1 - claim)).tolist()]
+    assert sim["g"].field("held").max() == 1.0 and sim["g"].field("found").max() == 1.0
+    sim.step(3)  # 1 of 8 marks, below min_found: lost, open to the prior
+    assert sim["g"].field("found").max() == 0.0 and sim["g"].field("held").max() == 0.0
+    assert sim["g"].output.tolist() == [every.tolist()]
+
+
+def test_freeze_without_a_held_field_is_an_error():
+    from netsim.errors import NetsimError
+
+    with pytest.raises(NetsimError, match="freeze needs a field 'held'"):
+        _gate([1, 1, 0, 0], [0, 0, 0, 0], [1, 1, 1, 1], hold=True, freeze=True)

@@ -112,8 +112,11 @@ def test_consistency_min_members_ends_the_search():
     W, x_b, v_b = np.array([0.05, 0.0, 0.0]), np.zeros(3), np.zeros(3)
     x, v = _body(rng, 40, W, x_b, v_b)
     v[12:] = rng.normal(scale=0.2, size=v[12:].shape)  # 12 records fit, 28 do not
-    for need, found in ((12, True), (13, False)):
-        model = _model(40, {"function": "consistency", "min_members": need})
+    # as a count, or as a fraction of the 40 records (12 / 40 = 0.3)
+    for need, found in (({"min_members": 12}, True), ({"min_members": 13}, False),
+                        ({"min_fraction": 0.3}, True), ({"min_fraction": 0.31}, False),
+                        ({"min_members": 13, "min_fraction": 0.3}, False)):
+        model = _model(40, {"function": "consistency", **need})
         rec = model.populations["records"]
         rec.state[:3, 0], rec.state[3:, 0] = x.T, v.T
         _set_motion(model, W, x_b, v_b)
@@ -206,3 +209,38 @@ def test_rigid_estimate_refuses_records_without_positions():
 
     with pytest.raises(NetsimError, match="no field 'z'; a rigid_estimate reads"):
         _estimate_network(["x", "y"])
+
+
+def test_consistency_keep_holds_last_steps_members_within_keep():
+    # Hysteresis: residuals between tolerance and keep (times the scale) stay members if
+    # they were members at the last step, and do not join if they were not.
+    rng = np.random.default_rng(7)
+    W, x_b, v_b = np.array([0.02, -0.05, 0.03]), np.array([0.1, 0.0, -0.2]), \
+        np.array([0.01, 0.02, -0.01])
+    x, v = _body(rng, 90, W, x_b, v_b)
+    v[30:] += rng.normal(scale=0.003, size=v[30:].shape)  # 37 fit, 27 within 2x, 26 not
+    unit = {"function": "consistency", "tolerance": 0.05}
+    strict = _model(90, unit)
+    rec = strict.populations["records"]
+    rec.state[:3, 0], rec.state[3:, 0] = x.T, v.T
+    _set_motion(strict, W, x_b, v_b)
+    base = _run(strict)
+    potential = base["potential"]  # residual / (tolerance * scale)
+    band = (potential > 1.0) & (potential <= 2.0)  # within keep = 2 x tolerance only
+    assert band.sum() >= 5 and (potential > 2.0).sum() >= 5
+    model = _model(90, dict(unit, keep=0.1))
+    rec = model.populations["records"]
+    rec.state[:3, 0], rec.state[3:, 0] = x.T, v.T
+    _set_motion(model, W, x_b, v_b)
+    c = model.populations["c"]
+    was = np.zeros(90, bool)
+    was[::2] = True  # half of every kind were members at the last step
+    c.state[c.index["output"], 0] = was
+    out = _run(model)
+    want = (potential <= 1.0) | (was & (potential <= 2.0))
+    np.testing.assert_array_equal(out["output"] > 0.5, want)
+    assert np.any(band & was) and np.any(band & ~was)
+    # without keep the same state changes nothing: each step's test alone
+    c2 = strict.populations["c"]
+    c2.state[c2.index["output"], 0] = was
+    np.testing.assert_array_equal(_run(strict)["output"] > 0.5, potential <= 1.0)

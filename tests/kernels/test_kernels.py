@@ -516,6 +516,13 @@ CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint 
     "combined_bodies_moving": ("configs/combined_two_bodies.yaml", [
         *COMBINED_SMALL_FINE, "run.steps=20",
         "network=../networks/combined_bodies_moving.yaml"]),
+    # ... with the equal-area axis chart, members that hold, gates frozen on the surface.
+    "combined_bodies_frozen": ("configs/combined_two_bodies.yaml", [
+        *COMBINED_SMALL_FINE, "run.steps=20",
+        "network=../networks/combined_bodies_frozen.yaml"]),
+    "combined_bodies_frozen_fill": ("configs/combined_two_bodies.yaml", [
+        *COMBINED_SMALL_FINE, "run.steps=20",
+        "network=../networks/combined_bodies_frozen_fill.yaml"]),
 }
 
 

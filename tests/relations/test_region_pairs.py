@@ -154,3 +154,41 @@ def test_same_region_without_the_label_field_is_an_error():
     model = _model(V3, {"pairs": 1, "same_region": True})
     with pytest.raises(NetsimError, match="fourth field"):
         model.links["votes"].votes()
+
+
+def test_region_partners_are_of_the_records_own_region_at_any_distance():
+    from netsim.relations.rigid import _region_partners
+
+    g = np.random.default_rng(2)
+    n = 500
+    x, y = g.integers(0, 100, n).astype(float), g.integers(0, 100, n).astype(float)
+    region = g.integers(1, 6, n).astype(float)
+    region[0] = 9.0  # a region of one record has no partner
+    for p in _region_partners(4, (x, y), region, 3):
+        ok = p >= 0
+        assert np.all(region[p[ok]] == region[ok]) and np.all(p[ok] != np.flatnonzero(ok))
+        assert p[0] == -1 and ok[1:].all()
+        # at any distance: the partners spread over the region, not a disc
+        assert np.max(np.hypot(x[p[ok]] - x[ok], y[p[ok]] - y[ok])) > 60
+    # a pixel keeps its partner's pixel when other regions' records change
+    p1, = _region_partners(4, (x, y), region, 1)
+    keep = region != 3
+    q, = _region_partners(4, (x[keep], y[keep]), region[keep], 1)
+    old = np.flatnonzero(keep)
+    assert np.array_equal(old[q[region[keep] == 2]], p1[region == 2])
+
+
+def test_region_partners_give_a_narrow_body_all_its_pairs():
+    # the strips of _two_bodies are 6 px wide: within a radius of 8 px many partners
+    # fall on the other body (same_region drops them), region partners never do
+    params = {"pairs": 1, "seed": 0, "radius": 8.0, "same_region": True}
+    near = _votes(V4, params)
+    anywhere = _votes(V4, dict(params, partners_from="region"))
+    assert anywhere.sum() > 1.5 * near.sum()
+    _, label, axes = _two_bodies()
+    for k in (1, 2):
+        i, j = _bin(axes[k])
+        n_body = int((label == k).sum())
+        assert anywhere[i - 1:i + 2, j - 1:j + 2].max() >= 0.6 * n_body, k
+    with pytest.raises(NetsimError, match="partners_from: region needs"):
+        _model(V3, {"pairs": 1, "partners_from": "region"}).links["votes"].votes()

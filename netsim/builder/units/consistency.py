@@ -61,9 +61,20 @@ def _excluded(ctx) -> np.ndarray:
                               doc="A body is found when at least this many records (not "
                                   "excluded) are members; with fewer none is marked "
                                   "(found = 0): the threshold that ends the search."),
+        "min_fraction": Scalar("float", default=0.0, minimum=0.0, maximum=1.0,
+                               doc="The same threshold as a fraction of all the "
+                                   "population's units (the larger of the two counts; "
+                                   "as body_gate's min_found, it scales with the image)."),
+        "keep": Scalar("float", default=None, nullable=True, exclusive_minimum=0.0,
+                       doc="Hysteresis: a record that was a member at the previous step "
+                           "stays one while |v - v_pred| <= keep * scale (keep >= "
+                           "tolerance), so one step's poorer estimate does not empty a "
+                           "body whose members it still nearly fits.  None (default): "
+                           "every step's test alone."),
     },
     stateless=True,
-    pure=True,
+    # With keep the next state depends on the state (who was a member).
+    pure=lambda params: params.get("keep") is None,
 )
 def consistency(ctx):
     """Recursive filtering's test (4.6) per record for the motion at the ``motion`` site.
@@ -72,10 +83,11 @@ def consistency(ctx):
     ``motion`` (a ``rigid_estimate`` link: the winning parameters), optionally
     ``exclude`` (one field; >= 0.5 marks a record claimed already: never a member, and not
     in the scale).  Fields: ``potential`` the residual in units of the tolerance
-    (``|v - v_pred| / (tolerance * scale)``, <= 1 for a member; 0 while there is no
-    motion), ``output`` 1 for a member, ``claimed`` 1 for a member or an excluded record,
-    ``found`` (every unit) 1 when ``min_members`` or more records are members, else 0 and
-    no record is.
+    (``|v - v_pred| / (tolerance * scale)``, <= 1 for a member, <= keep / tolerance for
+    one kept by ``keep``; 0 while there is no motion), ``output`` 1 for a member,
+    ``claimed`` 1 for a member or an excluded record, ``found`` (every unit) 1 when
+    ``min_members`` (and ``min_fraction`` of all records) or more records are members,
+    else 0 and no record is.
 
     Example (YAML), from ``networks/rigid_bodies.yaml``::
 
@@ -138,9 +150,13 @@ def consistency(ctx):
         bound = p["tolerance"] * scale
         residual = np.linalg.norm(np.where(free[..., None], v - predicted, 0.0), axis=-1)
         member = free & (residual <= bound)
+        if p.get("keep") is not None:  # last step's members stay while they nearly fit
+            was = ctx.prev[i_o] >= 0.5
+            member |= free & was & (residual <= max(p["keep"], p["tolerance"]) * scale)
         if bound > 0:
             out[i_p] = np.where(free, residual / bound, 0.0)
-        if np.count_nonzero(member) >= p["min_members"]:
+        need = max(p["min_members"], p.get("min_fraction", 0.0) * member.size)
+        if np.count_nonzero(member) >= need:
             out[i_o] = member
             out[i_f] = 1.0
     out[i_c] = np.maximum(out[i_o], excluded)

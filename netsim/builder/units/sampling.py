@@ -285,12 +285,28 @@ def _gate(ctx, exclude: bool) -> None:
     admitted = prior.sum() if prior is not None else marks.size
     # body_gate's hold: closed on the marks in the previous step (found, and its output
     # was its marks) stays closed while found.
+    # (With a ``held`` field the gate says so itself: freeze keeps an output that is no
+    # longer the marks.)
+    freeze = bool(p.get("freeze", False))
+    if freeze and "held" not in ctx.pop.index:
+        raise NetsimError(f"population {ctx.pop.name!r}: body_gate's freeze needs a field "
+                          "'held' (fields: [output, marks, closed, found, held])")
+    def was_closed() -> bool:
+        if "held" in ctx.pop.index:
+            return float(ctx.prev[ctx.index("held")].max(initial=0.0)) >= 0.5
+        return bool(np.array_equal(ctx.prev[ctx.index("output")],
+                                   ctx.prev[ctx.index("marks")]))
+
     held = bool(p.get("hold", False)) and found and \
-        float(ctx.prev[ctx.index("found")].max(initial=0.0)) >= 0.5 and \
-        bool(np.array_equal(ctx.prev[ctx.index("output")], ctx.prev[ctx.index("marks")]))
+        float(ctx.prev[ctx.index("found")].max(initial=0.0)) >= 0.5 and was_closed()
+    closed = bool(p["enabled"]) and found and (held or marks.sum() >= p["min_marks"] * admitted)
     if not p["enabled"]:
         out[...] = 1.0
-    elif found and (held or marks.sum() >= p["min_marks"] * admitted):
+    elif closed and held and freeze:  # the voters it closed on, less newly claimed ones
+        still_free = ctx.site("exclude")[0] < p["threshold"] \
+            if exclude and ctx.pop.sites["exclude"].links else True
+        out[...] = (ctx.prev[ctx.index("output")] >= 0.5) & still_free
+    elif closed:
         out[...] = marks
     elif prior is not None:
         out[...] = prior
@@ -300,7 +316,9 @@ def _gate(ctx, exclude: bool) -> None:
         ctx.out[ctx.index("marks")] = marks if p["enabled"] else 1.0
     if "closed" in ctx.pop.index:  # 1 - output: 0 in the initial state, so a mask that
         ctx.out[ctx.index("closed")] = 1.0 - out  # reads it inverted starts all enabled
-    own = ("output", "marks", "closed") + (("found",) if exclude else ())
+    if "held" in ctx.pop.index:
+        ctx.out[ctx.index("held")] = float(closed)
+    own = ("output", "marks", "closed", "held") + (("found",) if exclude else ())
     if exclude and "found" in ctx.pop.index:
         ctx.out[ctx.index("found")] = float(found and p["enabled"])
     for i, name in enumerate(ctx.pop.fields):
@@ -338,6 +356,12 @@ _GATE_PARAMS = {
                                "whatever fraction of the prior's units they are (a "
                                "hysteresis: the prior's count moves with the other bodies' "
                                "claims)."),
+            "freeze": Scalar("bool", default=False,
+                             doc="With hold: while held, the output stays the voters it "
+                                 "closed on (less records claimed since), not the current "
+                                 "marks, so the body's spaces and the centroid its "
+                                 "estimate is about stop moving with its members.  Needs "
+                                 "a held field (1 while closed on its marks)."),
             },
     stateless=True,
     # With hold the next state depends on the state (whether the gate was closed).

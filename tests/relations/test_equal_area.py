@@ -1,0 +1,156 @@
+"""The equal-area chart of the coarse axis space (netsim.rigid.rotation, "The equal-area
+chart"; docs/combined.md): Lambert's azimuthal projection about +x, every bin the same
+solid angle, so a body's axis near omega_x = 0 keeps its peak without a rim weight.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from netsim.builder.builder import build
+from netsim.errors import NetsimError
+from netsim.relations import ReadoutValue
+from netsim.relations.rigid import omega_from_readouts
+from netsim.rigid.rotation import (
+    chart_to_omega,
+    equal_area_to_omega,
+    fold_hemisphere,
+    omega_to_equal_area,
+    plane_to_omega,
+)
+from netsim.spec.network import network_from_data
+
+R2 = float(np.sqrt(2.0))
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.floats(-1, 1), st.floats(-1, 1), st.floats(-1, 1))
+def test_the_chart_round_trips_every_folded_axis(x, y, z):
+    w = np.array([x, y, z])
+    if np.linalg.norm(w) < 1e-3:
+        return
+    w = fold_hemisphere(w / np.linalg.norm(w))[0]
+    p = omega_to_equal_area(w)
+    assert np.hypot(*p) <= R2 + 1e-12
+    back, inside = equal_area_to_omega(p)
+    assert bool(inside)
+    np.testing.assert_allclose(back, w, atol=1e-9)
+
+
+def test_equal_solid_angles_map_to_equal_areas():
+    # uniform directions: the fraction inside radius r of the chart is its area's share
+    # of the disc of radius sqrt(2), r^2 / 2; the orthographic plane's is 1 - sqrt(1 - r^2)
+    g = np.random.default_rng(0)
+    w = g.normal(size=(400_000, 3))
+    w /= np.linalg.norm(w, axis=1, keepdims=True)
+    w = fold_hemisphere(w)[0]
+    r_ea = np.hypot(*omega_to_equal_area(w).T)
+    r_or = np.hypot(w[:, 1], w[:, 2])
+    for r in (0.4, 0.8, 1.0, 1.3):
+        assert abs(np.mean(r_ea <= r) - r * r / 2) < 0.003, r
+    for r in (0.8, 0.95):
+        assert abs(np.mean(r_or <= r) - (1 - np.sqrt(1 - r * r))) < 0.003
+        assert abs(np.mean(r_or <= r) - r * r / 2) > 0.02  # the plane is not equal-area
+
+
+def test_readouts_of_an_equal_area_space_give_its_axis():
+    w = fold_hemisphere(np.array([0.1, 0.9, -0.4]) / np.linalg.norm([0.1, 0.9, -0.4]))[0]
+    p = omega_to_equal_area(w)
+    r = ReadoutValue(("lambert_y", "lambert_z"), p[None], np.ones(1), np.zeros((1, 2), int))
+    np.testing.assert_allclose(omega_from_readouts({"c": r}, ["c"]), w, atol=1e-12)
+    # read as the orthographic plane the same numbers are another axis
+    assert np.linalg.norm(plane_to_omega(p)[0] - w) > 0.05
+    # axes of any other names are the paper's plane
+    np.testing.assert_array_equal(chart_to_omega(p, ("a", "b"))[0], plane_to_omega(p)[0])
+
+
+H, W = 30, 40
+
+
+def _body(axis, noise, seed=0):
+    """One rigid body filling the retina (x, y within +-1.6, a bumpy depth about -4),
+    v = v_b + |Omega| omega x (x - c) plus Gaussian noise of ``noise`` (absolute)."""
+    g = np.random.default_rng(seed)
+    rows, cols = np.indices((H, W), dtype=float)
+    x = np.stack([(cols - W / 2) / 12.0, (rows - H / 2) / 12.0,
+                  -4.0 + 0.4 * np.sin(cols / 4.0) * np.cos(rows / 5.0)], -1)
+    w = np.asarray(axis, float) / np.linalg.norm(axis)
+    v = np.array([0.01, -0.02, 0.015]) + np.cross(0.06 * w, x - x.reshape(-1, 3).mean(0))
+    return v + g.normal(0.0, noise, v.shape), fold_hemisphere(w)[0]
+
+
+def _space(v, chart, rim_weight, bins=65, **extra):
+    names, lim = (("lambert_y", "lambert_z"), R2) if chart == "equal_area" else \
+        (("omega_y", "omega_z"), 1.0)
+    model = build(network_from_data({
+        "name": "axis", "retina": [H, W],
+        "populations": {
+            "records": {"kind": "retinotopic", "fields": ["vx", "vy", "vz"]},
+            "omega": {"kind": "parameter", "axes": [
+                {"name": n, "range": [-lim, lim], "bins": bins} for n in names],
+                "unit": {"function": "accumulator"}, "sites": {"votes": {"function": "sum"}}}},
+        "links": {"votes": {"kind": "constraint", "from": "records", "fields": ["vx", "vy", "vz"],
+                            "to": "omega.votes", "delta": 0.5,
+                            "relation": "rotation_axis_from_velocity_differences",
+                            "params": {"pairs": 2, "seed": 0, "radius": 10.0,
+                                       "rim_weight": rim_weight, **extra}}}}),
+        kernels="numpy")
+    rec = model.populations["records"]
+    for k, f in enumerate(("vx", "vy", "vz")):
+        rec.state[rec.index[f]] = v[..., k]
+    h = model.links["votes"].votes().reshape(bins, bins)
+    step = 2 * lim / (bins - 1)
+    j, k = np.unravel_index(np.argmax(h), h.shape)
+    best = np.array([-lim + j * step, -lim + k * step])
+    return h, chart_to_omega(best[None], names)[0][0]
+
+
+def _angle(a, b):
+    return float(np.degrees(np.arccos(min(1.0, abs(a @ b)))))
+
+
+def _peak_over_background(h, truth, chart, lim):
+    """The truth's bin (the best within one bin of it) over the highest bin more than
+    12 degrees from the truth."""
+    bins = h.shape[0]
+    step = 2 * lim / (bins - 1)
+    g = -lim + step * np.arange(bins)
+    P = np.stack(np.meshgrid(g, g, indexing="ij"), -1)
+    names = ("lambert_y", "lambert_z") if chart == "equal_area" else ("omega_y", "omega_z")
+    w, inside = chart_to_omega(P, names)
+    ang = np.degrees(np.arccos(np.clip(np.abs(w @ truth), 0, 1)))
+    near = h[ang < 4.0].max()
+    far = h[(ang > 12) & inside].max()
+    return near / far
+
+
+@pytest.mark.parametrize("axis", [[0.12, 0.95, 0.3], [0.0, -0.5, 0.86], [0.8, -0.3, 0.5]])
+def test_equal_area_finds_an_axis_near_the_rim_where_the_rim_weight_loses_it(axis):
+    # omega_x 0.12 and 0 (as the two- and three-body scenes' box and ellipsoid) and one
+    # near the centre, velocity noise 0.002 per component.  Measured (65 bins): the
+    # equal-area winner 1.2, 2.2, 0.5 deg off with peak / background 1.72, 1.97, 1.79;
+    # the rim-weighted orthographic one 5.0, 13.6, 0.6 deg with 1.19, 0.50, 1.96.
+    v, truth = _body(axis, 0.002)
+    h_ea, w_ea = _space(v, "equal_area", False)
+    h_rim, w_rim = _space(v, "orthographic", True)
+    assert _angle(w_ea, truth) < 3.0
+    ratio_ea = _peak_over_background(h_ea, truth, "equal_area", R2)
+    ratio_rim = _peak_over_background(h_rim, truth, "orthographic", 1.0)
+    assert ratio_ea > 1.5, ratio_ea
+    if truth[0] < 0.2:  # near the rim the weight takes the peak away
+        assert _angle(w_rim, truth) > 4.0
+        assert ratio_ea > 1.3 * ratio_rim, (ratio_ea, ratio_rim)
+    else:  # at the centre the two charts are alike
+        assert _angle(w_rim, truth) < 3.0
+        assert ratio_ea > 0.8 * ratio_rim, (ratio_ea, ratio_rim)
+
+
+def test_equal_area_refuses_the_rim_weight_and_the_bands():
+    v, _ = _body([0.3, 0.5, 0.8], 0.0)
+    with pytest.raises(NetsimError, match="rim_weight"):
+        _space(v, "equal_area", True)
+    with pytest.raises(NetsimError, match="equal-area chart"):
+        _space(v, "equal_area", False, velocity_noise=0.1)
