@@ -5,7 +5,10 @@
 #                 (axes lambert_y, lambert_z on the disc of radius sqrt(2); every bin the
 #                 same solid angle), so no rim weight: an axis near omega_x = 0 (the
 #                 two-body box, 0.16; the three-body ellipsoid, 0) keeps its full peak,
-#                 and the rim's background is no higher than the centre's
+#                 and the rim's background is no higher than the centre's; rim_band
+#                 0.08: a vote at omega_x < 0.08 is cast at the opposite rim point too, so
+#                 an axis on the fold (the ellipsoid's) keeps one readout instead of hopping
+#                 between the rim's two ends (its Omega's sign flipped with it)
 #   members_<b>   keep 0.5: a record that was body <b>'s member stays one while its
 #                 residual is within 0.5 of the spread (twice the tolerance), so one
 #                 step's poorer estimate does not empty the body; min_fraction 0.02:
@@ -64,7 +67,7 @@ links:
     relation: rotation_axis_from_velocity_differences
     weight: confidence
     delta: 0.5
-    params: {pairs: 2, seed: 0, rim_weight: false, radius: 24.0, same_region: true}
+    params: {pairs: 2, seed: 0, rim_weight: false, rim_band: 0.08, radius: 24.0, same_region: true}
   surface_in_<b>: {foreach: {b: [1, 2, 3, 4]}, kind: one_to_one, from: members_<b>, fields: [output], to: surface_<b>.marks}
   surface_depth_<b>: {foreach: {b: [1, 2, 3, 4]}, kind: one_to_one, from: image, fields: [z0], to: surface_<b>.depth}
   gate_in_<b>: {foreach: {b: [1, 2, 3, 4]}, kind: one_to_one, from: surface_<b>, fields: [output], to: gate_<b>.marks}

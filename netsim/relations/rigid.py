@@ -147,6 +147,10 @@ def omega_from_readouts(readouts: Mapping[str, ReadoutValue], names: Sequence[st
                         ) -> np.ndarray | None:
     """The folded unit axis from ``[coarse]`` or ``[coarse, fine]`` readouts (or None).
 
+    A coarse space in the equal-area chart (axes ``lambert_y, lambert_z``) is read by its
+    chart, and its refined axis keeps the coarse centre's sign rather than being folded
+    again (a refinement across omega_x = 0 would otherwise turn it end for end).
+
     Examples
     --------
     >>> from netsim.relations import ReadoutValue
@@ -162,13 +166,19 @@ def omega_from_readouts(readouts: Mapping[str, ReadoutValue], names: Sequence[st
         return None
     # The centre the rescaled space was voted around: folded, as the relations fold it;
     # the coarse space's axis names say its chart (orthographic or equal-area).
-    w0 = fold_hemisphere(chart_to_omega(coarse, readouts[names[0]].axes)[0])[0]
+    axes = readouts[names[0]].axes
+    w0 = fold_hemisphere(chart_to_omega(coarse, axes)[0])[0]
+    centre = w0
     if len(names) > 1:
         fine = _get(readouts, names[1])
         if fine is not None:
             e1, e2 = tangent_basis(w0)
             w = w0 + fine[0] * e1 + fine[1] * e2
             w0 = w / np.linalg.norm(w)
+    if CHARTS.get(tuple(axes)) == "equal_area":
+        # The sign of the coarse centre, not the fold: a refinement across omega_x = 0 must
+        # not turn the axis the (|Omega|, v_Tk) spaces vote with end for end.
+        return (w0 if w0 @ centre >= 0 else -w0) + 0.0
     return fold_hemisphere(w0)[0] + 0.0
 
 
@@ -543,8 +553,10 @@ def rotation_axis_great_circle(src: Sources, space: Space, params: dict
 
 
 def _circle_votes(vectors: list[np.ndarray], centre, space: Space, oversample: float,
-                  rim_weight: bool = False) -> Votes | list[Votes]:
-    """Every record votes the great circles ``w . d = 0`` of its vectors ``d`` (each (N, 3))."""
+                  rim_weight: bool = False, rim_band: float = 0.0) -> Votes | list[Votes]:
+    """Every record votes the great circles ``w . d = 0`` of its vectors ``d`` (each (N, 3));
+    in the equal-area chart the samples with ``omega_x < rim_band`` vote at the opposite
+    rim point too (``rotation_axis_from_velocity_differences``' rim_band)."""
     from netsim.rigid.rotation import great_circle
 
     n = len(vectors[0])
@@ -570,6 +582,10 @@ def _circle_votes(vectors: list[np.ndarray], centre, space: Space, oversample: f
             ys.append(np.where(good[:, None], plane[..., 0], np.nan))
             zs.append(np.where(good[:, None], plane[..., 1], np.nan))
             ws.append(_rim_weight(circle[..., 0]))
+            if equal_area and rim_band > 0:  # the same axis at the other end of the rim
+                near = good[:, None] & (circle[..., 0] < rim_band)
+                ys.append(np.where(near, -plane[..., 0], np.nan))
+                zs.append(np.where(near, -plane[..., 1], np.nan))
         return Votes((np.concatenate(ys, axis=1), np.concatenate(zs, axis=1)),
                      weight=np.concatenate(ws, axis=1) if rim_weight else None)
     e1, e2 = tangent_basis(centre)
@@ -845,6 +861,14 @@ def _fine_band(unit, s, rows, centre: np.ndarray, space: Space, band: float, pro
                                         "False (default): the labels are not read."),
               "oversample": Scalar("float", default=1.0, minimum=1.0,
                                    doc="Samples per bin along the circle (>= 1)."),
+              "rim_band": Scalar("float", default=0.0, minimum=0.0, maximum=1.0,
+                                 doc="Equal-area chart only: a vote at an axis with "
+                                     "omega_x below this is cast at the opposite rim point "
+                                     "too, so an axis near omega_x = 0 (on the fold) has "
+                                     "the same peak at both ends of the rim and the "
+                                     "readout keeps one of them (the first in bin order) "
+                                     "instead of hopping between them as noise moves "
+                                     "votes across the fold; 0 (default): off."),
               "rim_weight": Scalar("bool", default=False,
                                    doc="Weight the coarse votes 2 omega_x / (1 + omega_x) "
                                        "(_rim_weight): random circles then cross every bin "
@@ -922,7 +946,8 @@ def rotation_axis_from_velocity_differences(src: Sources, space: Space, params: 
         return _band_circle_votes(diffs, sigmas, _centre_axis(src, params), space, params,
                                   bool(params.get("rim_weight", False)))
     return _circle_votes(diffs, _centre_axis(src, params), space, params["oversample"],
-                         bool(params.get("rim_weight", False)))
+                         bool(params.get("rim_weight", False)),
+                         float(params.get("rim_band", 0.0)))
 
 
 @relation("rigid_magnitude_from_velocity_differences",

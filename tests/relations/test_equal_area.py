@@ -154,3 +154,43 @@ def test_equal_area_refuses_the_rim_weight_and_the_bands():
         _space(v, "equal_area", True)
     with pytest.raises(NetsimError, match="equal-area chart"):
         _space(v, "equal_area", False, velocity_noise=0.1)
+
+
+def test_rim_band_gives_an_axis_on_the_fold_the_same_peak_at_both_ends_of_the_rim():
+    # omega_x = 0: the folded votes split between the two rim points of the one axis, so
+    # its readout could hop between them; with rim_band every vote near the rim is cast
+    # at both, and the space is point-symmetric there (to the vote or two a sample on a
+    # bin's edge rounds to one side; measured 2 of 519, without rim_band 33 of 314)
+    v, truth = _body([0.0, -0.5, 0.86], 0.002)
+    h0, _ = _space(v, "equal_area", False)
+    h, w = _space(v, "equal_area", False, rim_band=0.08)
+    bins = h.shape[0]
+    g = np.linspace(-R2, R2, bins)
+    P = np.stack(np.meshgrid(g, g, indexing="ij"), -1)
+    wx = chart_to_omega(P, ("lambert_y", "lambert_z"))[0][..., 0]
+    band = (wx < 0.05) & (np.hypot(P[..., 0], P[..., 1]) <= R2)
+    assert np.abs(h - h[::-1, ::-1])[band].max() <= 0.01 * h.max()
+    assert np.abs(h0 - h0[::-1, ::-1])[band].max() >= 0.05 * h0.max()  # without: not
+    away = wx > 0.12  # farther from the rim than rim_band and a bin: the same votes
+    assert np.array_equal(h[away], h0[away])
+    assert _angle(w, truth) < 3.0
+
+
+def test_refined_equal_area_axes_keep_the_coarse_centres_sign():
+    # a coarse maximum just inside the rim (omega_x 0.01) refined across omega_x = 0: the
+    # equal-area axis keeps the centre's side, the paper's plane folds it over
+    w0 = np.array([0.01, 0.6, 0.8])
+    w0 /= np.linalg.norm(w0)
+    from netsim.relations.rigid import tangent_basis
+
+    e1, e2 = tangent_basis(w0)
+    x_dir = np.array([1.0, 0.0, 0.0])
+    d = -0.03 * np.array([x_dir @ e1, x_dir @ e2])  # a step toward -x in the tangent plane
+    fine = ReadoutValue(("d1", "d2"), d[None], np.ones(1), np.zeros((1, 2), int))
+    ea = ReadoutValue(("lambert_y", "lambert_z"), omega_to_equal_area(w0)[None],
+                      np.ones(1), np.zeros((1, 2), int))
+    w = omega_from_readouts({"c": ea, "f": fine}, ["c", "f"])
+    assert w[0] < 0 and w @ w0 > 0.99
+    orth = ReadoutValue(("omega_y", "omega_z"), w0[None, 1:], np.ones(1), np.zeros((1, 2), int))
+    w_or = omega_from_readouts({"c": orth, "f": fine}, ["c", "f"])
+    assert w_or[0] >= 0 and w_or @ w0 < -0.99
