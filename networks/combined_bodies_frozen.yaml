@@ -6,9 +6,11 @@
 #                 same solid angle), so no rim weight: an axis near omega_x = 0 (the
 #                 two-body box, 0.16; the three-body ellipsoid, 0) keeps its full peak,
 #                 and the rim's background is no higher than the centre's; rim_band
-#                 0.08: a vote at omega_x < 0.08 is cast at the opposite rim point too, so
-#                 an axis on the fold (the ellipsoid's) keeps one readout instead of hopping
-#                 between the rim's two ends (its Omega's sign flipped with it)
+#                 0.08: a vote at an axis w with omega_x < 0.08 is cast at -w too, beyond
+#                 the rim (the range +-1.48 holds sqrt(2 / (1 - 0.08)) = 1.474; 135 bins,
+#                 the step of 129 over +-sqrt(2)), so an axis on the fold (the
+#                 ellipsoid's) keeps one readout instead of hopping between the rim's two
+#                 ends (its Omega's sign flipped with it)
 #   members_<b>   keep 0.5: a record that was body <b>'s member stays one while its
 #                 residual is within 0.5 of the spread (twice the tolerance), so one
 #                 step's poorer estimate does not empty the body; min_fraction 0.02:
@@ -30,10 +32,10 @@ populations:
   omega_<b>:
     foreach: {b: [1, 2, 3, 4]}
     kind: parameter
-    doc: H(lambert_y, lambert_z) of body <b>, the folded axis in the equal-area chart about +x, from gate_<b>'s records.
+    doc: H(lambert_y, lambert_z) of body <b>, the axis in the equal-area chart about +x (folded, and beyond the rim near the fold), from gate_<b>'s records.
     axes:
-      - {name: lambert_y, range: [-1.4142135623730951, 1.4142135623730951], bins: 129}
-      - {name: lambert_z, range: [-1.4142135623730951, 1.4142135623730951], bins: 129}
+      - {name: lambert_y, range: [-1.48, 1.48], bins: 135}
+      - {name: lambert_z, range: [-1.48, 1.48], bins: 135}
     unit: {function: accumulator, mode: replace}
     sites: {votes: {function: sum}}
   members_<b>:

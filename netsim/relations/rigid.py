@@ -148,8 +148,9 @@ def omega_from_readouts(readouts: Mapping[str, ReadoutValue], names: Sequence[st
     """The folded unit axis from ``[coarse]`` or ``[coarse, fine]`` readouts (or None).
 
     A coarse space in the equal-area chart (axes ``lambert_y, lambert_z``) is read by its
-    chart, and its refined axis keeps the coarse centre's sign rather than being folded
-    again (a refinement across omega_x = 0 would otherwise turn it end for end).
+    chart and not folded: its maximum may lie beyond the rim (``rim_band``), and the
+    refined axis keeps that side (a refinement across omega_x = 0 would otherwise turn it
+    end for end), so there the axis may have omega_x < 0.
 
     Examples
     --------
@@ -167,18 +168,21 @@ def omega_from_readouts(readouts: Mapping[str, ReadoutValue], names: Sequence[st
     # The centre the rescaled space was voted around: folded, as the relations fold it;
     # the coarse space's axis names say its chart (orthographic or equal-area).
     axes = readouts[names[0]].axes
-    w0 = fold_hemisphere(chart_to_omega(coarse, axes)[0])[0]
-    centre = w0
+    equal_area = CHARTS.get(tuple(axes)) == "equal_area"
+    w0 = chart_to_omega(coarse, axes)[0]
+    if not equal_area:  # (an equal-area maximum beyond the rim is -w: kept, see rim_band)
+        w0 = fold_hemisphere(w0)[0]
     if len(names) > 1:
         fine = _get(readouts, names[1])
         if fine is not None:
             e1, e2 = tangent_basis(w0)
             w = w0 + fine[0] * e1 + fine[1] * e2
             w0 = w / np.linalg.norm(w)
-    if CHARTS.get(tuple(axes)) == "equal_area":
-        # The sign of the coarse centre, not the fold: a refinement across omega_x = 0 must
-        # not turn the axis the (|Omega|, v_Tk) spaces vote with end for end.
-        return (w0 if w0 @ centre >= 0 else -w0) + 0.0
+    if equal_area:
+        # Not folded: an axis near omega_x = 0 keeps the side of the rim its maximum is
+        # on, so the axis the (|Omega|, v_Tk) spaces vote with does not turn end for end
+        # as noise moves the refinement across omega_x = 0.
+        return w0 + 0.0
     return fold_hemisphere(w0)[0] + 0.0
 
 
@@ -539,7 +543,8 @@ def rotation_axis_great_circle(src: Sources, space: Space, params: dict
 
     Every acceleration of a rigid body (a_b = 0, dOmega/dt = 0) is perpendicular to omega
     (4.3), so it votes for the great circle of axes perpendicular to it; a1 and a2 of a
-    record vote separately.  In the coarse (omega_y, omega_z) space the half circle is
+    record vote separately.  In the coarse (omega_y, omega_z) space (or the equal-area
+    chart's (lambert_y, lambert_z), stretched by up to sqrt(2)) the half circle is
     sampled every ``pi / n`` with ``n >= oversample * pi (B - 1) / 2`` (B the larger bin
     count), so consecutive samples are at most one bin apart and no bin is skipped; the
     family counts one vote per bin.  With ``centre`` the circle is a straight line in
@@ -582,10 +587,11 @@ def _circle_votes(vectors: list[np.ndarray], centre, space: Space, oversample: f
             ys.append(np.where(good[:, None], plane[..., 0], np.nan))
             zs.append(np.where(good[:, None], plane[..., 1], np.nan))
             ws.append(_rim_weight(circle[..., 0]))
-            if equal_area and rim_band > 0:  # the same axis at the other end of the rim
+            if equal_area and rim_band > 0:  # the same axis, -w, beyond the rim
                 near = good[:, None] & (circle[..., 0] < rim_band)
-                ys.append(np.where(near, -plane[..., 0], np.nan))
-                zs.append(np.where(near, -plane[..., 1], np.nan))
+                other = omega_to_equal_area(-circle, fold=False)
+                ys.append(np.where(near, other[..., 0], np.nan))
+                zs.append(np.where(near, other[..., 1], np.nan))
         return Votes((np.concatenate(ys, axis=1), np.concatenate(zs, axis=1)),
                      weight=np.concatenate(ws, axis=1) if rim_weight else None)
     e1, e2 = tangent_basis(centre)
@@ -862,13 +868,15 @@ def _fine_band(unit, s, rows, centre: np.ndarray, space: Space, band: float, pro
               "oversample": Scalar("float", default=1.0, minimum=1.0,
                                    doc="Samples per bin along the circle (>= 1)."),
               "rim_band": Scalar("float", default=0.0, minimum=0.0, maximum=1.0,
-                                 doc="Equal-area chart only: a vote at an axis with "
-                                     "omega_x below this is cast at the opposite rim point "
-                                     "too, so an axis near omega_x = 0 (on the fold) has "
-                                     "the same peak at both ends of the rim and the "
-                                     "readout keeps one of them (the first in bin order) "
-                                     "instead of hopping between them as noise moves "
-                                     "votes across the fold; 0 (default): off."),
+                                 doc="Equal-area chart only: a vote at an axis w with "
+                                     "omega_x below this is cast at -w too, beyond the "
+                                     "rim (the chart unfolded; size the space's range to "
+                                     "sqrt(2 / (1 - rim_band))), so an axis near omega_x = "
+                                     "0 (on the fold) has the same peak at both ends of "
+                                     "the rim and the readout keeps one of them (the first "
+                                     "in bin order) instead of hopping between them as "
+                                     "noise moves votes across the fold; 0 (default): "
+                                     "off."),
               "rim_weight": Scalar("bool", default=False,
                                    doc="Weight the coarse votes 2 omega_x / (1 + omega_x) "
                                        "(_rim_weight): random circles then cross every bin "

@@ -243,10 +243,12 @@ def plane_to_omega(plane: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     return np.concatenate([x[..., None], yz], axis=-1), inside
 
 
-def omega_to_equal_area(omega: ArrayLike) -> np.ndarray:
-    """``(lambert_y, lambert_z)`` of the folded unit axes: the Lambert azimuthal
-    equal-area projection about ``+x``, ``sqrt(2 / (1 + omega_x)) (omega_y, omega_z)``,
-    on the disc of radius ``sqrt(2)`` (module docstring, "The equal-area chart").
+def omega_to_equal_area(omega: ArrayLike, fold: bool = True) -> np.ndarray:
+    """``(lambert_y, lambert_z)`` of unit axes: the Lambert azimuthal equal-area
+    projection about ``+x``, ``sqrt(2 / (1 + omega_x)) (omega_y, omega_z)`` (module
+    docstring, "The equal-area chart").  Folded (default) the axes lie on the disc of
+    radius ``sqrt(2)``; with ``fold=False`` an axis with ``omega_x < 0`` lies beyond it
+    (the whole sphere fills the disc of radius 2).
 
     Examples
     --------
@@ -254,38 +256,43 @@ def omega_to_equal_area(omega: ArrayLike) -> np.ndarray:
     array([[0.      , 0.      ],
            [1.414214, 0.      ],
            [0.      , 0.894427]])
+    >>> omega_to_equal_area([[-0.6, 0.0, -0.8]], fold=False).round(6) + 0.0
+    array([[ 0.      , -1.788854]])
     """
-    w = fold_hemisphere(omega)[0]
+    w = fold_hemisphere(omega)[0] if fold else np.asarray(omega, dtype=np.float64)
     w = w / np.maximum(np.linalg.norm(w, axis=-1, keepdims=True), 1e-300)
-    k = np.sqrt(2.0 / (1.0 + np.clip(w[..., 0], 0.0, 1.0)))
+    k = np.sqrt(2.0 / np.maximum(1.0 + np.clip(w[..., 0], -1.0, 1.0), 1e-12))
     return w[..., 1:3] * k[..., None]
 
 
 def equal_area_to_omega(plane: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Unit axes from points ``(..., 2)`` of the equal-area chart
-    (:func:`omega_to_equal_area`'s inverse): ``omega_x = 1 - r^2 / 2``, ``(omega_y,
-    omega_z) = sqrt(1 - r^2 / 4) p``.
+    (:func:`omega_to_equal_area`'s inverse, the whole sphere): ``omega_x = 1 - r^2 / 2``,
+    ``(omega_y, omega_z) = sqrt(1 - r^2 / 4) p``, so a point beyond the radius ``sqrt(2)``
+    is an axis with ``omega_x < 0`` (not folded).
 
     Returns
     -------
     omega : ndarray, shape (..., 3)
-        Points outside the disc of radius ``sqrt(2)`` are projected onto its rim.
+        Points beyond the radius 2 are projected onto that circle (``-x``).
     inside : ndarray of bool, shape (...)
-        ``r^2 <= 2`` (to within 1e-12).
+        ``r^2 <= 2`` (to within 1e-12): in the folded hemisphere ``omega_x >= 0``.
 
     Examples
     --------
-    >>> w, inside = equal_area_to_omega([[0.0, 0.894427191], [2.0, 2.0]])
-    >>> w[0].round(6), bool(inside[0]), bool(inside[1])
-    (array([0.6, 0. , 0.8]), True, False)
+    >>> w, inside = equal_area_to_omega([[0.0, 0.894427191], [0.0, -1.788854382], [3.0, 0.0]])
+    >>> w.round(6) + 0.0, inside.tolist()
+    (array([[ 0.6,  0. ,  0.8],
+           [-0.6,  0. , -0.8],
+           [-1. ,  0. ,  0. ]]), [True, False, False])
     """
     p = np.asarray(plane, dtype=np.float64)
     if p.shape[-1:] != (2,):
         raise ValueError(f"plane must have shape (..., 2), got {p.shape}")
     r2 = np.sum(p * p, axis=-1)
     inside = r2 <= 2.0 + 1e-12
-    p = p * np.where(r2 <= 2.0, 1.0, np.sqrt(2.0 / np.maximum(r2, 1e-300)))[..., None]
-    r2 = np.minimum(r2, 2.0)
+    p = p * np.where(r2 <= 4.0, 1.0, np.sqrt(4.0 / np.maximum(r2, 1e-300)))[..., None]
+    r2 = np.minimum(r2, 4.0)
     yz = p * np.sqrt(np.maximum(1.0 - r2 / 4.0, 0.0))[..., None]
     return np.concatenate([(1.0 - r2 / 2.0)[..., None], yz], axis=-1), inside
 

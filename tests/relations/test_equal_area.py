@@ -156,23 +156,54 @@ def test_equal_area_refuses_the_rim_weight_and_the_bands():
         _space(v, "equal_area", False, velocity_noise=0.1)
 
 
-def test_rim_band_gives_an_axis_on_the_fold_the_same_peak_at_both_ends_of_the_rim():
-    # omega_x = 0: the folded votes split between the two rim points of the one axis, so
-    # its readout could hop between them; with rim_band every vote near the rim is cast
-    # at both, and the space is point-symmetric there (to the vote or two a sample on a
-    # bin's edge rounds to one side; measured 2 of 519, without rim_band 33 of 314)
-    v, truth = _body([0.0, -0.5, 0.86], 0.002)
-    h0, _ = _space(v, "equal_area", False)
-    h, w = _space(v, "equal_area", False, rim_band=0.08)
-    bins = h.shape[0]
-    g = np.linspace(-R2, R2, bins)
-    P = np.stack(np.meshgrid(g, g, indexing="ij"), -1)
-    wx = chart_to_omega(P, ("lambert_y", "lambert_z"))[0][..., 0]
-    band = (wx < 0.05) & (np.hypot(P[..., 0], P[..., 1]) <= R2)
-    assert np.abs(h - h[::-1, ::-1])[band].max() <= 0.01 * h.max()
-    assert np.abs(h0 - h0[::-1, ::-1])[band].max() >= 0.05 * h0.max()  # without: not
-    away = wx > 0.12  # farther from the rim than rim_band and a bin: the same votes
-    assert np.array_equal(h[away], h0[away])
+def _space_beyond(v, bins=67, lim=1.48, **extra):
+    """The equal-area space over +-lim (beyond the rim: rim_band's -w votes)."""
+    model = build(network_from_data({
+        "name": "axis", "retina": [H, W],
+        "populations": {
+            "records": {"kind": "retinotopic", "fields": ["vx", "vy", "vz"]},
+            "omega": {"kind": "parameter", "axes": [
+                {"name": n, "range": [-lim, lim], "bins": bins}
+                for n in ("lambert_y", "lambert_z")],
+                "unit": {"function": "accumulator"}, "sites": {"votes": {"function": "sum"}}}},
+        "links": {"votes": {"kind": "constraint", "from": "records", "fields": ["vx", "vy", "vz"],
+                            "to": "omega.votes", "delta": 0.5,
+                            "relation": "rotation_axis_from_velocity_differences",
+                            "params": {"pairs": 2, "seed": 0, "radius": 10.0, **extra}}}}),
+        kernels="numpy")
+    rec = model.populations["records"]
+    for k, f in enumerate(("vx", "vy", "vz")):
+        rec.state[rec.index[f]] = v[..., k]
+    h = model.links["votes"].votes().reshape(bins, bins)
+    step = 2 * lim / (bins - 1)
+    return h, lambda p: tuple(int(np.rint((c + lim) / step)) for c in p)
+
+
+@pytest.mark.parametrize("wx", [0.0, 0.03, 0.06])
+def test_rim_band_gives_an_axis_near_the_fold_the_same_peak_at_both_ends_of_the_rim(wx):
+    # An axis near omega_x = 0: its votes split between the two ends of the rim, so its
+    # readout could hop between them.  With rim_band every vote at an axis w with
+    # omega_x < rim_band is cast at -w too, beyond the rim: the peak stands at w and at
+    # -w, about as high (the two ends' bins are not images of each other beyond the rim;
+    # measured 322 / 333 and 328 / 318 at omega_x 0.03 and 0.06, equal at 0), and either
+    # is the axis.
+    yz = np.array([-0.5, 0.86])
+    axis = np.concatenate([[wx], yz / np.linalg.norm(yz) * np.sqrt(1 - wx * wx)])
+    v, truth = _body(axis, 0.002)
+    h, bin_of = _space_beyond(v, rim_band=0.08)
+    h0, _ = _space_beyond(v)
+    here = bin_of(omega_to_equal_area(truth))
+    there = bin_of(omega_to_equal_area(-truth, fold=False))
+    near = lambda a, b: h[max(b[0] - 1, 0):b[0] + 2, max(b[1] - 1, 0):b[1] + 2].max()  # noqa: E731
+    assert near(h, here) >= 0.9 * h.max() and near(h, there) >= 0.9 * h.max()
+    assert abs(near(h, here) - near(h, there)) <= 0.05 * h.max()
+    # without rim_band nothing stands beyond the rim (at omega_x = 0 both ends are on it)
+    assert near(h0, here) >= 0.9 * h0.max()
+    if wx > 0.02:
+        assert h0[there] == 0
+    j, k = np.unravel_index(np.argmax(h), h.shape)
+    g = np.linspace(-1.48, 1.48, h.shape[0])
+    w = equal_area_to_omega(np.array([g[j], g[k]]))[0]
     assert _angle(w, truth) < 3.0
 
 

@@ -10,8 +10,9 @@ link (:data:`netsim.builder.links.estimate.ESTIMATE_FIELDS`) and the records by 
     ``(x_b, v_b, Omega)`` (:func:`netsim.rigid.filtering.consistent`).  Its ``claimed``
     field adds the records an ``exclude`` site marks (claimed by earlier bodies), the
     marks the next body's votes are masked by; ``found`` says whether the body is there
-    (``min_members`` records or more, the documented threshold that ends the search for
-    bodies).
+    (``min_members`` records or more, and ``min_fraction`` of all records, the documented
+    threshold that ends the search for bodies); with ``keep``, last step's members stay
+    while they nearly fit (a hysteresis).
 ``axis_consistency``
     backward masking within a body: a record "cannot have the parameter omega" when one of
     its accelerations is not perpendicular to omega (4.3), ``|a . omega| > tolerance |a|``;

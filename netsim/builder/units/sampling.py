@@ -288,6 +288,9 @@ def _gate(ctx, exclude: bool) -> None:
     # (With a ``held`` field the gate says so itself: freeze keeps an output that is no
     # longer the marks.)
     freeze = bool(p.get("freeze", False))
+    if freeze and not p.get("hold", False):
+        raise NetsimError(f"population {ctx.pop.name!r}: body_gate's freeze acts while the "
+                          "gate holds its body: set hold: true with it")
     if freeze and "held" not in ctx.pop.index:
         raise NetsimError(f"population {ctx.pop.name!r}: body_gate's freeze needs a field "
                           "'held' (fields: [output, marks, closed, found, held])")
@@ -376,7 +379,10 @@ def body_gate(ctx):
     found, the marks field 0, nothing cut or claimed, the prior's unclaimed moving records
     keep voting).  ``found`` is 1 everywhere when the body is found, else 0.  Fields:
     ``output`` (who votes: the marks once they are ``min_marks`` of the prior's units,
-    else the prior), ``marks``, ``closed`` = 1 - output, ``found``.
+    else the prior), ``marks``, ``closed`` = 1 - output, ``found``, and optionally
+    ``held`` (1 while closed on its marks; needed by ``freeze``, which keeps the voters it
+    closed on, less records claimed since, while ``hold`` holds the body: a record claimed
+    for one step does not come back).
 
     Example network: ``networks/combined_bodies_regions.yaml``.
 
