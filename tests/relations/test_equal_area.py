@@ -82,9 +82,9 @@ def _body(axis, noise, seed=0):
     return v + g.normal(0.0, noise, v.shape), fold_hemisphere(w)[0]
 
 
-def _space(v, chart, rim_weight, bins=65, **extra):
-    names, lim = (("lambert_y", "lambert_z"), R2) if chart == "equal_area" else \
-        (("omega_y", "omega_z"), 1.0)
+def _axis_votes(v, names, lim, bins, params):
+    """The coarse axis space over +-lim, axes ``names``, voted by the velocity pairs of
+    the records ``v`` with ``params``."""
     model = build(network_from_data({
         "name": "axis", "retina": [H, W],
         "populations": {
@@ -95,13 +95,18 @@ def _space(v, chart, rim_weight, bins=65, **extra):
         "links": {"votes": {"kind": "constraint", "from": "records", "fields": ["vx", "vy", "vz"],
                             "to": "omega.votes", "delta": 0.5,
                             "relation": "rotation_axis_from_velocity_differences",
-                            "params": {"pairs": 2, "seed": 0, "radius": 10.0,
-                                       "rim_weight": rim_weight, **extra}}}}),
+                            "params": {"pairs": 2, "seed": 0, "radius": 10.0, **params}}}}),
         kernels="numpy")
     rec = model.populations["records"]
     for k, f in enumerate(("vx", "vy", "vz")):
         rec.state[rec.index[f]] = v[..., k]
-    h = model.links["votes"].votes().reshape(bins, bins)
+    return model.links["votes"].votes().reshape(bins, bins)
+
+
+def _space(v, chart, rim_weight, bins=65, **extra):
+    names, lim = (("lambert_y", "lambert_z"), R2) if chart == "equal_area" else \
+        (("omega_y", "omega_z"), 1.0)
+    h = _axis_votes(v, names, lim, bins, {"rim_weight": rim_weight, **extra})
     step = 2 * lim / (bins - 1)
     j, k = np.unravel_index(np.argmax(h), h.shape)
     best = np.array([-lim + j * step, -lim + k * step])
@@ -158,23 +163,7 @@ def test_equal_area_refuses_the_rim_weight_and_the_bands():
 
 def _space_beyond(v, bins=67, lim=1.48, **extra):
     """The equal-area space over +-lim (beyond the rim: rim_band's -w votes)."""
-    model = build(network_from_data({
-        "name": "axis", "retina": [H, W],
-        "populations": {
-            "records": {"kind": "retinotopic", "fields": ["vx", "vy", "vz"]},
-            "omega": {"kind": "parameter", "axes": [
-                {"name": n, "range": [-lim, lim], "bins": bins}
-                for n in ("lambert_y", "lambert_z")],
-                "unit": {"function": "accumulator"}, "sites": {"votes": {"function": "sum"}}}},
-        "links": {"votes": {"kind": "constraint", "from": "records", "fields": ["vx", "vy", "vz"],
-                            "to": "omega.votes", "delta": 0.5,
-                            "relation": "rotation_axis_from_velocity_differences",
-                            "params": {"pairs": 2, "seed": 0, "radius": 10.0, **extra}}}}),
-        kernels="numpy")
-    rec = model.populations["records"]
-    for k, f in enumerate(("vx", "vy", "vz")):
-        rec.state[rec.index[f]] = v[..., k]
-    h = model.links["votes"].votes().reshape(bins, bins)
+    h = _axis_votes(v, ("lambert_y", "lambert_z"), lim, bins, extra)
     step = 2 * lim / (bins - 1)
     return h, lambda p: tuple(int(np.rint((c + lim) / step)) for c in p)
 
