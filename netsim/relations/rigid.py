@@ -562,7 +562,7 @@ def _circle_votes(vectors: list[np.ndarray], centre, space: Space, oversample: f
     """Every record votes the great circles ``w . d = 0`` of its vectors ``d`` (each (N, 3));
     in the equal-area chart the samples with ``omega_x < rim_band`` vote at the opposite
     rim point too (``rotation_axis_from_velocity_differences``' rim_band)."""
-    from netsim.rigid.rotation import great_circle
+    from netsim.rigid.rotation import great_circle, great_circle_basis
 
     n = len(vectors[0])
     if centre is None or n == 0:
@@ -578,16 +578,34 @@ def _circle_votes(vectors: list[np.ndarray], centre, space: Space, oversample: f
         # projection; the equal-area one stretches it by up to sqrt(2) (at the rim).
         stretch = np.sqrt(2.0) if equal_area else 1.0
         k = int(np.ceil(oversample * stretch * np.pi / min(ax.step for ax in space.axes))) + 1
+        rim = equal_area and rim_band > 0
+        compiled = _twin("circles.circle_chart", vectors, ok=not rim_weight)
+        if compiled is not None:  # the same bits in one pass (netsim.kernels.circles)
+            # written straight into the columns the numpy path concatenates
+            per = 2 * k if rim else k
+            y_all, z_all = np.empty((n, per * len(vectors))), np.empty((n, per * len(vectors)))
+            theta = np.pi * np.arange(k) / k
+            cos, sin = np.cos(theta), np.sin(theta)
+            for v, d in enumerate(vectors):
+                good = np.linalg.norm(d, axis=1) > 0
+                e1, e2 = great_circle_basis(np.where(good[:, None], d,
+                                                     np.array([1.0, 0.0, 0.0])))
+                y, z = y_all[:, v * per:v * per + k], z_all[:, v * per:v * per + k]
+                y2, z2 = (y_all[:, v * per + k:(v + 1) * per],
+                          z_all[:, v * per + k:(v + 1) * per]) if rim else (y, z)
+                compiled(e1, e2, cos, sin, good, equal_area, float(rim_band), y, z, y2, z2)
+            return Votes((y_all, z_all))
         ys, zs, ws = [], [], []
         for d in vectors:
             good = np.linalg.norm(d, axis=1) > 0
-            circle = great_circle(np.where(good[:, None], d, np.array([1.0, 0.0, 0.0])),
-                                  n=k)  # (N, k, 3), folded
+            a = np.where(good[:, None], d, np.array([1.0, 0.0, 0.0]))
+            circle = great_circle(a, n=k)  # (N, k, 3), folded
             plane = omega_to_equal_area(circle) if equal_area else circle[..., 1:3]
             ys.append(np.where(good[:, None], plane[..., 0], np.nan))
             zs.append(np.where(good[:, None], plane[..., 1], np.nan))
-            ws.append(_rim_weight(circle[..., 0]))
-            if equal_area and rim_band > 0:  # the same axis, -w, beyond the rim
+            if rim_weight:
+                ws.append(_rim_weight(circle[..., 0]))
+            if rim:  # the same axis, -w, beyond the rim
                 near = good[:, None] & (circle[..., 0] < rim_band)
                 other = omega_to_equal_area(-circle, fold=False)
                 ys.append(np.where(near, other[..., 0], np.nan))

@@ -388,6 +388,24 @@ def great_circle(a: ArrayLike, n: int = 256) -> np.ndarray:
            [ 1.      ,  0.      ,  0.      ],
            [ 0.707107,  0.707107,  0.      ]])
     """
+    e1, e2 = great_circle_basis(a)
+    theta = np.pi * np.arange(n) / n
+    circle = (np.cos(theta)[:, None] * e1[..., None, :]
+              + np.sin(theta)[:, None] * e2[..., None, :])
+    folded, _ = fold_hemisphere(circle)
+    return folded
+
+
+def great_circle_basis(a: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    """An orthonormal basis ``(e1, e2)`` of the plane perpendicular to each ``a``: the
+    great circle of :func:`great_circle` is ``cos(theta) e1 + sin(theta) e2``.
+
+    Examples
+    --------
+    >>> e1, e2 = great_circle_basis([0.0, 0.0, 2.0])
+    >>> e1.round(6) + 0.0, e2.round(6) + 0.0
+    (array([0., 1., 0.]), array([-1.,  0.,  0.]))
+    """
     a = _as3(a, "a")
     with np.errstate(invalid="ignore", divide="ignore"):
         unit = a / np.linalg.norm(a, axis=-1, keepdims=True)
@@ -396,11 +414,7 @@ def great_circle(a: ArrayLike, n: int = 256) -> np.ndarray:
     e1 = np.cross(unit, helper)
     e1 /= np.linalg.norm(e1, axis=-1, keepdims=True)
     e2 = np.cross(unit, e1)
-    theta = np.pi * np.arange(n) / n
-    circle = (np.cos(theta)[:, None] * e1[..., None, :]
-              + np.sin(theta)[:, None] * e2[..., None, :])
-    folded, _ = fold_hemisphere(circle)
-    return folded
+    return e1, e2
 
 
 def great_circle_plane(a: ArrayLike, n: int = 256) -> np.ndarray:

@@ -6,7 +6,10 @@
   study of ``docs/constraint-transforms.md`` on one corrupted flow field;
 - ``combined_motion`` (``configs/sweeps/combined_rotation*.yaml``): the combined
   flow-and-motion network at one rotation per frame, with its own Horn-Schunck flow or the
-  scene's exact flow (``docs/combined.md``).
+  scene's exact flow (``docs/combined.md``);
+- ``combined_count`` (``configs/sweeps/combined_count.yaml``): a several-bodies combined
+  network on one random rendered scene of ``n_bodies`` bodies: are the bodies it finds the
+  scene's, no duplicate, no phantom (``docs/combined.md``, issue 10's count line).
 
 The baselines are a ``method`` parameter, swept like any other key (``point.method``), so
 the network and the baselines of one condition see the same data (the same seed).
@@ -212,6 +215,99 @@ def combined_motion(exp, out: Path, params: Mapping[str, Any], seed: int | None)
             "v_T_rel": m["v_T_rel"], "iou": segmentation_iou(sim), "band": f["band"],
             "interior": f["interior"], "deleted": deleted_links(sim), "found": m["found"],
             "rotation_deg_per_frame": m["rotation_deg_per_frame"]}
+
+
+def _texture_names() -> list[str]:
+    from netsim.stimuli.scenes3d import TEXTURES
+
+    return list(TEXTURES)
+
+
+@point_function("combined_count", params={
+    "n_bodies": Scalar("int", default=1, minimum=1,
+                       doc="Bodies in the random scene (netsim.stimuli.scenes3d."
+                           "random_bodies)."),
+    "texture": Scalar("str", default="gravel", choices=_texture_names,
+                      doc="Every body's texture (a name of scenes3d's TEXTURES)."),
+    "min_visible": Scalar("float", default=0.03, exclusive_minimum=0.0, maximum=1.0,
+                          doc="A drawn scene is used only if every body covers at least "
+                              "this fraction of the image in frame 0; otherwise the next "
+                              "draw of the seed is taken (``draws`` counts them).  Default "
+                              "0.03, 1.5 times the shipped networks' confidence threshold "
+                              "(min_fraction 0.02 of the records): a body at the threshold "
+                              "is found or not by chance."),
+    "max_draws": Scalar("int", default=50, minimum=1,
+                        doc="Draws per seed before the point fails."),
+    "steps": Scalar("int", default=None, nullable=True, minimum=0,
+                    doc="Steps (default: the config's run.steps)."),
+})
+def combined_count(exp, out: Path, params: Mapping[str, Any], seed: int | None) -> dict:
+    """A several-bodies combined network (``networks/combined_bodies*.yaml``) on one random
+    scene: ``n_bodies`` bodies of :func:`netsim.stimuli.scenes3d.random_bodies`, drawn
+    from ``(seed, draw)`` until every body covers ``min_visible`` of the image, rendered
+    with the config's image size, focal length and frames.  Returns the count
+    (:func:`netsim.paper.combined.bodies_errors`: ``count_ok``, ``n_found``,
+    ``duplicates``, ``phantoms``, ``missed``), ``draws``, the smallest body's
+    ``min_visible_px``, the worst matched body's ``worst_axis_deg``, ``worst_magnitude_rel``,
+    ``worst_v_T_rel``, ``min_iou`` (NaN if none matched), and flow0's ``band`` and
+    ``interior`` endpoint errors.
+
+    Examples
+    --------
+    >>> from netsim.paper.combined import SMALL_FINE
+    >>> from netsim.spec.config import load_config
+    >>> exp = load_config("configs/combined_two_bodies.yaml", SMALL_FINE + [
+    ...     "network=../networks/combined_bodies_frozen_fill.yaml"])
+    >>> m = combined_count(exp, Path("."), {"n_bodies": 2, "steps": 2, "texture": "gravel",
+    ...                                     "min_visible": 0.03, "max_draws": 50}, 0)
+    >>> m["n_true"], m["n_found"], m["count_ok"]
+    (2, 0, False)
+    """
+    import dataclasses
+
+    from netsim.errors import NetsimError
+    from netsim.experiment import simulator_for
+    from netsim.paper.combined import bodies_errors, flow_errors
+    from netsim.stimuli.scenes3d import random_bodies, render_scene
+
+    n = int(params["n_bodies"])
+    cfg = _plain_dict(exp.config)
+    stim = cfg["stimulus"]
+    size = stim.get("image_size", [128, 128])
+    focal = float(stim.get("focal_length", 128.0))
+    frames = int(stim.get("n_frames", 4))
+    base = 0 if seed is None else int(seed)
+    for draw in range(int(params["max_draws"])):
+        bodies = [dict(b, texture=params["texture"])
+                  for b in random_bodies(n, np.random.default_rng([base, draw]))]
+        labels = render_scene(bodies, n_frames=2, image_size=size,
+                              focal_length=focal).meta["labels"][0]
+        visible = np.bincount(labels.ravel(), minlength=n + 1)[1:]
+        if visible.min() >= float(params["min_visible"]) * labels.size:
+            break
+    else:
+        raise NetsimError(f"combined_count: no draw of seed {base} in "
+                          f"{params['max_draws']} has every body on "
+                          f"{params['min_visible']} of the image", key="point.max_draws")
+    cfg["stimulus"] = {"kind": "scene3d", "n_frames": frames, "image_size": size,
+                       "focal_length": focal, "bodies": bodies}
+    sim = simulator_for(dataclasses.replace(exp, config=cfg))
+    sim.step(int(params.get("steps") if params.get("steps") is not None
+                 else exp.config["run"]["steps"]))
+    e = bodies_errors(sim)
+    f = flow_errors(sim)
+    matched = [b for b in e["bodies"] if b["truth"] > 0]
+
+    def worst(key: str) -> float:  # the largest error among the matched bodies
+        return max((float(b[key]) for b in matched), default=float("nan"))
+
+    return {"n_true": e["n_true"], "n_found": e["n_found"], "count_ok": e["count_ok"],
+            "duplicates": e["duplicates"], "phantoms": e["phantoms"], "missed": e["missed"],
+            "draws": draw + 1, "min_visible_px": int(visible.min()),
+            "worst_axis_deg": worst("axis_deg"), "worst_magnitude_rel": worst("magnitude_rel"),
+            "worst_v_T_rel": worst("v_T_rel"),
+            "min_iou": min((float(b["iou"]) for b in matched), default=float("nan")),
+            "band": f["band"], "interior": f["interior"]}
 
 
 def _plain_dict(x):

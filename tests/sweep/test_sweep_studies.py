@@ -61,3 +61,37 @@ def test_a_cell_of_the_committed_noise_table_is_the_sweeps(tmp_path):
     table = (ROOT / "docs" / "figures" / "rigid" / "noise_ratio.md").read_text()
     row = next(ln for ln in table.splitlines() if ln.startswith("| 4:1 |"))
     assert row.split("|")[4].strip() == cell == "5.44 (30.3)"
+
+
+def _count_point(min_visible, seed, steps=0, max_draws=50):
+    from netsim.paper.combined import SMALL_FINE
+    from netsim.sweep.studies import combined_count
+
+    exp = load_config(ROOT / "configs" / "combined_two_bodies.yaml", SMALL_FINE + [
+        "network=../networks/combined_bodies_frozen_fill.yaml"])
+    return combined_count(exp, Path("."), {"n_bodies": 2, "steps": steps, "texture": "gravel",
+                                           "min_visible": min_visible,
+                                           "max_draws": max_draws}, seed)
+
+
+def test_the_count_point_redraws_until_every_body_is_visible():
+    # seeds whose first draw has a body under 10 % of the image take more draws, and the
+    # scene kept has every body on at least that share (counted independently here from
+    # a fresh render of the same draw)
+    from netsim.stimuli.scenes3d import random_bodies, render_scene
+
+    draws = []
+    for seed in range(6):
+        m = _count_point(0.10, seed)
+        assert m["min_visible_px"] >= 0.10 * 32 * 32
+        bodies = random_bodies(2, np.random.default_rng([seed, m["draws"] - 1]))
+        labels = render_scene(bodies, n_frames=2, image_size=(32, 32),
+                              focal_length=32.0).meta["labels"][0]
+        assert np.bincount(labels.ravel(), minlength=3)[1:].min() == m["min_visible_px"]
+        assert m["n_true"] == 2 and m["n_found"] == 0 and not m["count_ok"]  # 0 steps
+        draws.append(m["draws"])
+    assert max(draws) > 1  # the rule was exercised
+    from netsim.errors import NetsimError
+
+    with pytest.raises(NetsimError, match="max_draws"):
+        _count_point(0.9, 0, max_draws=3)  # no two bodies each cover 90 % of an image
