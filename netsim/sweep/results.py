@@ -241,7 +241,8 @@ def _order(values: Sequence[Any]) -> list[Any]:
 
 
 def _num(v: Any) -> float:
-    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else np.nan
+    # a flag (True / False) is 1 / 0, so its mean over the points is the share that hold
+    return float(v) if isinstance(v, (int, float)) else np.nan
 
 
 def groups(plot: Mapping[str, Any], rows: Sequence[dict], metric: str

@@ -248,9 +248,10 @@ def combined_count(exp, out: Path, params: Mapping[str, Any], seed: int | None) 
     with the config's image size, focal length and frames.  Returns the count
     (:func:`netsim.paper.combined.bodies_errors`: ``count_ok``, ``n_found``,
     ``duplicates``, ``phantoms``, ``missed``), ``draws``, the smallest body's
-    ``min_visible_px``, the worst matched body's ``worst_axis_deg``, ``worst_magnitude_rel``,
-    ``worst_v_T_rel``, ``min_iou`` (NaN if none matched), and flow0's ``band`` and
-    ``interior`` endpoint errors.
+    ``min_visible_px``, per true body ``visible_px`` and ``found_truth`` (whether a found
+    body matched it; keys "1", "2", ...), the worst matched body's ``worst_axis_deg``,
+    ``worst_magnitude_rel``, ``worst_v_T_rel``, ``min_iou`` (NaN if none matched), and
+    flow0's ``band`` and ``interior`` endpoint errors.
 
     Examples
     --------
@@ -304,6 +305,9 @@ def combined_count(exp, out: Path, params: Mapping[str, Any], seed: int | None) 
     return {"n_true": e["n_true"], "n_found": e["n_found"], "count_ok": e["count_ok"],
             "duplicates": e["duplicates"], "phantoms": e["phantoms"], "missed": e["missed"],
             "draws": draw + 1, "min_visible_px": int(visible.min()),
+            "visible_px": {str(j + 1): int(px) for j, px in enumerate(visible)},
+            "found_truth": {str(j + 1): any(b["truth"] == j + 1 for b in matched)
+                            for j in range(n)},
             "worst_axis_deg": worst("axis_deg"), "worst_magnitude_rel": worst("magnitude_rel"),
             "worst_v_T_rel": worst("v_T_rel"),
             "min_iou": min((float(b["iou"]) for b in matched), default=float("nan")),

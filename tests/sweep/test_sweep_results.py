@@ -124,3 +124,15 @@ def test_no_points_run_twice_when_the_folder_is_shared(tmp_path):
     assert (a["ran"], b["ran"], b["skipped"]) == (3, 0, 3)
     assert [r["_record"]["run_id"] for r in a["rows"]] == \
         [r["_record"]["run_id"] for r in b["rows"]]
+
+
+def test_a_flag_metric_is_counted_as_one_and_zero():
+    # count_ok (combined_count): the mean over the points is the share of scenes counted
+    # right, as a number, not NaN
+    from netsim.sweep.results import _agg, groups
+
+    plot = {"x": "n", "hue": None, "facet": None}
+    rows = [{"n": 1, "ok": v, "status": "ok"} for v in (True, True, False, True)]
+    vals = groups(plot, rows, "ok")[(None, None, 1)]
+    assert vals.tolist() == [1.0, 1.0, 0.0, 1.0]
+    assert _agg(vals, "mean") == 0.75
