@@ -43,7 +43,8 @@ def test_no_body_is_found_twice_and_none_is_a_phantom(rows, n):
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="measured (2026-12-18, 60 scenes): the count right in "
                    "17 of 20 one-body, 13 of 20 two-body and 5 of 20 three-body scenes; every "
-                   "error a missed body (3, 7 and 23 bodies), most of them under 700 px")
+                   "error a missed body (3, 7 and 23 bodies); with one or two bodies most of them "
+                   "under 700 px")
 @pytest.mark.parametrize("n", [1, 2, 3])
 def test_the_body_count_is_right_in_19_of_20_random_scenes(rows, n):
     mine = _mine(rows, n)
