@@ -12,7 +12,7 @@ a separate, unwrapped run.
 
     python bench/combined.py                       # 128 and 256, numba kernels
     python bench/combined.py --sizes 128 --steps 20 --kernels numpy --json /tmp/c.json
-    python bench/combined.py --network combined_bodies_frozen_fill --sizes 128
+    python bench/combined.py --network combined_bodies_frozen_fill --sizes 128 --steps 20 --warm 20
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@
 # And a region moves when half (fraction 0.5) of its records' image flow (flow0, px per
 # frame) is at least moving's threshold (0.1 px/frame), not a quarter of their 3-d speeds
 # at least 0.03 length units per frame: the flow's noise is in pixels, while a 3-d speed
-# threshold is a property of the scene's scale.  A slow near body (random_bodies(1) of
+# threshold is a property of the scene's scale.  A slow body (random_bodies(1) of
 # seed 8: 3-d speeds 0.016 median, image flow 0.47 px/frame, 97 % of its records at
 # 0.1 px/frame) did not move under the 3-d threshold and was never found; beside a large
 # fast body Horn-Schunck carries 0.1 px/frame onto 30 % of the wall (two bodies, seed 1,

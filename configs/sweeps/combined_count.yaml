@@ -4,7 +4,7 @@
 # draws random_bodies(n_bodies) from its seed (redrawn until every body covers 3 % of the
 # image), gravel on every body, before the camera-picture wall; 128 x 128, focal 128 px,
 # four frames, 300 steps, feedback on, networks/combined_bodies_frozen_fill.yaml.
-#   netsim sweep combined_count --out out/combined_count --workers 2     (about 2-3 h on 2 cores)
+#   netsim sweep combined_count --out out/combined_count --workers 2     (45 min on 2 cores)
 name: combined_count
 description: >-
   The several-bodies combined network (combined_bodies_frozen_fill.yaml) on 20 random

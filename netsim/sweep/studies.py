@@ -250,7 +250,8 @@ def combined_count(exp, out: Path, params: Mapping[str, Any], seed: int | None) 
     ``duplicates``, ``phantoms``, ``missed``), ``draws``, the smallest body's
     ``min_visible_px``, per true body ``visible_px`` and ``found_truth`` (whether a found
     body matched it; keys "1", "2", ...), the worst matched body's ``worst_axis_deg``,
-    ``worst_magnitude_rel``, ``worst_v_T_rel``, ``min_iou`` (NaN if none matched), and
+    ``worst_magnitude_rel``, ``worst_v_T_rel``, ``min_iou`` (of the matched bodies with an
+    estimate; NaN if none), and
     flow0's ``band`` and ``interior`` endpoint errors.
 
     Examples
@@ -299,8 +300,9 @@ def combined_count(exp, out: Path, params: Mapping[str, Any], seed: int | None) 
     f = flow_errors(sim)
     matched = [b for b in e["bodies"] if b["truth"] > 0]
 
-    def worst(key: str) -> float:  # the largest error among the matched bodies
-        return max((float(b[key]) for b in matched), default=float("nan"))
+    def worst(key: str) -> float:  # the largest error among the matched bodies with one
+        vals = np.array([float(b[key]) for b in matched], float)
+        return float(np.nanmax(vals)) if np.isfinite(vals).any() else float("nan")
 
     return {"n_true": e["n_true"], "n_found": e["n_found"], "count_ok": e["count_ok"],
             "duplicates": e["duplicates"], "phantoms": e["phantoms"], "missed": e["missed"],
@@ -310,7 +312,8 @@ def combined_count(exp, out: Path, params: Mapping[str, Any], seed: int | None) 
                             for j in range(n)},
             "worst_axis_deg": worst("axis_deg"), "worst_magnitude_rel": worst("magnitude_rel"),
             "worst_v_T_rel": worst("v_T_rel"),
-            "min_iou": min((float(b["iou"]) for b in matched), default=float("nan")),
+            "min_iou": (float(np.nanmin([float(b["iou"]) for b in matched]))
+                        if matched else float("nan")),
             "band": f["band"], "interior": f["interior"]}
 
 

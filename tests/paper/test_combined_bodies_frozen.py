@@ -3,8 +3,8 @@ kept" and "Random scenes"): which regions move, and, slow, the shipped scenes.
 
 A region moves by its records' image flow: half of them at 0.1 px/frame or more.  The
 3-d speed threshold it replaces (combined_bodies_frozen.yaml: a quarter of the records at
-0.03 length units per frame) is a property of the scene's scale: a slow body near the
-camera did not move under it and was never found.
+0.03 length units per frame) is a property of the scene's scale: a slow body did not move
+under it and was never found.
 """
 
 from __future__ import annotations
@@ -25,7 +25,7 @@ FILL = "network=../networks/combined_bodies_frozen_fill.yaml"
 
 
 def _slow_near_body() -> str:
-    # random_bodies(1) of seed 8 (the sweep's draw): an ellipsoid 2.7 units before the
+    # random_bodies(1) of seed 8 (the sweep's draw): an ellipsoid 3.7 units before the
     # viewer turning 2.3 deg a frame, 1,643 px, image flow 0.47 px/frame (median)
     bodies = [dict(b, texture="gravel") for b in random_bodies(1, np.random.default_rng([8, 0]))]
     return "stimulus=" + json.dumps({"kind": "scene3d", "n_frames": 4, "bodies": bodies})
