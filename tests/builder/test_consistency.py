@@ -244,3 +244,102 @@ def test_consistency_keep_holds_last_steps_members_within_keep():
     c2 = strict.populations["c"]
     c2.state[c2.index["output"], 0] = was
     np.testing.assert_array_equal(_run(strict)["output"] > 0.5, potential <= 1.0)
+
+
+PAIR = ["vx", "vy", "vz", "confidence", "region"]
+
+
+def _pair_model(shape, unit, exclude=False):
+    sites = {"records": {}, "motion": {}}
+    links = {"m": {"kind": "one_to_one", "from": "motion", "to": "c.motion",
+                   "fields": list(ESTIMATE_FIELDS)},
+             "r": {"kind": "one_to_one", "from": "records", "to": "c.records", "fields": PAIR}}
+    if exclude:
+        sites["exclude"] = {}
+        links["e"] = {"kind": "one_to_one", "from": "claimed", "to": "c.exclude"}
+    return build(network_from_data({"name": "t", "retina": list(shape), "populations": {
+        "records": {"kind": "retinotopic", "fields": PAIR},
+        "claimed": {"kind": "retinotopic", "fields": ["output"]},
+        "motion": {"kind": "retinotopic", "fields": list(ESTIMATE_FIELDS)},
+        "c": {"kind": "retinotopic", "fields": ["potential", "output"], "unit": unit,
+              "sites": sites}},
+        "links": links}))
+
+
+def _two_bodies(shape, W_a, W_b, rng):
+    """Velocities of two rigid bodies, (2.5) at points of a bumpy surface: the left
+    half turns by W_a (region 1), the right half by W_b (region 2)."""
+    h, w = shape
+    rows, cols = np.indices(shape)
+    z = -4.0 + 0.3 * np.sin(rows / 3.0) * np.cos(cols / 4.0) + rng.uniform(-0.05, 0.05, shape)
+    x = np.stack([(cols - w / 2) / 16.0 * -z, (rows - h / 2) / 16.0 * -z, z], -1)
+    left = cols < w // 2
+    v = np.where(left[..., None], np.cross(W_a, x - [0, 0, -4.0]) + [0.01, 0, 0],
+                 np.cross(W_b, x - [0.5, 0, -4.0]) + [0, -0.02, 0.01])
+    return v, left
+
+
+def _fill_pairs(model, v, left):
+    rec = model.populations["records"]
+    rec.state[0:3] = np.moveaxis(v, -1, 0)
+    rec.state[3] = 1.0
+    rec.state[4] = np.where(left, 1.0, 2.0)
+
+
+def test_pair_axis_consistency_keeps_the_records_that_turn_about_the_axis():
+    rng = np.random.default_rng(8)
+    shape = (20, 40)
+    W_a, W_b = np.array([0.0, 0.05, 0.02]), np.array([0.04, -0.01, 0.03])
+    v, left = _two_bodies(shape, W_a, W_b, rng)
+    unit = {"function": "pair_axis_consistency", "tolerance": 0.2, "pairs": 8, "radius": 6.0}
+    model = _pair_model(shape, unit)
+    _fill_pairs(model, v, left)
+    _set_motion(model, W_a, np.zeros(3), np.zeros(3), found=1.0)
+    out = _run(model)
+    ok, ratio = out["output"].reshape(shape) > 0.5, out["potential"].reshape(shape)
+    # Body a's velocity differences are exactly perpendicular to its axis: ratio 0, kept;
+    # a record without a pair (all its partners off the image or across the seam: ratio
+    # 1) shows nothing and is dropped; body b's differences are perpendicular to its own
+    # axis, 44 deg away: few of them can have a's.
+    paired = ratio < 1.0
+    assert paired[left].mean() > 0.97
+    np.testing.assert_allclose(ratio[left & paired], 0.0, atol=1e-12)
+    np.testing.assert_array_equal(ok[left], paired[left])
+    assert ok[~left].mean() < 0.1
+    # The axis's scale and sign do not matter (a unit axis is compared).
+    _set_motion(model, -7.0 * W_a, np.zeros(3), np.zeros(3), found=1.0)
+    np.testing.assert_array_equal(_run(model)["output"].reshape(shape) > 0.5, ok)
+    # Body b's axis keeps body b and drops body a.
+    _set_motion(model, W_b, np.zeros(3), np.zeros(3), found=1.0)
+    ok_b = _run(model)["output"].reshape(shape) > 0.5
+    assert ok_b[~left].mean() > 0.97 and ok_b[left].mean() < 0.1
+    # No axis found: no record may vote.
+    _set_motion(model, W_a, np.zeros(3), np.zeros(3), found=0.0)
+    assert _run(model)["output"].sum() == 0
+
+
+def test_pair_axis_consistency_pairs_within_a_region_only():
+    rng = np.random.default_rng(9)
+    shape = (20, 40)
+    W_a, W_b = np.array([0.0, 0.05, 0.02]), np.array([0.04, -0.01, 0.03])
+    v, left = _two_bodies(shape, W_a, W_b, rng)
+    unit = {"function": "pair_axis_consistency", "tolerance": 0.2, "pairs": 8, "radius": 6.0}
+    model = _pair_model(shape, unit, exclude=True)
+    _fill_pairs(model, v, left)
+    _set_motion(model, W_a, np.zeros(3), np.zeros(3), found=1.0)
+    # One region for both bodies: body a's records near the seam pair with body b's
+    # and lose their exact zero ratio; with the regions, none does (above).
+    model.populations["records"].state[4] = 1.0
+    seam = left & (np.indices(shape)[1] >= shape[1] // 2 - 6)  # within radius of b
+    ratio = _run(model)["potential"].reshape(shape)
+    assert ratio[left & ~seam].max() < 1e-12 < ratio[seam].max()
+    # Unconfident partners are no pairs; unconfident and excluded records are 0.
+    _fill_pairs(model, v, left)
+    rec = model.populations["records"]
+    rec.state[3, :, : shape[1] // 4] = 0.0
+    claimed = np.zeros(shape)
+    claimed[:5] = 1.0
+    model.populations["claimed"].state[0] = claimed
+    ok = _run(model)["output"].reshape(shape) > 0.5
+    assert not ok[:, : shape[1] // 4].any() and not ok[:5].any()
+    assert ok[5:, shape[1] // 4 + 6: shape[1] // 2].mean() > 0.97

@@ -523,6 +523,10 @@ CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint 
     "combined_bodies_frozen_fill": ("configs/combined_two_bodies.yaml", [
         *COMBINED_SMALL_FINE, "run.steps=20",
         "network=../networks/combined_bodies_frozen_fill.yaml"]),
+    # ... with the per-record axis test masking the (|Omega|, v_Tk) votes.
+    "combined_bodies_axis": ("configs/combined_two_bodies.yaml", [
+        *COMBINED_SMALL_FINE, "run.steps=20",
+        "network=../networks/combined_bodies_axis.yaml"]),
 }
 
 

@@ -345,6 +345,129 @@ def region_axis_consistency(ctx):
 
 
 @unit_function(
+    "pair_axis_consistency",
+    fields=("potential", "output"),
+    sites=("records", "motion"),
+    site_fields={"records": ("vx", "vy", "vz", "confidence", "region"),
+                 "motion": ESTIMATE_FIELDS},
+    params={
+        "tolerance": Scalar("float", default=0.2, exclusive_minimum=0.0, maximum=1.0,
+                            doc="A record can have the axis omega when the median over "
+                                "its pairs of |(v_i - v_j) . omega| / |v_i - v_j| is at "
+                                "most this (the sine of the angle its velocity "
+                                "differences may stray from the plane perpendicular to "
+                                "omega)."),
+        "pairs": Scalar("int", default=8, exclusive_minimum=0,
+                        doc="Partners per record (seeded offsets within radius px, "
+                            "rotation_axis_from_velocity_differences' pairing)."),
+        "radius": Scalar("float", default=24.0, exclusive_minimum=0.0,
+                         doc="Partners within this many pixels of the record."),
+        "seed": Scalar("int", default=0, minimum=0,
+                       doc="Seed of the partners' offsets."),
+    },
+    stateless=True,
+    pure=True,
+)
+def pair_axis_consistency(ctx):
+    """Backward masking (Section 6) per record from velocity pairs: the records that can
+    have the found axis omega.
+
+    Within one rigid body (2.5) gives ``v_i - v_j = Omega x (x_i - x_j)``, perpendicular
+    to omega, so a record can have omega when its velocity differences to its partners
+    lie near the plane perpendicular to it: the median over its pairs of
+    ``|(v_i - v_j) . omega| / |v_i - v_j|`` is at most ``tolerance``.  The partners are
+    ``pairs`` seeded offsets within ``radius`` px (the pixels' offsets of
+    ``rotation_axis_from_velocity_differences`` with ``radius``), a pair only where the
+    partner is confident and of the record's own depth region (``region``: no pair across
+    an occluding boundary) and the difference is not zero.  The per-record test of the
+    paper ("all v(x) which cannot have the parameter omega have their confidences set to
+    zero"; ``axis_consistency`` does it with accelerations), with velocity differences
+    in place of accelerations; unlike ``region_axis_consistency`` it needs no region to
+    be one body: bodies that touch at continuous depth share a region but not an axis.
+    Sites: ``records`` (vx, vy, vz, confidence, region), ``motion`` (a ``rigid_estimate``
+    link; the axis is enough), optionally ``exclude`` (records claimed already: 0).
+    ``output`` 1 for a confident record that can have omega (one without a pair, in a
+    region of a few pixels or at the image's edge, shows nothing: 0), 0 for every record
+    while no axis is found; ``potential`` the median ratio (1 without a pair).  A mask
+    from it onto the (|Omega|, v_Tk) votes leaves the records that can turn about omega
+    voting.  Measured on a random three-body scene (docs/combined.md, "The magnitude
+    stage from the records that can have the axis"): with the box's true axis 74 % of
+    its records pass at 0.2, 5-30 % of the other bodies' and the wall's.
+
+    Example network: ``networks/combined_bodies_axis.yaml``.
+
+    Examples
+    --------
+    One row turning about z (its velocity differences in the x-y plane), the other with
+    velocity differences along z; the axis found is z:
+
+    >>> from netsim.builder.context import UnitContext
+    >>> from netsim.builder.builder import build
+    >>> from netsim.spec.network import network_from_data
+    >>> R = ["vx", "vy", "vz", "confidence", "region"]
+    >>> model = build(network_from_data({"name": "p", "retina": [2, 4], "populations": {
+    ...     "rec": {"kind": "retinotopic", "fields": R},
+    ...     "motion": {"kind": "retinotopic", "fields": list(ESTIMATE_FIELDS)},
+    ...     "ok": {"kind": "retinotopic", "fields": ["potential", "output"],
+    ...            "unit": {"function": "pair_axis_consistency", "radius": 3.0,
+    ...                     "pairs": 16},
+    ...            "sites": {"records": {}, "motion": {}}}},
+    ...     "links": {"a": {"kind": "one_to_one", "from": "rec", "to": "ok.records", "fields": R},
+    ...               "m": {"kind": "one_to_one", "from": "motion", "to": "ok.motion",
+    ...                     "fields": list(ESTIMATE_FIELDS)}}}))
+    >>> rec, mot = model.populations["rec"], model.populations["motion"]
+    >>> rec.state[0] = [[1, 0, -1, 0], [0, 0, 0, 0]]     # vx
+    >>> rec.state[1] = [[0, 1, 0, -1], [0, 0, 0, 0]]     # vy
+    >>> rec.state[2] = [[0, 0, 0, 0], [1, 2, 3, 4]]      # vz
+    >>> rec.state[3] = 1.0
+    >>> rec.state[4] = [[1, 1, 1, 1], [2, 2, 2, 2]]
+    >>> mot.state[list(ESTIMATE_FIELDS).index("found")] = 1.0
+    >>> mot.state[list(ESTIMATE_FIELDS).index("omega_z")] = 1.0
+    >>> ok = model.populations["ok"]
+    >>> pair_axis_consistency(UnitContext(ok, np.random.default_rng(0), 0, set()))
+    >>> ok.next[ok.index["output"]].tolist()
+    [[1.0, 1.0, 1.0, 1.0], [0.0, 0.0, 0.0, 0.0]]
+    """
+    from netsim.relations.rigid import _near_partners
+
+    out = ctx.out
+    i_p, i_o = ctx.index("potential"), ctx.index("output")
+    m = _motion(ctx)
+    out[i_p] = 0.0
+    out[i_o] = 0.0
+    if m[_F["found"]] < 1:
+        return
+    w = m[[_F["omega_x"], _F["omega_y"], _F["omega_z"]]]
+    w = w / (np.linalg.norm(w) or 1.0)
+    r = ctx.site("records")
+    shape = ctx.pop.shape
+    p = ctx.params
+    key = ("pair_axis_partners", shape, int(p["seed"]), int(p["pairs"]), float(p["radius"]))
+    partners = ctx.pop.cache.get(key)
+    if partners is None:  # the pixels' offsets are fixed: draw them once
+        rows, cols = np.indices(shape)
+        partners = np.stack(_near_partners(int(p["seed"]), (cols.ravel(), rows.ravel()),
+                                           int(p["pairs"]), float(p["radius"])), -1)
+        ctx.pop.cache[key] = partners
+    v = np.stack([c.ravel() for c in r[0:3]], -1)
+    confident = r[3].ravel() > 0
+    region = np.rint(r[4]).ravel()
+    j = np.maximum(partners, 0)
+    d = v[j] - v[:, None, :]
+    norm = np.linalg.norm(d, axis=-1)
+    pair = ((partners >= 0) & confident[j] & (region[j] == region[:, None])
+            & (norm > 0) & np.isfinite(norm))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        c = np.where(pair, np.abs(d @ w) / np.where(pair, norm, 1.0), np.nan)
+    has = pair.any(axis=1)
+    ratio = np.ones(len(v))
+    ratio[has] = np.nanmedian(c[has], axis=1)
+    out[i_p] = ratio.reshape(shape)
+    out[i_o] = (confident & has & (ratio <= p["tolerance"])).reshape(shape) \
+        & ~_excluded(ctx)
+
+
+@unit_function(
     "region_moving",
     fields=("potential", "output", "still"),
     sites=("speed", "region"),
