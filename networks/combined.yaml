@@ -27,9 +27,9 @@
 # the members vote in the omega and (|Omega|, v_Tk) spaces.
 # The feedback switch: populations.gate.unit.enabled = false holds the gate open (every
 # link and every vote enabled), the network otherwise unchanged.
-# Sizes: members has one bin per pixel (128 x 128 here); for another image size set
-# populations.members.axis.bins and .range to H * W and [0, H * W - 1]
-# (netsim.paper.combined.size_overrides).
+# Sizes from the stimulus: members has one bin per pixel (bins: width * height) and the
+# 3-d flow units take its focal length (focal_length: focal_length), so a scene of any
+# size and focal length needs no override.
 name: combined
 description: Frames and depth to flow, 3-d flow, rigid motion and recursive filtering, with feedback.
 retina: input
@@ -58,7 +58,7 @@ populations:
     kind: retinotopic
     doc: 3-d flow records of frame pair 0 by (2.2) and (4.1), depth given (t = 0).
     fields: [x, y, z, vx, vy, vz, confidence, t]
-    unit: {function: flow3d, focal_length: 128.0}
+    unit: {function: flow3d, focal_length: focal_length}
     sites: {depth: {function: sum}, flow: {function: sum}}
   rec1: {<<: *rec, doc: 3-d flow records of frame pair 1.}
   rec2: {<<: *rec, doc: 3-d flow records of frame pair 2.}
@@ -106,7 +106,7 @@ populations:
   members:
     kind: value
     doc: 1 for the records (pixels of flow0, C order) that satisfy (4.6) for the found parameters.
-    axis: {name: record, range: [0, 16383], bins: 16384}
+    axis: {name: record, range: [0, width * height - 1], bins: width * height}
     unit: {function: accumulator, mode: replace, normalise: false}
     sites: *votes
   speed:

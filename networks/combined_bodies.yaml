@@ -27,8 +27,7 @@
 # The feedback switch: populations.gate_<b>.unit.enabled = false for every b
 # (netsim.paper.combined.feedback_off): every record votes for every body, the labels are
 # equal everywhere and nothing is cut.
-# Sizes: members_<b> has one bin per pixel (128 x 128 here; netsim.paper.combined.
-# size_overrides(H, W, f, bodies=4)).
+# Sizes from the stimulus: members_<b> has one bin per pixel (bins: width * height).
 # The entries below replace the base's entries of the same names (null removes one).
 extends: combined_warped.yaml
 name: combined_bodies
@@ -77,7 +76,7 @@ populations:
     foreach: *bodies
     kind: value
     doc: 1 for the unclaimed records (pixels of flow0, C order) that satisfy (4.6) for body <b>.
-    axis: {name: record, range: [0, 16383], bins: 16384}
+    axis: {name: record, range: [0, width * height - 1], bins: width * height}
     unit: {function: accumulator, mode: replace, normalise: false}
     sites: *votes
   gate_<b>:

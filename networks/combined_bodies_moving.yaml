@@ -28,7 +28,7 @@ populations:
     kind: retinotopic
     doc: 3-d flow records of frame pair 0 by (2.2) and (4.1), depth given (t = 0), with their depth region's label.
     fields: [x, y, z, vx, vy, vz, confidence, t, region]
-    unit: {function: flow3d, focal_length: 128.0}
+    unit: {function: flow3d, focal_length: focal_length}
     sites: {depth: {function: sum}, flow: {function: sum}, region: {function: sum}}
   moving:
     kind: retinotopic

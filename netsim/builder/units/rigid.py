@@ -246,7 +246,10 @@ FLOW3D_FIELDS = ("x", "y", "z", "vx", "vy", "vz", "confidence")
     sites=("depth", "flow"),
     site_fields={"depth": ("depth at t", "depth at t + dt"), "flow": ("u", "v")},
     params={
-        "focal_length": Scalar("float", exclusive_minimum=0.0, doc="f in pixels."),
+        "focal_length": Scalar("quantity", exclusive_minimum=0.0,
+                               doc="f in pixels; may be the stimulus quantity "
+                                   "focal_length (the scene's own), so the network "
+                                   "fits a stimulus of any focal length."),
         "dt": Scalar("float", default=1.0, exclusive_minimum=0.0, doc="Frame interval."),
         "convention": Scalar("str", default="paper", choices=("paper", "pinhole"),
                              doc="paper: (2.1) x' = x f / (f - z); pinhole: x' = f X / Z."),
