@@ -428,9 +428,10 @@ def size_overrides(height: int, width: int, focal_length: float, bodies: int = 0
     (``bins: width * height``, ``focal_length: focal_length``); these values are for a
     network that declares numbers, and agree with the stimulus's when it is sized so.
     ``bodies`` > 0: a several-bodies network (``networks/combined_bodies.yaml``,
-    ``members_1`` .. ``members_<bodies>``, frame pair 0 only).  ``members_axis`` False: the members are retinotopic units (the ``consistency``
-    unit of ``networks/combined_bodies_fine.yaml``), sized by the retina, so only the focal
-    length is set.
+    ``members_1`` .. ``members_<bodies>``, frame pair 0 only).  ``members_axis`` False:
+    the members are retinotopic units (the ``consistency`` unit of
+    ``networks/combined_bodies_fine.yaml``), sized by the retina, so only the focal length
+    is set.
 
     Examples
     --------
