@@ -3,7 +3,7 @@
 # only from the records whose velocity differences can have each body's found axis
 # (docs/combined.md, "The magnitude stage from the records that can have the axis").
 # The same 60 scenes (3 body counts x 20 seeds, the same draws).
-#   netsim sweep combined_count_axis --out out/combined_count_axis --workers 2   (62 min on 2 cores)
+#   netsim sweep combined_count_axis --out out/combined_count_axis --workers 2   (32 min on 2 cores)
 name: combined_count_axis
 description: >-
   The several-bodies combined network with the per-record axis test on the magnitude
