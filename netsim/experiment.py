@@ -188,6 +188,10 @@ def simulator_for(exp: ExperimentSpec) -> Simulator:
     retina = ((1, seq.n_points) if is_tracks else tuple(seq.shape)) \
         if seq is not None else None
     _check_truth_frame(exp, seq)
+    # Depth before the network is sized from the data: a stimulus without depth has no
+    # focal length either, and the missing depth is what the user has to fix first.
+    if (cfg["input"] or {}).get("depth_fields") and seq is not None:
+        _check_depth(exp, seq)
     if cfg["metrics"] is not None and getattr(seq, "flow", None) is None:
         # Checked before the run: a Tracks stimulus or an npz without flow has no truth.
         what = " (it holds 3-d flow tracks, not an image sequence)" if is_tracks else ""
@@ -257,8 +261,7 @@ def _with_depth(exp: ExperimentSpec, seq, frames: np.ndarray, fields: tuple[str,
     if stacked:
         raise exp.error(("input", "depth_fields"), "depth goes with a window of frames "
                         "(input.source: frames), not with flow or tracks")
-    if getattr(seq, "depth", None) is None:
-        raise exp.error(("input", "depth_fields"), f"stimulus '{seq.name}' has no depth")
+    _check_depth(exp, seq)
     w = len(fields)
     if len(depth_fields) != w:
         raise exp.error(("input", "depth_fields"), f"{len(depth_fields)} depth fields for a "
@@ -267,6 +270,11 @@ def _with_depth(exp: ExperimentSpec, seq, frames: np.ndarray, fields: tuple[str,
     n = frames.shape[0] - w + 1
     both = np.stack([np.concatenate([frames[t:t + w], depth[t:t + w]]) for t in range(n)])
     return both, fields + depth_fields, True
+
+
+def _check_depth(exp: ExperimentSpec, seq) -> None:
+    if getattr(seq, "depth", None) is None:
+        raise exp.error(("input", "depth_fields"), f"stimulus '{seq.name}' has no depth")
 
 
 def sized_experiment(exp: ExperimentSpec) -> ExperimentSpec:
