@@ -18,6 +18,7 @@ tolerance.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -527,12 +528,21 @@ CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint 
     "combined_bodies_axis": ("configs/combined_two_bodies.yaml", [
         *COMBINED_SMALL_FINE, "run.steps=20",
         "network=../networks/combined_bodies_axis.yaml"]),
+    # ... with each gate open only while the body before it is found: bodies 2-4 wait
+    # for body 1, which this small scene does not find in 20 steps, so their T and fine
+    # families cast no vote (SILENT); every population is still compared.
+    "combined_bodies_sequential": ("configs/combined_two_bodies.yaml", [
+        *COMBINED_SMALL_FINE, "run.steps=20",
+        "network=../networks/combined_bodies_sequential.yaml"]),
 }
+#: Families a case's run leaves without a vote by design (a regular expression).
+SILENT = {"combined_bodies_sequential": r"(T[xyz]|T[xyz]_fine|omega_fine)_votes_[234]"}
 
 
-def run_both(config: str, overrides: list[str]) -> None:
+def run_both(config: str, overrides: list[str], silent: str | None = None) -> None:
     """Step the config under both kernels in lockstep: after every step every
-    population's state is the same bits and every constraint family cast as many votes."""
+    population's state is the same bits and every constraint family cast as many votes
+    (each at least one, except those whose names match ``silent``)."""
     from netsim.builder.links.constraint import ConstraintLinks
     from netsim.experiment import load
 
@@ -553,13 +563,15 @@ def run_both(config: str, overrides: list[str]) -> None:
         for name, fam in families["numpy"].items():
             assert fam.last_votes == families["numba"][name].last_votes, name
             voted[name] += fam.last_votes
-    assert all(voted.values()), f"families that never voted: {voted}"
+    quiet = {n for n in voted if silent is not None and re.fullmatch(silent, n)}
+    assert all(v for n, v in voted.items() if n not in quiet), \
+        f"families that never voted: {voted}"
 
 
 @needs_numba
 @pytest.mark.parametrize("case", list(CONFIGS))
 def test_shipped_configs_are_bit_identical(case):
-    run_both(*CONFIGS[case])
+    run_both(*CONFIGS[case], silent=SILENT.get(case))
 
 
 @pytest.mark.slow
