@@ -190,7 +190,9 @@ def simulator_for(exp: ExperimentSpec) -> Simulator:
     _check_truth_frame(exp, seq)
     # Depth before the network is sized from the data: a stimulus without depth has no
     # focal length either, and the missing depth is what the user has to fix first.
-    if (cfg["input"] or {}).get("depth_fields") and seq is not None:
+    inp0 = cfg["input"] or {}
+    if inp0.get("depth_fields") and seq is not None and not is_tracks \
+            and inp0.get("source", "frames") != "flow":  # those get their own message
         _check_depth(exp, seq)
     if cfg["metrics"] is not None and getattr(seq, "flow", None) is None:
         # Checked before the run: a Tracks stimulus or an npz without flow has no truth.

@@ -12,6 +12,8 @@
 #                  masks from it onto the coarse and fine T votes, ANDed with the gate's
 #   axis_late_<b>  axis_ok_<b> one step late, masking the estimate links as gate_late_<b>
 #                  does, so the estimate's centroid is the T votes' records'
+# The feedback switch (netsim.paper.combined.feedback_off) also sets axis_ok_<b>'s
+# enabled: false, so with the feedback off every record votes in every space.
 # Without it every unclaimed moving record of every body votes in each body's
 # (|Omega|, v_Tk) spaces, and with three bodies the found axis's lines do not win.  A
 # region-wise test (region_axis_consistency, combined_bodies_regions.yaml) passed no

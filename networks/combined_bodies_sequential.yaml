@@ -15,7 +15,7 @@ populations:
   gate_<b>:
     foreach: {b: [1, 2, 3, 4]}
     kind: retinotopic
-    doc: "Body <b>'s masks: output, who votes (frozen once held; none while body <b> - 1 is not found); marks, its members' surface (0 when not found); closed = 1 - output; found, the confidence threshold; held, 1 while closed on its marks."
+    doc: "Body <b>'s masks: output, who votes (frozen once held; before body <b> is found, none while body <b> - 1 is not found); marks, its members' surface (0 when not found); closed = 1 - output; found, the confidence threshold; held, 1 while closed on its marks."
     fields: [output, marks, closed, found, held]
     unit: {function: body_gate, prior_threshold: 0.005, min_marks: 0.2, min_found: 0.02, hold: true, freeze: true, enabled: true}
     sites: {marks: {function: sum}, prior: {function: product}, exclude: {function: sum}}

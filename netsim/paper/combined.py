@@ -34,13 +34,14 @@ __all__ = ["bodies_errors", "boundary_band", "compare_feedback", "deleted_links"
            "network_bodies", "oracle_cut", "run_curves", "segmentation_iou", "size_overrides"]
 
 FEEDBACK_OFF = "populations.gate.unit.enabled=false"
-_GATES = ("open_until_marked", "body_gate")
+_GATES = ("open_until_marked", "body_gate", "pair_axis_consistency")
 
 
 def feedback_off(config: str, overrides: Sequence[str] = ()) -> list[str]:
     """The ``--set`` values that turn the feedback off in ``config``'s network: ``enabled:
-    false`` for every gate (``open_until_marked`` or ``body_gate`` unit), so every record
-    votes for every body and nothing is cut.
+    false`` for every gate (``open_until_marked`` or ``body_gate`` unit) and every axis
+    test that masks votes (``pair_axis_consistency``), so every record votes for every
+    body and nothing is cut.
 
     Examples
     --------

@@ -333,13 +333,19 @@ def test_pair_axis_consistency_pairs_within_a_region_only():
     seam = left & (np.indices(shape)[1] >= shape[1] // 2 - 6)  # within radius of b
     ratio = _run(model)["potential"].reshape(shape)
     assert ratio[left & ~seam].max() < 1e-12 < ratio[seam].max()
-    # Unconfident partners are no pairs; unconfident and excluded records are 0.
+    # Unconfident partners are no pairs (their velocities, made random here, change no
+    # ratio); unconfident and excluded records are 0.
     _fill_pairs(model, v, left)
     rec = model.populations["records"]
     rec.state[3, :, : shape[1] // 4] = 0.0
+    rec.state[0:3, :, : shape[1] // 4] = rng.normal(size=(3, shape[0], shape[1] // 4))
     claimed = np.zeros(shape)
     claimed[:5] = 1.0
     model.populations["claimed"].state[0] = claimed
-    ok = _run(model)["output"].reshape(shape) > 0.5
+    out = _run(model)
+    ok = out["output"].reshape(shape) > 0.5
+    ratio = out["potential"].reshape(shape)
+    near = ratio[:, shape[1] // 4: shape[1] // 4 + 6]  # partners among the random ones
+    assert near[near < 1.0].max() < 1e-12
     assert not ok[:, : shape[1] // 4].any() and not ok[:5].any()
     assert ok[5:, shape[1] // 4 + 6: shape[1] // 2].mean() > 0.97

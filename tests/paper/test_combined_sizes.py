@@ -24,6 +24,7 @@ SIZED = ["stimulus.image_size=[48, 64]", "stimulus.focal_length=50", "run.steps=
     ("combined", ["members"]),
     ("combined_bodies", ["members_1", "members_4"]),
     ("combined_bodies_frozen_fill", []),
+    ("combined_bodies_regions", ["members_2"]),
 ])
 def test_the_networks_take_the_focal_length_and_size_from_the_stimulus(network, members):
     sim = netsim.load(ONE, [*SIZED, f"network=../networks/{network}.yaml"])

@@ -364,6 +364,9 @@ def region_axis_consistency(ctx):
                          doc="Partners within this many pixels of the record."),
         "seed": Scalar("int", default=0, minimum=0,
                        doc="Seed of the partners' offsets."),
+        "enabled": Scalar("bool", default=True,
+                          doc="false: the feedback switch is off, 1 for every record "
+                              "(every record may vote; netsim.paper.combined.feedback_off)."),
     },
     stateless=True,
     pure=True,
@@ -388,9 +391,10 @@ def pair_axis_consistency(ctx):
     link; the axis is enough), optionally ``exclude`` (records claimed already: 0).
     ``output`` 1 for a confident record that can have omega (one without a pair, in a
     region of a few pixels or at the image's edge, shows nothing: 0), 0 for every record
-    while no axis is found; ``potential`` the median ratio (1 without a pair).  A mask
-    from it onto the (|Omega|, v_Tk) votes leaves the records that can turn about omega
-    voting.  Measured on a random three-body scene (docs/combined.md, "The magnitude
+    while no axis is found (or its axis is zero or not finite), 1 for every record with
+    ``enabled: false`` (the feedback switch off); ``potential`` the median ratio (1
+    without a pair).  A mask from it onto the (|Omega|, v_Tk) votes leaves the records
+    that can turn about omega voting.  Measured on a random three-body scene (docs/combined.md, "The magnitude
     stage from the records that can have the axis"): with the box's true axis 74 % of
     its records pass at 0.2, 5-30 % of the other bodies' and the wall's.
 
@@ -434,11 +438,12 @@ def pair_axis_consistency(ctx):
     i_p, i_o = ctx.index("potential"), ctx.index("output")
     m = _motion(ctx)
     out[i_p] = 0.0
-    out[i_o] = 0.0
-    if m[_F["found"]] < 1:
-        return
+    out[i_o] = 0.0 if ctx.params["enabled"] else 1.0
     w = m[[_F["omega_x"], _F["omega_y"], _F["omega_z"]]]
-    w = w / (np.linalg.norm(w) or 1.0)
+    size = float(np.linalg.norm(w))
+    if not ctx.params["enabled"] or m[_F["found"]] < 1 or not np.isfinite(size) or size == 0:
+        return  # off: every record may vote; no axis (or none usable): none may
+    w = w / size
     r = ctx.site("records")
     shape = ctx.pop.shape
     p = ctx.params
