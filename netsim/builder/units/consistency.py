@@ -394,9 +394,10 @@ def pair_axis_consistency(ctx):
     while no axis is found (or its axis is zero or not finite), 1 for every record with
     ``enabled: false`` (the feedback switch off); ``potential`` the median ratio (1
     without a pair).  A mask from it onto the (|Omega|, v_Tk) votes leaves the records
-    that can turn about omega voting.  Measured on a random three-body scene (docs/combined.md, "The magnitude
-    stage from the records that can have the axis"): with the box's true axis 74 % of
-    its records pass at 0.2, 5-30 % of the other bodies' and the wall's.
+    that can turn about omega voting.  Measured on a random three-body scene
+    (docs/combined.md, "The magnitude stage from the records that can have the axis"):
+    with the box's true axis 74 % of its records pass at 0.2, 5-30 % of the other
+    bodies' and the wall's.
 
     Example network: ``networks/combined_bodies_axis.yaml``.
 
