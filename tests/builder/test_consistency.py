@@ -286,14 +286,24 @@ def _fill_pairs(model, v, left):
     rec.state[4] = np.where(left, 1.0, 2.0)
 
 
-def test_pair_axis_consistency_keeps_the_records_that_turn_about_the_axis():
-    rng = np.random.default_rng(8)
+W_A, W_B = np.array([0.0, 0.05, 0.02]), np.array([0.04, -0.01, 0.03])  # 44 deg apart
+
+
+def _pair_case(seed, exclude=False):
+    """Two rigid bodies of 20 x 20 records each, the test at tolerance 0.2, 8 pairs
+    within 6 px: (model, velocities, left half, rng, shape)."""
+    rng = np.random.default_rng(seed)
     shape = (20, 40)
-    W_a, W_b = np.array([0.0, 0.05, 0.02]), np.array([0.04, -0.01, 0.03])
-    v, left = _two_bodies(shape, W_a, W_b, rng)
+    v, left = _two_bodies(shape, W_A, W_B, rng)
     unit = {"function": "pair_axis_consistency", "tolerance": 0.2, "pairs": 8, "radius": 6.0}
-    model = _pair_model(shape, unit)
+    model = _pair_model(shape, unit, exclude=exclude)
     _fill_pairs(model, v, left)
+    return model, v, left, rng, shape
+
+
+def test_pair_axis_consistency_keeps_the_records_that_turn_about_the_axis():
+    model, v, left, rng, shape = _pair_case(8)
+    W_a, W_b = W_A, W_B
     _set_motion(model, W_a, np.zeros(3), np.zeros(3), found=1.0)
     out = _run(model)
     ok, ratio = out["output"].reshape(shape) > 0.5, out["potential"].reshape(shape)
@@ -319,13 +329,8 @@ def test_pair_axis_consistency_keeps_the_records_that_turn_about_the_axis():
 
 
 def test_pair_axis_consistency_pairs_within_a_region_only():
-    rng = np.random.default_rng(9)
-    shape = (20, 40)
-    W_a, W_b = np.array([0.0, 0.05, 0.02]), np.array([0.04, -0.01, 0.03])
-    v, left = _two_bodies(shape, W_a, W_b, rng)
-    unit = {"function": "pair_axis_consistency", "tolerance": 0.2, "pairs": 8, "radius": 6.0}
-    model = _pair_model(shape, unit, exclude=True)
-    _fill_pairs(model, v, left)
+    model, v, left, rng, shape = _pair_case(9, exclude=True)
+    W_a = W_A
     _set_motion(model, W_a, np.zeros(3), np.zeros(3), found=1.0)
     # One region for both bodies: body a's records near the seam pair with body b's
     # and lose their exact zero ratio; with the regions, none does (above).

@@ -39,6 +39,12 @@ def _motion(ctx) -> np.ndarray:
     return m.reshape(m.shape[0], -1)[:, 0] if m[0].size else np.zeros(m.shape[0])
 
 
+#: The sites of the axis tests from velocity records (region_axis_consistency,
+#: pair_axis_consistency): the records with their region, and the estimate.
+_VELOCITY_SITES = {"records": ("vx", "vy", "vz", "confidence", "region"),
+                   "motion": ESTIMATE_FIELDS}
+
+
 def _excluded(ctx) -> np.ndarray:
     if "exclude" not in ctx.pop.sites:
         return np.zeros(ctx.pop.shape, bool)
@@ -244,8 +250,7 @@ def axis_consistency(ctx):
     "region_axis_consistency",
     fields=("potential", "output"),
     sites=("records", "motion"),
-    site_fields={"records": ("vx", "vy", "vz", "confidence", "region"),
-                 "motion": ESTIMATE_FIELDS},
+    site_fields=_VELOCITY_SITES,
     params={
         "tolerance": Scalar("float", default=0.2, exclusive_minimum=0.0, maximum=1.0,
                             doc="A region can have the axis omega when the median over "
@@ -348,8 +353,7 @@ def region_axis_consistency(ctx):
     "pair_axis_consistency",
     fields=("potential", "output"),
     sites=("records", "motion"),
-    site_fields={"records": ("vx", "vy", "vz", "confidence", "region"),
-                 "motion": ESTIMATE_FIELDS},
+    site_fields=_VELOCITY_SITES,
     params={
         "tolerance": Scalar("float", default=0.2, exclusive_minimum=0.0, maximum=1.0,
                             doc="A record can have the axis omega when the median over "
