@@ -259,11 +259,11 @@ def simulator_for(exp: ExperimentSpec) -> Simulator:
 def _with_depth(exp: ExperimentSpec, seq, frames: np.ndarray, fields: tuple[str, ...],
                 stacked: bool, depth_fields: tuple[str, ...]):
     """Frames and depth of each window as one stacked record per window start:
-    ``(T - w + 1, 2 w, H, W)`` into ``fields + depth_fields`` (``input.depth_fields``)."""
+    ``(T - w + 1, 2 w, H, W)`` into ``fields + depth_fields`` (``input.depth_fields``).
+    That ``seq`` has depth :func:`simulator_for` checked before sizing the network."""
     if stacked:
         raise exp.error(("input", "depth_fields"), "depth goes with a window of frames "
                         "(input.source: frames), not with flow or tracks")
-    _check_depth(exp, seq)
     w = len(fields)
     if len(depth_fields) != w:
         raise exp.error(("input", "depth_fields"), f"{len(depth_fields)} depth fields for a "
