@@ -201,15 +201,30 @@ def answer(sim, min_votes: float = DEFAULT_MIN_VOTES) -> dict:
             # Labels alone (a user's tracks): the members against body 0.
             p, r = precision_recall(frame.members > 0.5, sim.stimulus.labels)
             errors["rigid"] = {"precision": p, "recall": r}
-    from netsim.analysis import bodies
+    from netsim.analysis import bodies, scenes
 
+    stim = getattr(sim, "stimulus", None)
+    scene = scenes.has_scene_truth(stim)
     if bodies.is_bodies(sim.model):
         found = bodies.read_bodies(sim.model)
         estimate["bodies"] = found
-        stim = getattr(sim, "stimulus", None)
-        if stim is not None and "bodies" in (getattr(stim, "meta", None) or {}) \
+        if scene and "rec0" in sim.model.populations:
+            # an image network on a rendered scene: the numbers netsim figures reports
+            errors["bodies"] = scenes.bodies_errors(sim)
+        elif stim is not None and "bodies" in (getattr(stim, "meta", None) or {}) \
                 and getattr(stim, "labels", None) is not None:
             errors["bodies"] = bodies.body_errors(found, stim)
+    elif scenes.is_image_rigid(sim.model) and "rigid" not in estimate:
+        estimate["rigid"], source = scenes.scene_rigid(sim)
+        if source == "python":
+            notes.append(estimate_warning(sim.model))
+        if scene:
+            err = scenes.motion_errors(sim, 1)
+            if "members" in sim.model.populations:
+                err["iou"] = scenes.segmentation_iou(sim, 1)
+            errors["rigid"] = err
+    if scene and "flow0" in sim.model.populations:
+        errors["flow"] = scenes.flow_errors(sim)
     warnings = space_warnings(sim.model, min_votes)
     if "bodies" in estimate:
         # The spaces of the bodies after the last one found hold the residue (nothing, or
@@ -218,7 +233,8 @@ def answer(sim, min_votes: float = DEFAULT_MIN_VOTES) -> dict:
         warnings = [w for w in warnings if not (
             w["population"].rsplit("_", 1)[-1].isdigit()
             and int(w["population"].rsplit("_", 1)[-1]) > last)]
-    if "rigid" in estimate:
+    if "rigid" in estimate and hasattr(sim.stimulus, "n_points"):
+        # tracks: the records are the body's and noise; an image's are mostly background
         warnings += coverage_warnings(sim.model, estimate["rigid"], sim.stimulus.n_points)
         warnings += noise_warnings(sim.model)
     warnings += notes
@@ -371,6 +387,11 @@ def format_answer(ans: dict) -> list[str]:
         tail = (f" (error {_num(err['error_norm'])}{' ' + unit if unit else ''} against the "
                 "truth)") if err else ""
         lines.append(f"{name}: {vals}{tail}")
+    flow = ans["errors"].get("flow")
+    if flow:
+        lines.append(f"flow0 endpoint error against the exact flow: {_num(flow['band'])} px "
+                     f"within 3 px of the motion boundaries, {_num(flow['interior'])} px "
+                     f"elsewhere")
     for w in ans["warnings"]:
         lines.append(f"warning: {w['message']}")
     return lines
@@ -394,7 +415,17 @@ def _rigid_lines(est: dict, err: dict | None) -> list[str]:
                      f"{est['screw_translation']:.4g} per frame along it")
     if "n_members" in est:
         lines.append(f"  members (recursive filtering): {est['n_members']} records")
-    if err and "omega_deg" not in err:
+    if err and "axis_deg" in err:   # an image network on a rendered scene
+        bits = [f"axis {_num(err['axis_deg'])} deg"]
+        if _finite(err.get("magnitude_rel")):
+            bits.append(f"|Omega| {100 * err['magnitude_rel']:.3f} %")
+        if _finite(err.get("v_T_rel")):
+            bits.append(f"v_T {100 * err['v_T_rel']:.3f} % of the RMS speed")
+        if _finite(err.get("iou")):
+            bits.append(f"members IoU {err['iou']:.3f}")
+        lines.append(f"  errors against body 1 of the scene (turning "
+                     f"{err['rotation_deg_per_frame']:.3g} deg/frame): " + "; ".join(bits))
+    elif err and "omega_deg" not in err:
         lines.append(f"  members against the labels: precision {err['precision']:.3f}, "
                      f"recall {err['recall']:.3f}")
     elif err:

@@ -16,11 +16,39 @@ import numpy as np
 from netsim.rigid.motion import change_origin, screw_axis
 from netsim.rigid.rotation import directed_axis_angle
 
-__all__ = ["body_errors", "is_bodies", "match_bodies", "max_bodies", "read_bodies"]
+__all__ = ["body_errors", "body_populations", "is_bodies", "match_bodies", "max_bodies",
+           "read_bodies"]
+
+
+def body_populations(model, b: int):
+    """``(found, members)``: the populations that say whether body ``b`` is found (their
+    ``found`` field) and which records are its members (``output``), or None.
+
+    A track network (``networks/rigid_bodies.yaml``) keeps both in ``consistent_<b>``; an
+    image network (``networks/combined_bodies*.yaml``) has its confidence threshold in
+    ``gate_<b>`` and its recursive filtering in ``members_<b>``.  Either way the estimate
+    is ``motion_<b>``.
+
+    Examples
+    --------
+    >>> import netsim
+    >>> [p.name for p in body_populations(netsim.load("configs/bodies_three.yaml").model, 1)]
+    ['consistent_1', 'consistent_1']
+    """
+    pops = model.populations
+    if f"motion_{b}" not in pops:
+        return None
+    if f"consistent_{b}" in pops:
+        return pops[f"consistent_{b}"], pops[f"consistent_{b}"]
+    if f"gate_{b}" in pops and f"members_{b}" in pops \
+            and "found" in pops[f"gate_{b}"].index and "vT_x" in pops[f"motion_{b}"].index:
+        return pops[f"gate_{b}"], pops[f"members_{b}"]
+    return None
 
 
 def max_bodies(model) -> int:
     """How many bodies the network can find: its ``consistent_1``, ``consistent_2``, ...
+    (``gate_<b>`` and ``members_<b>`` in an image network), each with ``motion_<b>``.
 
     Examples
     --------
@@ -31,13 +59,14 @@ def max_bodies(model) -> int:
     0
     """
     b = 0
-    while f"consistent_{b + 1}" in model.populations and f"motion_{b + 1}" in model.populations:
+    while body_populations(model, b + 1) is not None:
         b += 1
     return b
 
 
 def is_bodies(model) -> bool:
-    """Whether ``model`` is a several-bodies network (``motion_1`` and ``consistent_1``).
+    """Whether ``model`` is a several-bodies network (``motion_1`` and ``consistent_1``, or
+    ``gate_1`` and ``members_1``).
 
     Examples
     --------
@@ -76,9 +105,13 @@ def read_bodies(model) -> dict:
     """
     pops = model.populations
     out = []
+    n = 0
     for b in range(1, max_bodies(model) + 1):
-        cons, motion = pops[f"consistent_{b}"], pops[f"motion_{b}"]
-        if not _field(cons, "found").size or _field(cons, "found")[0] < 0.5:
+        found_pop, cons = body_populations(model, b)
+        motion = pops[f"motion_{b}"]
+        n = int(np.prod(cons.shape))
+        # found is one value for the body (the same in every unit of a gate)
+        if not _field(found_pop, "found").size or _field(found_pop, "found").max() < 0.5:
             continue
         m = {f: float(_field(motion, f)[0]) for f in motion.fields}
         if m["found"] < 2:
@@ -97,7 +130,6 @@ def read_bodies(model) -> dict:
             "v_b": v_b.tolist(), "screw_point": screw.point.tolist(),
             "screw_translation": float(screw.translation), "time": m["t"],
             "n_members": int(members.size), "members": members.tolist()})
-    n = int(np.prod(pops["consistent_1"].shape)) if out or max_bodies(model) else 0
     claimed = sum(b["n_members"] for b in out)  # disjoint: a claimed record is excluded
     return {"n_bodies": len(out), "max_bodies": max_bodies(model), "bodies": out,
             "residue": n - claimed}
@@ -226,6 +258,10 @@ def format_bodies(found: dict, errors: dict | None) -> list[str]:
                          f"|Omega| {100 * r['magnitude_rel']:+.3f} %, v_T "
                          f"{100 * r['v_T_rel']:.3f} % of the RMS speed; members precision "
                          f"{r['precision']:.3f}, recall {r['recall']:.3f}, IoU {r['iou']:.3f}")
+        elif r is not None and "axis_deg" in r:   # an image network on a rendered scene
+            lines.append(f"    against true body {r['truth']}: axis {_num(r['axis_deg'])} deg, "
+                         f"|Omega| {_pct(r['magnitude_rel'])}, v_T {_pct(r['v_T_rel'])} of "
+                         f"the RMS speed; members IoU {_num(r.get('iou'))}")
         elif r is not None:
             lines.append("    against the truth: no true body (a phantom)")
     if errors:
@@ -233,3 +269,11 @@ def format_bodies(found: dict, errors: dict | None) -> list[str]:
                      f"{errors['duplicates']} duplicate, {errors['phantoms']} phantom, "
                      f"{errors['missed']} missed")
     return lines
+
+
+def _num(x) -> str:
+    return f"{x:.3g}" if isinstance(x, (int, float)) and np.isfinite(x) else "n/a"
+
+
+def _pct(x) -> str:
+    return f"{100 * x:.3f} %" if isinstance(x, (int, float)) and np.isfinite(x) else "n/a"

@@ -42,6 +42,8 @@ def plot_bodies(sim, out: str | Path, labels: np.ndarray | None = None) -> Path:
     ('bodies.png', True)
     """
     found = read_bodies(sim.model)
+    if "records" not in sim.model.populations:   # an image network: its members are pixels
+        return _plot_image_bodies(sim, found, Path(out))
     rec = sim.model.populations["records"]
     x, y, z = (rec.state[rec.index[f]].reshape(-1) for f in ("x", "y", "z"))
     claimed = np.full(x.size, -1)
@@ -97,3 +99,42 @@ def _screw_axes(ax, bodies, colour, an: str, bn: str) -> None:
         p, d = np.asarray(body["screw_point"]), np.asarray(body["omega"])
         seg = p[None, :] + np.array([-10.0, 10.0])[:, None] * d[None, :]
         ax.plot(seg[:, i], seg[:, j], "--", lw=1, c=_COLOURS[colour[k] % len(_COLOURS)])
+
+
+def _plot_image_bodies(sim, found: dict, out: Path) -> Path:
+    """An image network's bodies over frame 0: each found body's members filled in its
+    colour, the scene's true outlines (when it has labels) drawn on top."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    seq = sim.stimulus
+    frame = np.asarray(seq.frames[0], float)
+    lo, hi = float(frame.min()), float(frame.max())
+    fig, ax = plt.subplots(figsize=(5.5, 5.5 * frame.shape[0] / frame.shape[1]),
+                           layout="constrained")
+    ax.imshow((frame - lo) / (hi - lo) if hi > lo else frame * 0 + 0.5, cmap="gray",
+              vmin=0, vmax=1, interpolation="nearest")
+    overlay = np.zeros(frame.shape + (4,))
+    handles = []
+    for j, body in enumerate(found["bodies"]):
+        rgba = matplotlib.colors.to_rgba(_COLOURS[j % len(_COLOURS)], 0.55)
+        overlay.reshape(-1, 4)[np.asarray(body["members"], int)] = rgba
+        handles.append(Patch(color=rgba, label=f"body {body['body']}: {body['n_members']} "
+                                                f"members, {body['rotation_deg_per_frame']:.3g}"
+                                                f" deg/frame"))
+    ax.imshow(overlay, interpolation="nearest")
+    labels = (seq.meta or {}).get("labels")
+    if labels is not None:
+        lab = np.asarray(labels[0])
+        for k in (v for v in np.unique(lab) if v != 0):
+            ax.contour(lab == k, levels=[0.5], colors=["white"], linewidths=0.8)
+        handles.append(Line2D([], [], color="white", label="true outlines"))
+    ax.legend(handles=handles, loc="lower right", fontsize=7, facecolor="0.3",
+              labelcolor="white")
+    ax.set_title(f"{found['n_bodies']} bodies found (at most {found['max_bodies']}), "
+                 f"step {sim.n_steps}", fontsize=9)
+    ax.set_xlabel("x (px, image column)")
+    ax.set_ylabel("y (px, image row)")
+    path = atomic.save_figure(fig, out, dpi=90)
+    plt.close(fig)
+    return path
