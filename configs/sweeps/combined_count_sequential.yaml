@@ -14,7 +14,9 @@ config: ../combined_three_bodies.yaml
 set:
   figures: []
   network: ../networks/combined_bodies_sequential.yaml
-point: {function: combined_count, texture: gravel}
+# separate: false, the scenes as drawn before 2026-12-18 (solids could intersect), which
+# the numbers recorded for this file are of; combined_count_separate.yaml draws solids.
+point: {function: combined_count, texture: gravel, separate: false}
 grid:
   point.n_bodies: [1, 2, 3]
 seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19]

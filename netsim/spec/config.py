@@ -36,7 +36,8 @@ NETWORK_KEYS = ("dtype", "retina", "populations", "links")
 
 
 def _stimulus_variants() -> dict:
-    from netsim.stimuli import STIMULI
+    from netsim.stimuli import DEGRADE_PARAMS, STIMULI, takes_degrade
+    from netsim.stimuli.degrade import DEGRADE_DOCS
 
     out = {}
     for name, fn in STIMULI.items():
@@ -49,6 +50,10 @@ def _stimulus_variants() -> dict:
                 default = _listify(default)
             params[pname] = Scalar("any", default=default,
                                    doc=f"Parameter '{pname}' of netsim.stimuli.{fn.__name__}.")
+        if takes_degrade(name):  # noise and depth holes on any image stimulus
+            for pname in DEGRADE_PARAMS:
+                params[pname] = Scalar("any", default=None, nullable=True,
+                                       doc=DEGRADE_DOCS[pname] + " (netsim.stimuli.degrade)")
         out[name] = params
     return out
 

@@ -18,6 +18,7 @@ from typing import Any
 
 from netsim.errors import NetsimError, closest
 from netsim.stimuli.bodies import rigid_bodies
+from netsim.stimuli.degrade import DEGRADE_PARAMS, degrade
 from netsim.stimuli.npz import (
     load_image_sequence,
     load_npz,
@@ -112,6 +113,10 @@ motorcycle_object_camera
         for p in signature.parameters.values()
         if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)
     ]
+    # every image stimulus also takes the noise and depth-hole keys (netsim.stimuli.degrade)
+    extra = {k: params.pop(k) for k in list(params) if k in DEGRADE_PARAMS
+             and takes_degrade(kind)}
+    extra = {k: v for k, v in extra.items() if v is not None and v != DEGRADE_PARAMS[k]}
     for name in params:
         if name not in names:
             raise NetsimError(
@@ -130,17 +135,35 @@ motorcycle_object_camera
         key = f"stimulus.{missing[0]}" if missing else "stimulus"
         raise NetsimError(f"stimulus {kind!r}: {exc}", key=key) from None
     try:
-        return function(**params)
+        seq = function(**params)
+        if extra and not isinstance(seq, ImageSequence):
+            raise NetsimError(f"stimulus {kind!r} gave 3-d tracks, not images: "
+                              f"{', '.join(extra)} apply to frames and depth only",
+                              key=next(iter(extra)))
+        return degrade(seq, **extra) if extra else seq
     except NetsimError as exc:
         # Generators name their own argument; prefix it so the key is a config path.
-        if exc.key in names:
+        if exc.key in names or exc.key in extra:
             raise NetsimError(
                 exc.message, file=exc.file, line=exc.line, key=f"stimulus.{exc.key}"
             ) from None
         raise
 
 
+def takes_degrade(kind: str) -> bool:
+    """Whether stimulus ``kind`` makes images, and so takes :data:`DEGRADE_PARAMS`.
+
+    Examples
+    --------
+    >>> takes_degrade("three_bodies"), takes_degrade("rigid_tracks")
+    (True, False)
+    """
+    ret = inspect.signature(STIMULI[kind]).return_annotation
+    return "ImageSequence" in str(getattr(ret, "__name__", ret))
+
+
 __all__ = [
+    "DEGRADE_PARAMS",
     "STIMULI",
     "ImageSequence",
     "Tracks",
@@ -148,6 +171,7 @@ __all__ = [
     "camera_texture",
     "camera_translate",
     "camera_zoom",
+    "degrade",
     "interval_coverage",
     "load_npz",
     "load_image_sequence",
@@ -170,6 +194,7 @@ __all__ = [
     "sinusoid1",
     "sinusoid2",
     "square",
+    "takes_degrade",
     "three_bodies",
     "two_bodies",
 ]

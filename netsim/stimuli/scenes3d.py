@@ -69,9 +69,9 @@ from netsim.stimuli._checks import finite_float, image_shape, int_at_least, posi
 from netsim.stimuli._checks import generator as random_generator
 from netsim.stimuli.sequence import ImageSequence
 
-__all__ = ["BODY_SHAPES", "TEXTURES", "motorcycle_camera_scene", "motorcycle_scene", "one_body",
-           "random_bodies",
-           "render_scene", "three_bodies", "two_bodies"]
+__all__ = ["BODY_SHAPES", "TEXTURES", "bounding_radius", "motorcycle_camera_scene",
+           "motorcycle_scene", "one_body", "random_bodies", "render_scene", "three_bodies",
+           "two_bodies"]
 
 BODY_SHAPES = ("sphere", "ellipsoid", "box")
 TEXTURES = ("brick", "gravel", "grass", "camera", "moon", "coins", "text")
@@ -485,36 +485,81 @@ def three_bodies(n_frames: int = 3, image_size: Sequence[int] = (128, 128),
                         image_size=image_size, focal_length=focal_length, name="three_bodies")
 
 
-def random_bodies(n_bodies: int, rng=None, *, spread: float = 1.0) -> list[dict]:
+def bounding_radius(body: Mapping) -> float:
+    """The radius of the sphere about a body's centre that holds it whatever its
+    orientation: a sphere's radius, an ellipsoid's largest semi-axis, a box's half-diagonal.
+
+    Examples
+    --------
+    >>> bounding_radius({"shape": "box", "size": [0.3, 0.4, 1.2]})
+    1.3
+    """
+    size = np.atleast_1d(np.asarray(body["size"], float))
+    return float(np.linalg.norm(size) if body["shape"] == "box" else size.max())
+
+
+def random_bodies(n_bodies: int, rng=None, *, spread: float = 1.0, separate: bool = True,
+                  margin: float = 0.1, max_tries: int = 200) -> list[dict]:
     """``n_bodies`` random bodies 2.5-5 units away within ``spread`` of the optical axis,
     sizes 0.4-0.8, rotations 0.03-0.08 rad/frame about random axes, speeds up to 0.02.
+
+    With ``separate`` (the default) no two bodies can intersect: body k is drawn again
+    (up to ``max_tries`` times) until its bounding sphere (:func:`bounding_radius`) is
+    ``margin`` clear of every earlier body's, so the scene is one solids can make (the
+    bodies move at most 0.035 a frame); where the earlier bodies leave body k no room in
+    ``max_tries`` draws, the whole scene is drawn again.  Two bodies may still touch at
+    continuous depth in the image, one in front of the other.  ``separate=False`` is the
+    generator before 2026-12-18, whose solids could pass through each other (14 of the 20
+    three-body scenes of the count sweep had a pair that surely did: docs/combined.md).  Body k's
+    draws come after bodies 0 .. k-1's, so an n-body scene starts with the (n-1)-body one
+    of the same generator state.
 
     Examples
     --------
     >>> bodies = random_bodies(2, 0)
     >>> len(bodies), sorted(bodies[0])[:3]
     (2, ['angular_velocity', 'centre', 'orientation'])
+    >>> b = random_bodies(3, 5)
+    >>> all(np.linalg.norm(np.subtract(p["centre"], q["centre"]))
+    ...     >= bounding_radius(p) + bounding_radius(q) for p in b for q in b if p is not q)
+    True
     """
     n = int_at_least(n_bodies, "n_bodies", 1)
     g = random_generator(rng, "rng")
-    out = []
-    for k in range(n):
-        axis = g.normal(size=3)
-        axis /= np.linalg.norm(axis)
-        out.append({
-            "shape": str(g.choice(BODY_SHAPES)),
-            "size": g.uniform(0.4, 0.8, 3).tolist(),
-            "centre": [float(g.uniform(-spread, spread)), float(g.uniform(-spread, spread)),
-                       F_WORLD - float(g.uniform(2.5, 5.0))],
-            "orientation": g.normal(scale=0.5, size=3).tolist(),
-            "angular_velocity": (axis * g.uniform(0.03, 0.08)).tolist(),
-            "v_b": g.uniform(-0.02, 0.02, 3).tolist(),
-            "texture": TEXTURES[k % 3],
-        })
-    for b in out:
-        if b["shape"] == "sphere":
-            b["size"] = b["size"][0]
-    return out
+    for _ in range(int(max_tries)):   # scenes: the earlier bodies may leave no room
+        out: list[dict] = []
+        for k in range(n):
+            for _ in range(int(max_tries)):
+                body = _random_body(g, k, spread)
+                if not separate or all(
+                        np.linalg.norm(np.subtract(body["centre"], o["centre"]))
+                        >= bounding_radius(body) + bounding_radius(o) + margin for o in out):
+                    out.append(body)
+                    break
+            else:
+                break   # no room for body k: draw the scene again from body 0
+        if len(out) == n:
+            return out
+    raise NetsimError(f"no scene of {n} bodies clear of each other in {max_tries} draws "
+                      f"(spread {spread})", key="n_bodies")
+
+
+def _random_body(g, k: int, spread: float) -> dict:
+    axis = g.normal(size=3)
+    axis /= np.linalg.norm(axis)
+    body = {
+        "shape": str(g.choice(BODY_SHAPES)),
+        "size": g.uniform(0.4, 0.8, 3).tolist(),
+        "centre": [float(g.uniform(-spread, spread)), float(g.uniform(-spread, spread)),
+                   F_WORLD - float(g.uniform(2.5, 5.0))],
+        "orientation": g.normal(scale=0.5, size=3).tolist(),
+        "angular_velocity": (axis * g.uniform(0.03, 0.08)).tolist(),
+        "v_b": g.uniform(-0.02, 0.02, 3).tolist(),
+        "texture": TEXTURES[k % 3],
+    }
+    if body["shape"] == "sphere":
+        body["size"] = body["size"][0]
+    return body
 
 
 def motorcycle_scene(camera_velocity: Sequence[float] = (0.0, 0.0, 0.0), scale: int = 4,

@@ -238,8 +238,17 @@ def _texture_names() -> list[str]:
                               "is found or not by chance."),
     "max_draws": Scalar("int", default=50, minimum=1,
                         doc="Draws per seed before the point fails."),
+    "separate": Scalar("bool", default=True,
+                       doc="No two bodies intersect (random_bodies' separate: their "
+                           "bounding spheres 0.1 apart).  false: the scenes before "
+                           "2026-12-18, whose solids could pass through each other."),
     "steps": Scalar("int", default=None, nullable=True, minimum=0,
                     doc="Steps (default: the config's run.steps)."),
+    "noise": Scalar("float", default=0.0, minimum=0.0,
+                    doc="Gaussian noise on the frames, grey levels (netsim.stimuli.degrade)."),
+    "depth_holes": Scalar("float", default=0.0, minimum=0.0, maximum=0.99,
+                          doc="Fraction of the depth set unknown (NaN), in blobs "
+                              "(netsim.stimuli.degrade)."),
 })
 def combined_count(exp, out: Path, params: Mapping[str, Any], seed: int | None) -> dict:
     """A several-bodies combined network (``networks/combined_bodies*.yaml``) on one random
@@ -252,7 +261,9 @@ def combined_count(exp, out: Path, params: Mapping[str, Any], seed: int | None) 
     body matched it; keys "1", "2", ...), the worst matched body's ``worst_axis_deg``,
     ``worst_magnitude_rel``, ``worst_v_T_rel``, ``min_iou`` (of the matched bodies with an
     estimate; NaN if none), and
-    flow0's ``band`` and ``interior`` endpoint errors.
+    flow0's ``band`` and ``interior`` endpoint errors.  ``noise`` and ``depth_holes``
+    degrade the rendered scene (:func:`netsim.stimuli.degrade.degrade`, seeded by the
+    seed); the truth stays the clean scene's.
 
     Examples
     --------
@@ -281,7 +292,8 @@ def combined_count(exp, out: Path, params: Mapping[str, Any], seed: int | None) 
     base = 0 if seed is None else int(seed)
     for draw in range(int(params["max_draws"])):
         bodies = [dict(b, texture=params["texture"])
-                  for b in random_bodies(n, np.random.default_rng([base, draw]))]
+                  for b in random_bodies(n, np.random.default_rng([base, draw]),
+                                         separate=bool(params.get("separate", True)))]
         labels = render_scene(bodies, n_frames=2, image_size=size,
                               focal_length=focal).meta["labels"][0]
         visible = np.bincount(labels.ravel(), minlength=n + 1)[1:]
@@ -292,7 +304,10 @@ def combined_count(exp, out: Path, params: Mapping[str, Any], seed: int | None) 
                           f"{params['max_draws']} has every body on "
                           f"{params['min_visible']} of the image", key="point.max_draws")
     cfg["stimulus"] = {"kind": "scene3d", "n_frames": frames, "image_size": size,
-                       "focal_length": focal, "bodies": bodies}
+                       "focal_length": focal, "bodies": bodies,
+                       "noise": float(params.get("noise") or 0.0),
+                       "depth_holes": float(params.get("depth_holes") or 0.0),
+                       "degrade_seed": base}
     sim = simulator_for(dataclasses.replace(exp, config=cfg))
     sim.step(int(params.get("steps") if params.get("steps") is not None
                  else exp.config["run"]["steps"]))

@@ -255,3 +255,31 @@ def test_scene_kinds_from_configs(cli, tmp_path):
 def test_bad_scene_parameters_are_one_line_errors(kw, text):
     with pytest.raises(NetsimError, match=text):
         make_stimulus("scene3d", **kw)
+
+
+def _holding_radius(b) -> float:
+    # independent of bounding_radius: the farthest corner or pole from the centre
+    size = np.atleast_1d(b["size"]).astype(float)
+    if b["shape"] == "box":
+        corners = np.array(np.meshgrid(*[[-s, s] for s in size])).reshape(3, -1).T
+        return float(np.abs(np.linalg.norm(corners, axis=1)).max())
+    return float(size.max())
+
+
+def test_random_bodies_are_solids_that_do_not_intersect():
+    apart, overlapping = [], 0
+    for seed in range(40):
+        bodies = random_bodies(3, np.random.default_rng([seed, 0]))
+        for i in range(3):
+            for j in range(i + 1, 3):
+                d = np.linalg.norm(np.subtract(bodies[i]["centre"], bodies[j]["centre"]))
+                apart.append(d - _holding_radius(bodies[i]) - _holding_radius(bodies[j]))
+        old = random_bodies(3, np.random.default_rng([seed, 0]), separate=False)
+        assert old[0] == bodies[0]  # the first body is never redrawn
+        # the old draws: a pair whose inscribed spheres overlap surely intersects
+        inner = [float(np.atleast_1d(b["size"]).min()) for b in old]
+        overlapping += any(
+            np.linalg.norm(np.subtract(old[i]["centre"], old[j]["centre"])) < inner[i] + inner[j]
+            for i in range(3) for j in range(i + 1, 3))
+    assert min(apart) >= 0.1 - 1e-12
+    assert overlapping >= 10   # what separate prevents was common
