@@ -233,6 +233,7 @@ def answer(sim, min_votes: float = DEFAULT_MIN_VOTES) -> dict:
         warnings = [w for w in warnings if not (
             w["population"].rsplit("_", 1)[-1].isdigit()
             and int(w["population"].rsplit("_", 1)[-1]) > last)]
+    warnings += scenes.prior_warnings(sim)
     if "rigid" in estimate and hasattr(sim.stimulus, "n_points"):
         # tracks: the records are the body's and noise; an image's are mostly background
         warnings += coverage_warnings(sim.model, estimate["rigid"], sim.stimulus.n_points)

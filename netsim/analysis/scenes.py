@@ -25,7 +25,8 @@ import numpy as np
 from netsim.relations.rigid import estimate_from_readouts
 
 __all__ = ["bodies_errors", "boundary_band", "flow_errors", "has_scene_truth", "is_image_rigid",
-           "motion_errors", "network_bodies", "scene_estimate", "scene_rigid", "segmentation_iou"]
+           "motion_errors", "network_bodies", "prior_warnings", "scene_estimate", "scene_rigid",
+           "segmentation_iou"]
 
 
 def network_bodies(model) -> int:
@@ -330,3 +331,51 @@ def scene_rigid(sim) -> tuple[dict, str]:
     frame = Frame(index=0, time=0.5, spaces={}, members=marks, estimate=est, v_b=v_b,
                   x_b=x_b, v_b_frames=None, magnitude_frames=None, source=source)
     return estimate_dict(frame), source
+
+
+#: A moving prior that admits more than this share of the records is likely admitting a
+#: static background whose flow is noise (:func:`prior_warnings`).
+MAX_MOVING_SHARE = 0.5
+
+
+def prior_warnings(sim, max_share: float = MAX_MOVING_SHARE) -> list[dict]:
+    """A warning when the gates' prior (the ``moving`` population of
+    ``networks/combined_bodies_frozen*.yaml`` and the networks that extend them: the depth
+    regions whose image speed exceeds a threshold) admits more than ``max_share`` of the
+    records.  A still background moves only by noise, so this is what camera noise looks
+    like: Horn-Schunck gives a static wall 0.2 px/frame under 2 grey levels of noise, the
+    wall's records vote for body 1, and no body is found (docs/combined.md, "Noise and
+    holes in the depth").  The message names the threshold to raise and the speeds seen.
+
+    Examples
+    --------
+    >>> import netsim
+    >>> from netsim.paper.combined import SMALL_FINE
+    >>> sim = netsim.load("configs/combined_two_bodies.yaml", SMALL_FINE + [
+    ...     "network=../networks/combined_bodies_sequential.yaml"])
+    >>> prior_warnings(sim)   # step 0: nothing moves yet
+    []
+    """
+    pops = sim.model.populations
+    moving = pops.get("moving")
+    if moving is None or "output" not in moving.index or "regions" not in pops:
+        return []
+    admitted = moving.state[moving.index["output"]].ravel() > 0
+    share = float(admitted.mean())
+    if share <= max_share:
+        return []
+    speed_pop = pops.get("image_speed")   # flow0's speed, px/frame (frozen_fill and on)
+    speed = None if speed_pop is None else speed_pop.state[speed_pop.index["output"]].ravel()
+    regions = pops["regions"].state[pops["regions"].index["output"]].ravel()
+    largest = np.bincount(regions.astype(int)).argmax()
+    seen = "" if speed is None else (
+        f"; the largest depth region (a background?) moves "
+        f"{float(np.median(speed[regions == largest])):.3g} px/frame at the median")
+    threshold = moving.params.get("threshold")
+    at = "" if threshold is None else f" (threshold {threshold:g} px/frame)"
+    return [{"kind": "prior", "readout": None, "population": "moving", "axis": None,
+             "message": f"the moving prior admits {100 * share:.0f} % of the records"
+                        f"{at}{seen}: if the background is still, its flow is noise, it "
+                        f"votes for body 1 and hides the bodies; raise "
+                        f"populations.moving.unit.threshold above that speed "
+                        f"(docs/combined.md, 'Noise and holes in the depth')"}]

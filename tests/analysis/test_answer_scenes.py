@@ -96,3 +96,24 @@ def test_the_one_body_network_reports_the_readouts_motion_and_says_where_it_came
     # combined.yaml declares no estimate link: the answer says it was combined in Python
     assert [w["kind"] for w in a["warnings"] if w["kind"] == "estimate"] == ["estimate"]
     assert est["n_members"] == int((sim["members"].field("output") > 0.5).sum())
+
+
+def test_a_moving_prior_that_admits_the_background_is_warned_of():
+    # Camera noise gives the still wall a Horn-Schunck flow above the prior's threshold:
+    # its records vote for body 1.  The answer says so and names the threshold; with the
+    # threshold raised above the wall's speed, or without the noise, nothing is said.
+    def warnings(extra):
+        sim = netsim.load(TWO, [*SMALL_FINE, SEQUENTIAL, "stimulus.textures=[gravel, gravel]",
+                                *extra])
+        sim.step(40)
+        admitted = float((sim["moving"].field("output") > 0).mean())
+        return admitted, [w for w in answer(sim)["warnings"] if w["kind"] == "prior"]
+
+    admitted, noisy = warnings(["stimulus.noise=6"])
+    assert admitted > 0.9 and len(noisy) == 1
+    assert "populations.moving.unit.threshold" in noisy[0]["message"]
+    assert f"admits {100 * admitted:.0f} %" in noisy[0]["message"]
+    admitted, clean = warnings([])
+    assert admitted < 0.5 and clean == []
+    admitted, raised = warnings(["stimulus.noise=6", "populations.moving.unit.threshold=1.0"])
+    assert admitted < 0.5 and raised == []
