@@ -1,6 +1,6 @@
 # yaml-language-server: $schema=../../schemas/sweep.schema.json
 # The count on data the networks were not made for: combined_count_separate.yaml's first
-# 10 two-body scenes with noise on the frames (Gaussian, 3 grey levels of 255) and 10 %
+# 8 two-body scenes with noise on the frames (Gaussian, 3 grey levels of 255) and 10 %
 # of the depth unknown (NaN blobs of scale 3 px, the same in every frame), each alone
 # and both (netsim.stimuli.degrade; the clean scenes are the grid's first points), at
 # the moving prior's default threshold (0.1 px/frame) and at 0.4: noise gives a static
@@ -8,7 +8,7 @@
 #   netsim sweep combined_count_degraded --out out/combined_count_degraded --workers 2
 name: combined_count_degraded
 description: >-
-  The several-bodies combined network (combined_bodies_sequential.yaml) on 10 random
+  The several-bodies combined network (combined_bodies_sequential.yaml) on 8 random
   two-body scenes, clean, with frame noise, with holes in the depth, and both, at two
   thresholds of the moving prior: found = true count, no duplicate, no phantom.
 config: ../combined_three_bodies.yaml
@@ -20,7 +20,7 @@ grid:
   populations.moving.unit.threshold: [0.1, 0.4]
   point.depth_holes: [0.0, 0.1]
   point.noise: [0.0, 3.0]
-seeds: [0, 1, 2, 3, 4, 5, 6, 7, 8, 9]
+seeds: [0, 1, 2, 3, 4, 5, 6, 7]
 plot:
   x: point.noise
   hue: populations.moving.unit.threshold

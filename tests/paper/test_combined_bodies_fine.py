@@ -17,7 +17,8 @@ import numpy as np
 import pytest
 
 import netsim
-from netsim.paper.combined import SMALL_FINE, _network_estimate, bodies_errors, exact_flow
+from netsim.analysis.scenes import _network_estimate
+from netsim.paper.combined import SMALL_FINE, bodies_errors, exact_flow
 
 TWO = "configs/combined_two_bodies.yaml"
 GRAVEL = "stimulus.textures=[gravel, gravel]"

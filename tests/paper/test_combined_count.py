@@ -4,7 +4,9 @@ no duplicate and no phantom.  This runs the shipped sweep files
 ``configs/sweeps/combined_count.yaml`` (60 runs of
 ``networks/combined_bodies_frozen_fill.yaml`` at 128 x 128, 300 steps; 45 min on 2 cores)
 and ``combined_count_sequential.yaml`` (``combined_bodies_sequential.yaml``: the axis test
-on the magnitude votes, the bodies one after another; 18 min) whole, so it is slow.
+on the magnitude votes, the bodies one after another; 18 min) and
+``combined_count_separate.yaml`` (the same network on scenes of solids that do not
+intersect; 40 min) whole, so it is slow.
 docs/combined.md, "Random scenes", has the numbers: every error is a missed body, most of
 them small; none is a duplicate or a phantom.  (``combined_count_axis.yaml`` is not
 here: its network finds one body twice, as measured.)"""
@@ -17,7 +19,8 @@ from conftest import ROOT
 from netsim.sweep.runner import run_sweep
 
 
-@pytest.fixture(scope="module", params=["combined_count", "combined_count_sequential"])
+@pytest.fixture(scope="module", params=["combined_count", "combined_count_sequential",
+                                        "combined_count_separate"])
 def rows(request, tmp_path_factory):
     res = run_sweep(ROOT / "configs" / "sweeps" / f"{request.param}.yaml",
                     tmp_path_factory.mktemp("count") / "out", workers=2, progress=False)
@@ -46,9 +49,9 @@ def test_no_body_is_found_twice_and_none_is_a_phantom(rows, n):
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, reason="measured (2026-12-18, 60 scenes): the count right in "
                    "17 of 20 one-body, 13 of 20 two-body and 5 of 20 three-body scenes "
-                   "(combined_count; sequential: 18, 12 and 6); every error a missed body "
-                   "(3, 7 and 23 bodies; sequential 2, 8 and 19); with one or two bodies most "
-                   "of them under 700 px")
+                   "(combined_count; sequential: 18, 12 and 6; sequential on solids: 18, 16 "
+                   "and 7); every error a missed body (3, 7 and 23 bodies; sequential 2, 8 "
+                   "and 19; on solids 2, 5 and 17); most of them under 1,100 px")
 @pytest.mark.parametrize("n", [1, 2, 3])
 def test_the_body_count_is_right_in_19_of_20_random_scenes(rows, n):
     mine = _mine(rows, n)

@@ -467,6 +467,11 @@ def grow_within_surfaces(marks: np.ndarray, depth: np.ndarray, reach: int,
         "tolerance": Scalar("float", default=0.1, minimum=0.0,
                             doc="A mark grows across a link whose two ends' depths differ "
                                 "by at most this (length units)."),
+        "min_seed": Scalar("int", default=0, minimum=0,
+                           doc="Marks grow only from connected patches (8-neighbour) of at "
+                               "least this many marked units: a few records that satisfy "
+                               "(4.6) by chance on another body's surface stay marked but do "
+                               "not claim that surface.  0: every mark grows."),
     },
     stateless=True,
     pure=True,
@@ -491,26 +496,41 @@ def grow_marks(ctx):
     >>> from netsim.builder.builder import build
     >>> from netsim.simulate.simulator import Simulator
     >>> from netsim.spec.network import network_from_data
-    >>> model = build(network_from_data({"name": "g", "retina": [1, 5], "populations": {
-    ...     "m": {"kind": "retinotopic", "fields": ["mark", "z"]},
-    ...     "seg": {"kind": "retinotopic", "fields": ["output"],
-    ...             "unit": {"function": "grow_marks", "reach": 2},
-    ...             "sites": {"marks": {}, "depth": {}}}},
-    ...     "links": {
-    ...         "a": {"kind": "one_to_one", "from": "m", "fields": ["mark"], "to": "seg.marks"},
-    ...         "b": {"kind": "one_to_one", "from": "m", "fields": ["z"], "to": "seg.depth"}}}))
-    >>> model.populations["m"].state[0] = [[1.0, 0.0, 0.0, 0.0, 0.0]]
-    >>> model.populations["m"].state[1] = [[4.0, 4.0, 4.05, 8.0, 8.0]]
-    >>> sim = Simulator(model)
-    >>> sim.step()
-    >>> sim["seg"].field("output")[0].tolist()
+    >>> def grown(**unit):
+    ...     model = build(network_from_data({"name": "g", "retina": [1, 5], "populations": {
+    ...         "m": {"kind": "retinotopic", "fields": ["mark", "z"]},
+    ...         "seg": {"kind": "retinotopic", "fields": ["output"],
+    ...                 "unit": {"function": "grow_marks", "reach": 2, **unit},
+    ...                 "sites": {"marks": {}, "depth": {}}}},
+    ...         "links": {
+    ...             "a": {"kind": "one_to_one", "from": "m", "fields": ["mark"],
+    ...                   "to": "seg.marks"},
+    ...             "b": {"kind": "one_to_one", "from": "m", "fields": ["z"],
+    ...                   "to": "seg.depth"}}}))
+    ...     model.populations["m"].state[0] = [[1.0, 0.0, 0.0, 0.0, 0.0]]
+    ...     model.populations["m"].state[1] = [[4.0, 4.0, 4.05, 8.0, 8.0]]
+    ...     sim = Simulator(model)
+    ...     sim.step()
+    ...     return sim["seg"].field("output")[0].tolist()
+    >>> grown()
     [1.0, 1.0, 1.0, 0.0, 0.0]
+
+    With ``min_seed: 2`` the lone mark stays marked but does not grow:
+
+    >>> grown(min_seed=2)
+    [1.0, 0.0, 0.0, 0.0, 0.0]
     """
     p = ctx.params
     marks = ctx.site("marks")[0] >= p["threshold"]
     depth = ctx.site("depth")[0]
-    ctx.out[ctx.index("output")] = grow_within_surfaces(marks, depth, int(p["reach"]),
-                                                        float(p["tolerance"]))
+    seeds = marks
+    if int(p["min_seed"]) > 1:
+        patches, _ = ndimage.label(marks, structure=np.ones((3, 3), bool))
+        big = np.bincount(patches.ravel()) >= int(p["min_seed"])
+        big[0] = False   # label 0: the unmarked units
+        seeds = big[patches]
+    ctx.out[ctx.index("output")] = grow_within_surfaces(seeds, depth, int(p["reach"]),
+                                                        float(p["tolerance"])) | marks
 
 
 def depth_region_labels(depth: np.ndarray, tolerance: float) -> np.ndarray:
