@@ -416,12 +416,8 @@ def _rigid_lines(est: dict, err: dict | None) -> list[str]:
                      f"{est['screw_translation']:.4g} per frame along it")
     if "n_members" in est:
         lines.append(f"  members (recursive filtering): {est['n_members']} records")
-    if err and "axis_deg" in err:   # an image network on a rendered scene
-        bits = [f"axis {_num(err['axis_deg'])} deg"]
-        if _finite(err.get("magnitude_rel")):
-            bits.append(f"|Omega| {100 * err['magnitude_rel']:.3f} %")
-        if _finite(err.get("v_T_rel")):
-            bits.append(f"v_T {100 * err['v_T_rel']:.3f} % of the RMS speed")
+    if err and "axis_deg" in err:   # an image network on a rendered scene (unsigned |Omega|)
+        bits = _motion_bits(f"axis {_num(err['axis_deg'])} deg", err, "")
         if _finite(err.get("iou")):
             bits.append(f"members IoU {err['iou']:.3f}")
         lines.append(f"  errors against body 1 of the scene (turning "
@@ -430,15 +426,21 @@ def _rigid_lines(est: dict, err: dict | None) -> list[str]:
         lines.append(f"  members against the labels: precision {err['precision']:.3f}, "
                      f"recall {err['recall']:.3f}")
     elif err:
-        bits = [f"omega {_num(err['omega_deg'])} deg"]
-        if _finite(err.get("magnitude_rel")):
-            bits.append(f"|Omega| {100 * err['magnitude_rel']:+.3f} %")
-        if _finite(err.get("v_T_rel")):
-            bits.append(f"v_T {100 * err['v_T_rel']:.3f} % of the RMS speed")
+        bits = _motion_bits(f"omega {_num(err['omega_deg'])} deg", err, "+")
         if _finite(err.get("precision")):
             bits.append(f"precision {err['precision']:.3f}, recall {err['recall']:.3f}")
         lines.append("  errors against the truth: " + "; ".join(bits))
     return lines
+
+
+def _motion_bits(axis: str, err: dict, sign: str) -> list[str]:
+    # the axis, then |Omega| (signed when the error keeps its sign) and v_T where known
+    bits = [axis]
+    if _finite(err.get("magnitude_rel")):
+        bits.append(f"|Omega| {100 * err['magnitude_rel']:{sign}.3f} %")
+    if _finite(err.get("v_T_rel")):
+        bits.append(f"v_T {100 * err['v_T_rel']:.3f} % of the RMS speed")
+    return bits
 
 
 def _finite(x) -> bool:
