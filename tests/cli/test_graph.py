@@ -15,6 +15,10 @@ from netsim.builder.graph import READS_READOUTS
 from netsim.spec.config import load_network
 
 NETWORKS = sorted(p.name for p in (ROOT / "networks").glob("*.yaml"))
+# Drawing a network takes seconds (matplotlib's arrows); a network that ``extends`` another
+# draws the parent's picture with a few more nodes, so the PNG is checked for the roots.
+ROOTS = {n for n in NETWORKS
+         if not re.search(r"^extends:", (ROOT / "networks" / n).read_text(), re.M)}
 _GRAPH = re.compile(r"graph: (\d+) nodes, (\d+) edges")
 
 
@@ -62,6 +66,8 @@ def test_graph_of_every_shipped_network(cli, tmp_path, network):
     assert readout_uses == sum(len({spec.links[c].source for c in chain(r)})
                                for ls in spec.links.values() if ls.kind in READS_READOUTS
                                for r in ls.params.get("readouts") or ())
+    if network not in ROOTS:
+        return
     rc, out, err = cli("graph", path, "--out", tmp_path / "g.png")
     assert rc == 0, err
     assert (tmp_path / "g.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

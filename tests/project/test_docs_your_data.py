@@ -14,20 +14,27 @@ import pytest
 from conftest import ROOT
 
 PAGE = ROOT / "docs" / "your-data.md"
+# The several-bodies example runs the combined network (about a minute): its own fixture,
+# so that it runs once, beside the rest of the page on another worker, and not once per
+# xdist worker that happens to take one of this module's tests.
+BODIES = "## Frames and depth → several bodies"
 
 
-def _blocks():
-    return re.findall(r"```(python|bash)\n(.*?)```", PAGE.read_text(encoding="utf-8"), re.S)
+def _sections() -> list[tuple[str, str]]:
+    """(heading, text) of each ``## `` section of the page, in order."""
+    parts = re.split(r"^(## .*)$", PAGE.read_text(encoding="utf-8"), flags=re.M)
+    return [("", parts[0])] + list(zip(parts[1::2], parts[2::2]))
 
 
-def test_the_page_has_its_examples():
-    kinds = [k for k, _ in _blocks()]
-    assert kinds.count("python") >= 3 and kinds.count("bash") >= 3
+def _blocks(only: str | None = None, skip: str | None = None) -> list[tuple[str, str]]:
+    return [block for heading, text in _sections()
+            if (only is None or heading == only) and heading != skip
+            for block in re.findall(r"```(python|bash)\n(.*?)```", text, re.S)]
 
 
-@pytest.fixture(scope="module")
-def ran(tmp_path_factory):
-    folder = tmp_path_factory.mktemp("your_data")
+def _run_blocks(folder, blocks) -> list[str]:
+    """Run the page's blocks in order in ``folder``: python in one namespace, bash with
+    ``netsim`` as this interpreter's module; the output of each bash block."""
     env = {**os.environ, "PYTHONPATH": str(ROOT), "PYTHONWARNINGS": "ignore"}
     netsim = f"{sys.executable} -m netsim.cli.main"
     outputs = []
@@ -35,7 +42,7 @@ def ran(tmp_path_factory):
     os.chdir(folder)
     try:
         namespace: dict = {}
-        for kind, code in _blocks():
+        for kind, code in blocks:
             if kind == "python":
                 exec(compile(code, str(PAGE), "exec"), namespace)  # noqa: S102
                 continue
@@ -46,7 +53,24 @@ def ran(tmp_path_factory):
             outputs.append(proc.stdout + proc.stderr)
     finally:
         os.chdir(cwd)
-    return folder, outputs
+    return outputs
+
+
+def test_the_page_has_its_examples():
+    kinds = [k for k, _ in _blocks()]
+    assert kinds.count("python") >= 3 and kinds.count("bash") >= 3
+
+
+@pytest.fixture(scope="module")
+def ran(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("your_data")
+    return folder, _run_blocks(folder, _blocks(skip=BODIES))
+
+
+@pytest.fixture(scope="module")
+def ran_bodies(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("your_bodies")
+    return folder, _run_blocks(folder, _blocks(only=BODIES))
 
 
 def test_the_foe_example_prints_its_foe(ran):
@@ -111,3 +135,17 @@ def test_the_figures_example_reports_the_estimate_unscored(ran):
     assert res["precision"] >= 0.99 and res["recall"] >= 0.99
     assert "(no truth to score against), precision/recall 1.000/1.000 against the labels" \
         in outputs[-1]
+
+
+def test_the_bodies_example_prints_what_the_page_says(ran_bodies):
+    """The several-bodies example finds the scene's two bodies through noise and holes, and
+    prints the very lines the page shows (the run is seeded, so they are exact)."""
+    folder, outputs = ran_bodies
+    section = dict(_sections())[BODIES]
+    shown = re.findall(r"```text\n(.*?)```", section, re.S)[0]
+    for line in shown.strip().splitlines():
+        assert line.strip() in outputs[0], line
+    found = json.loads((folder / "runs/my_bodies/result.json").read_text())["estimate"]["bodies"]
+    assert found["n_bodies"] == len(found["bodies"]) == 2
+    for body, members in zip(found["bodies"], re.findall(r"(\d+) members", shown)):
+        assert len(body["members"]) == int(members)
