@@ -254,22 +254,39 @@ def _fill_invalid(depth: np.ndarray, valid: np.ndarray) -> np.ndarray:
     return depth[tuple(indices)]
 
 
-def _footprint_valid(valid: np.ndarray, rows: np.ndarray, cols: np.ndarray, order: int):
-    """True where every pixel an order-``order`` interpolant leans on is valid."""
-    h, w = valid.shape
+def _footprint(shape: tuple[int, int], rows: np.ndarray, cols: np.ndarray, order: int):
+    """The (row, column) index arrays of every pixel an order-``order`` interpolant at
+    (``rows``, ``cols``) leans on, clipped to the image."""
+    h, w = shape
     if order == 0:
-        r = np.clip(np.rint(rows).astype(int), 0, h - 1)
-        c = np.clip(np.rint(cols).astype(int), 0, w - 1)
-        return valid[r, c]
+        yield (np.clip(np.rint(rows).astype(int), 0, h - 1),
+               np.clip(np.rint(cols).astype(int), 0, w - 1))
+        return
     r0 = np.floor(rows).astype(int)
     c0 = np.floor(cols).astype(int)
     offsets = range(-((order - 1) // 2), order // 2 + 2)
-    ok = np.ones(rows.shape, dtype=bool)
     for dr in offsets:
         rr = np.clip(r0 + dr, 0, h - 1)
         for dc in offsets:
-            ok &= valid[rr, np.clip(c0 + dc, 0, w - 1)]
+            yield rr, np.clip(c0 + dc, 0, w - 1)
+
+
+def _footprint_valid(valid: np.ndarray, rows: np.ndarray, cols: np.ndarray, order: int):
+    """True where every pixel an order-``order`` interpolant leans on is valid."""
+    ok = np.ones(rows.shape, dtype=bool)
+    for rr, cc in _footprint(valid.shape, rows, cols, order):
+        ok &= valid[rr, cc]
     return ok
+
+
+def _footprint_spread(z: np.ndarray, rows: np.ndarray, cols: np.ndarray, order: int):
+    """max - min of ``z`` over the pixels an order-``order`` interpolant leans on."""
+    lo = np.full(rows.shape, np.inf)
+    hi = np.full(rows.shape, -np.inf)
+    for rr, cc in _footprint(z.shape, rows, cols, order):
+        lo = np.minimum(lo, z[rr, cc])
+        hi = np.maximum(hi, z[rr, cc])
+    return hi - lo
 
 
 def vz_along_flow(
@@ -280,6 +297,7 @@ def vz_along_flow(
     order: int = 1,
     valid0: ArrayLike | None = None,
     valid1: ArrayLike | None = None,
+    continuity: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``v_z`` along the flow (4.1), with the depth of ``t + dt`` interpolated.
 
@@ -304,6 +322,15 @@ def vz_along_flow(
         ``(order + 1)``-wide footprint are valid.
     valid0, valid1 : array_like of bool, shape (H, W), optional
         Extra validity masks (e.g. the body's pixels).
+    continuity : float, optional
+        Depth-continuity tolerance ``tau`` (depth units): a sample is valid only where
+        the depth of ``t + dt`` varies by at most ``tau`` over its interpolation footprint
+        and ``|z1(p + flow) - z0(p)| <= tau``, i.e. where the flow's end point lies on the
+        surface it started from.  Where a flow error carries the end point across an
+        occluding boundary, (4.1) would difference two surfaces (the paper's warning
+        after (4.1)) and give ``v_z`` of the depth jump; those records get no vote.  It
+        bounds the depth speed too: a surface moving more than ``tau`` in depth per frame
+        loses its records.  None (default): off.
 
     Returns
     -------
@@ -322,6 +349,18 @@ def vz_along_flow(
     array([0.5, 0.5, 0.5])
     >>> bool(ok[1, 3])                              # flows out of the image
     False
+
+    With ``continuity``, an end point across an occluding edge (depth 1 to 5) is no
+    sample:
+
+    >>> z = np.array([[1.0, 1.0, 1.0, 5.0, 5.0]])
+    >>> flow = np.zeros((1, 5, 2)); flow[0, 1, 0] = 1.5     # pixel 1 flows to 2.5
+    >>> vz, _, ok = vz_along_flow(z, z, flow)
+    >>> float(vz[0, 1]), bool(ok[0, 1])
+    (2.0, True)
+    >>> vz, _, ok = vz_along_flow(z, z, flow, continuity=0.1)
+    >>> float(vz[0, 1]), bool(ok[0, 1]), bool(ok[0, 0])
+    (0.0, False, True)
     """
     z0 = np.asarray(depth0, dtype=np.float64)
     z1 = np.asarray(depth1, dtype=np.float64)
@@ -344,6 +383,11 @@ def vz_along_flow(
     filled = _fill_invalid(z1, ok1)
     sampled = ndimage.map_coordinates(filled, [rows_c, cols_c], order=order, mode="nearest")
     valid = ok0 & inside & _footprint_valid(ok1, rows_c, cols_c, order)
+    if continuity is not None:
+        tau = float(continuity)
+        with np.errstate(invalid="ignore"):
+            valid &= _footprint_spread(filled, rows_c, cols_c, order) <= tau
+            valid &= np.abs(sampled - np.where(ok0, z0, 0.0)) <= tau
     vz = np.where(valid, (sampled - np.where(ok0, z0, 0.0)) / float(dt), 0.0)
     return vz, np.where(valid, sampled, 0.0), valid
 
@@ -363,6 +407,7 @@ def flow3d_records(
     confidence: ArrayLike | None = None,
     valid0: ArrayLike | None = None,
     valid1: ArrayLike | None = None,
+    continuity: float | None = None,
 ) -> Flow3D:
     """3-d flow records from two depth maps and the optic flow between them, (2.2), (4.1).
 
@@ -393,6 +438,8 @@ def flow3d_records(
         Confidence of the input flow; multiplies the records' confidence (else 1).
     valid0, valid1 : array_like of bool, shape (H, W), optional
         Where depth is meaningful at ``t`` and ``t + dt``.
+    continuity : float, optional
+        Depth-continuity tolerance along the flow (:func:`vz_along_flow`); None: off.
 
     Returns
     -------
@@ -422,7 +469,7 @@ def flow3d_records(
     if convention == "pinhole":
         s = 1.0  # x'/f is all that enters; work in pixels
     f = float(focal_length) * s
-    vz, z1, valid = vz_along_flow(z0, depth1, flow, dt, order, valid0, valid1)
+    vz, z1, valid = vz_along_flow(z0, depth1, flow, dt, order, valid0, valid1, continuity)
     xp0, yp0 = retinal_coordinates(z0.shape, centre, s)
     z0v = np.where(valid, z0, 0.0)
     u = flow[..., 0] * s / dt

@@ -6,7 +6,9 @@ no duplicate and no phantom.  This runs the shipped sweep files
 and ``combined_count_sequential.yaml`` (``combined_bodies_sequential.yaml``: the axis test
 on the magnitude votes, the bodies one after another; 18 min) and
 ``combined_count_separate.yaml`` (the same network on scenes of solids that do not
-intersect; 40 min) whole, so it is slow.
+intersect; 40 min) and ``combined_count_continuous.yaml`` (those scenes,
+``combined_bodies_continuous.yaml``: depth continuity along the flow, axis pairs over each
+depth region; 40 min) whole, so it is slow.
 docs/combined.md, "Random scenes", has the numbers: every error is a missed body, most of
 them small; none is a duplicate or a phantom.  (``combined_count_axis.yaml`` is not
 here: its network finds one body twice, as measured.)"""
@@ -20,7 +22,8 @@ from netsim.sweep.runner import run_sweep
 
 
 @pytest.fixture(scope="module", params=["combined_count", "combined_count_sequential",
-                                        "combined_count_separate"])
+                                        "combined_count_separate",
+                                        "combined_count_continuous"])
 def rows(request, tmp_path_factory):
     res = run_sweep(ROOT / "configs" / "sweeps" / f"{request.param}.yaml",
                     tmp_path_factory.mktemp("count") / "out", workers=2, progress=False)

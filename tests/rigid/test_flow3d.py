@@ -263,3 +263,52 @@ def test_flow3d_record_layout_and_confidence_input():
         flow3d_records(z, z, flow, 8.0, convention="fisheye")
     with pytest.raises(ValueError, match="evaluate_at"):
         flow3d_records(z, z, flow, 8.0, evaluate_at="end")
+
+
+def test_continuity_drops_the_records_whose_flow_crosses_an_occluding_boundary():
+    """(4.1) differences the depth along the flow; a flow blurred across a body's outline
+    (Horn-Schunck's smoothing) carries boundary records' end points onto the wall behind,
+    and v_z becomes the depth jump.  With ``continuity`` those records get no vote, and
+    with the exact flow almost none is lost."""
+    from scipy import ndimage
+
+    from netsim.stimuli.scenes3d import render_scene
+
+    seq = render_scene([{"shape": "sphere", "size": 0.7, "centre": [0.0, 0.0, -2.0],
+                         "angular_velocity": [0.0, 0.06, 0.03], "v_b": [0.03, 0.0, 0.0],
+                         "texture": "gravel"}], n_frames=2, image_size=(64, 64),
+                       focal_length=64.0)
+    z0, z1, exact = seq.depth[0], seq.depth[1], seq.flow[0]
+    body = seq.meta["labels"][0] == 1
+    truth = flow3d_records(z0, z1, exact, seq.focal_length)
+    # v_z from the body's motion at each record's point (2.5), independent of (4.1).
+    motion = seq.meta["bodies"][0]
+    points = np.stack([truth.x, truth.y, truth.z], -1)
+    vz_true = (motion["v_T"] + np.cross(motion["Omega"], points - motion["x_b"][0]))[..., 2]
+    speed = np.median(np.abs(vz_true[body]))
+    # The flow blurred as a smoothness term would blur it, 3 px across the outline.
+    blurred = np.stack([ndimage.gaussian_filter(exact[..., k], 3.0) for k in range(2)], -1)
+    loose = flow3d_records(z0, z1, blurred, seq.focal_length)
+    tight = flow3d_records(z0, z1, blurred, seq.focal_length, continuity=0.1)
+    on_body = body & (truth.confidence > 0)
+    err_loose = np.abs(loose.vz - vz_true)[on_body & (loose.confidence > 0)]
+    err_tight = np.abs(tight.vz - vz_true)[on_body & (tight.confidence > 0)]
+    assert err_loose.max() > 0.5 > 20 * speed          # a depth jump, not a velocity
+    assert err_tight.max() < 0.1
+    assert (tight.confidence > 0).sum() < (loose.confidence > 0).sum()
+    # The records kept are the loose ones where the depth is continuous along the flow.
+    kept = tight.confidence > 0
+    np.testing.assert_array_equal(tight.vz[kept], loose.vz[kept])
+    # With the exact flow the end points lie on their own surface: a record is lost only
+    # on the outline (the footprint reaches the wall) or where the surface itself turns
+    # steeper than the tolerance per pixel (the limb).
+    exact_tight = flow3d_records(z0, z1, exact, seq.focal_length, continuity=0.1)
+    lost = on_body & (exact_tight.confidence == 0)
+    steep = ndimage.maximum_filter(np.maximum(np.abs(np.diff(z1, axis=0, append=z1[-1:])),
+                                              np.abs(np.diff(z1, axis=1, append=z1[:, -1:]))),
+                                   size=5) > 0.1
+    outline = ndimage.distance_transform_edt(body) <= 2
+    assert lost.any() and not (lost & ~outline & ~steep).any()
+    # A tolerance above every depth step changes nothing.
+    huge = flow3d_records(z0, z1, blurred, seq.focal_length, continuity=1e9)
+    np.testing.assert_array_equal(huge.confidence, loose.confidence)

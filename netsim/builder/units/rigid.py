@@ -258,6 +258,14 @@ FLOW3D_FIELDS = ("x", "y", "z", "vx", "vy", "vz", "confidence")
                                  "1 / focal_length."),
         "evaluate_at": Scalar("str", default="midpoint", choices=("midpoint", "start"),
                               doc="Where (2.2) is evaluated (netsim.rigid.flow3d)."),
+        "continuity": Scalar("float", default=None, nullable=True, minimum=0.0,
+                             doc="Depth-continuity tolerance along the flow (depth "
+                                 "units): records whose flow end point is not on the "
+                                 "surface they started from (the next depth spans more "
+                                 "than this over the sample's footprint, or differs "
+                                 "from the start's by more) get confidence 0 "
+                                 "(netsim.rigid.flow3d.vz_along_flow).  null (default): "
+                                 "off."),
     },
     stateless=True,
     pure=True,
@@ -311,7 +319,8 @@ def flow3d(ctx):
     flow = ctx.site("flow")
     rec = flow3d_records(depth[0], depth[1], np.moveaxis(flow[:2], 0, -1), p["focal_length"],
                          dt=p["dt"], convention=p["convention"],
-                         evaluate_at=p["evaluate_at"], pixel_size=p["pixel_size"])
+                         evaluate_at=p["evaluate_at"], pixel_size=p["pixel_size"],
+                         continuity=p["continuity"])
     for name in FLOW3D_FIELDS:
         ctx.out[ctx.index(name)] = getattr(rec, name)
     for i, name in enumerate(ctx.pop.fields):
