@@ -6,8 +6,9 @@
 name: combined_count_continuous
 description: >-
   combined_bodies_continuous.yaml (depth continuity along the flow, axis pairs
-  over each depth region) on 20 random rendered scenes each of one, two and three bodies that do not intersect: found = true
-  count, no duplicate, no phantom; the worst body's axis, |Omega|, v_T errors and IoU.
+  over each depth region) on
+  20 random rendered scenes each of one, two and three bodies that do not intersect:
+  found = true count, no duplicate, no phantom; the worst body's axis, |Omega|, v_T errors and IoU.
 config: ../combined_three_bodies.yaml
 set:
   figures: []
