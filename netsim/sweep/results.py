@@ -312,6 +312,7 @@ def plot_figure(plot: Mapping[str, Any], rows: Sequence[dict], path: Path) -> Pa
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import MaxNLocator
 
     panels = _panels(plot, rows)
     width = plot.get("width") or 4.5 * len(panels)
@@ -319,6 +320,8 @@ def plot_figure(plot: Mapping[str, Any], rows: Sequence[dict], path: Path) -> Pa
                             sharey=bool(plot.get("facet")))
     xs_all = _order([r.get(plot["x"]) for r in rows if r["status"] == "ok"])
     numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in xs_all)
+    integers = numeric and float(plot.get("x_scale", 1.0)) == 1.0 and all(
+        float(v).is_integer() for v in xs_all)
     pos = {v: (float(v) * float(plot.get("x_scale", 1.0)) if numeric else i)
            for i, v in enumerate(xs_all)}
     hues = _order([r.get(plot["hue"]) for r in rows if r["status"] == "ok"]) \
@@ -338,6 +341,8 @@ def plot_figure(plot: Mapping[str, Any], rows: Sequence[dict], path: Path) -> Pa
             ax.set_yscale("log")
         if not numeric:
             ax.set_xticks(range(len(xs_all)), [_show(plot["x"], v) for v in xs_all])
+        elif integers:  # a count (bodies, steps): no tick between two of them
+            ax.xaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_xlabel(plot.get("x_label") or plot["x"])
         if plot.get("facet"):
             ax.set_title(title)

@@ -136,3 +136,22 @@ def test_a_flag_metric_is_counted_as_one_and_zero():
     vals = groups(plot, rows, "ok")[(None, None, 1)]
     assert vals.tolist() == [1.0, 1.0, 0.0, 1.0]
     assert _agg(vals, "mean") == 0.75
+
+
+@pytest.mark.parametrize("values, integer_ticks", [([1, 2, 3], True), ([0.5, 1.0, 2.5], False)])
+def test_a_count_on_x_has_only_whole_ticks(tmp_path, monkeypatch, values, integer_ticks):
+    """x values that are all whole numbers (bodies in a scene) get no tick between two of
+    them; fractional x values keep matplotlib's ticks."""
+    from netsim.sweep import results
+
+    figures = []
+    monkeypatch.setattr(results.atomic, "save_figure",
+                        lambda fig, path, dpi=100: figures.append(fig))
+    monkeypatch.setattr(plt, "close", lambda fig: None)
+    rows = [{"r": v, "e": float(v), "status": "ok"} for v in values]
+    plot = {**PLOT, "hue": None, "log_y": False, "x_scale": 1.0, "dpi": 50}
+    results.plot_figure(plot, rows, tmp_path / "p.png")
+    ax = figures[0].axes[0]
+    ticks = [t for t in ax.get_xticks() if ax.get_xlim()[0] <= t <= ax.get_xlim()[1]]
+    assert all(float(t).is_integer() for t in ticks) == integer_ticks
+    plt.close("all")
