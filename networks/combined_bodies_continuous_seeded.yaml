@@ -5,7 +5,9 @@
 # chance are not grown over that body's continuous depth.  On 9 scenes the continuous
 # network miscounts (two bodies, seeds 0, 11, 14; three bodies, seeds 0, 5, 14, 15, 16,
 # 18) it counted 3 right (two-body 11 and 14, three-body 5) and gave three-body seed 14 a
-# phantom (docs/combined.md, "Depth continuity along the flow").
+# phantom.  On the count sweep's 60 scenes (combined_count_continuous_seeded) it counts
+# 20, 18 and 14 of 20 right, with 0, 1 and 2 phantoms (docs/combined.md, "Depth
+# continuity along the flow").
 extends: combined_bodies_continuous.yaml
 name: combined_bodies_continuous_seeded
 description: combined_bodies_continuous whose members claim their surface only from patches of at least 20 records.
