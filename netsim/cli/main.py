@@ -237,22 +237,41 @@ def main(argv: list[str] | None = None) -> int:
         except NetsimError as exc:
             sys.stderr.write(f"netsim: error: {exc.one_line()}\n")
             return 2
+    except Exception as exc:
+        # A Ctrl-C that lands while a module makes its classes (a cold import of networkx)
+        # reaches here as the RuntimeError of __set_name__, caused by the KeyboardInterrupt.
+        if not _caused_by_interrupt(exc):
+            raise
+        return _interrupted()
     except KeyboardInterrupt:
-        # Every file is written atomically: an interrupted write left its target as it was.
-        sys.stderr.write(INTERRUPTED)
-        # CPython quirk: a KeyboardInterrupt that lands inside a string exec (dataclasses,
-        # namedtuple make classes that way) sets an "unhandled Ctrl-C" flag even though it
-        # is caught here, and under ``python -m`` the process then dies of SIGINT (-2)
-        # instead of exiting 1.  Every string exec clears the flag at its start.
-        exec("")  # noqa: S102 - an empty string: resets the flag, runs nothing
-        if IS_COMMAND:
-            # An object whose constructor the Ctrl-C cut short (numba's and llvmlite's
-            # compiler objects, while a kernel is loaded or compiled) can fail in its
-            # __del__ when the interpreter exits, and Python would print "Exception ignored
-            # in ..." with a traceback after the one line: the user interrupted, so that is
-            # noise.  Only in the command's own process; a library caller keeps its hook.
-            sys.unraisablehook = _ignore_unraisable
-        return 1
+        return _interrupted()
+
+
+def _caused_by_interrupt(exc: BaseException | None) -> bool:
+    while exc is not None:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        exc = exc.__cause__
+    return False
+
+
+def _interrupted() -> int:
+    """The one line and exit code 1 of an interrupted command."""
+    # Every file is written atomically: an interrupted write left its target as it was.
+    sys.stderr.write(INTERRUPTED)
+    # CPython quirk: a KeyboardInterrupt that lands inside a string exec (dataclasses,
+    # namedtuple make classes that way) sets an "unhandled Ctrl-C" flag even though it
+    # is caught here, and under ``python -m`` the process then dies of SIGINT (-2)
+    # instead of exiting 1.  Every string exec clears the flag at its start.
+    exec("")  # noqa: S102 - an empty string: resets the flag, runs nothing
+    if IS_COMMAND:
+        # An object whose constructor the Ctrl-C cut short (numba's and llvmlite's
+        # compiler objects, while a kernel is loaded or compiled) can fail in its
+        # __del__ when the interpreter exits, and Python would print "Exception ignored
+        # in ..." with a traceback after the one line: the user interrupted, so that is
+        # noise.  Only in the command's own process; a library caller keeps its hook.
+        sys.unraisablehook = _ignore_unraisable
+    return 1
 
 
 def _ignore_unraisable(unraisable) -> None:  # pragma: no cover - runs at interpreter exit

@@ -132,3 +132,18 @@ def test_an_object_cut_short_by_the_ctrl_c_prints_nothing_at_exit(tmp_path):
                           cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 1, proc.stderr
     assert proc.stderr == "netsim: interrupted (Ctrl-C); no file was left half-written\n"
+
+
+def test_an_interrupt_wrapped_by_class_creation_is_an_interrupt():
+    """A Ctrl-C during a cold import reaches main as __set_name__'s RuntimeError (seen on a
+    fresh venv: networkx's MultiGraph); it is an interrupt, any other error is not."""
+    from netsim.cli.main import _caused_by_interrupt
+
+    try:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as ki:
+            raise RuntimeError("Error calling __set_name__") from ki
+    except RuntimeError as exc:
+        assert _caused_by_interrupt(exc)
+    assert not _caused_by_interrupt(RuntimeError("a netsim bug"))
