@@ -68,3 +68,42 @@ def test_the_cut_fed_by_grown_marks_lies_on_the_occluding_boundary():
         ny, nx = np.clip(rows + dy, 0, H - 1), np.clip(cols + dx, 0, W - 1)
         crossing[k] = disc != disc[ny, nx]
     np.testing.assert_array_equal(cut, crossing & fam.exists)
+
+
+def _grown(marks, z, **unit):
+    model = build(network_from_data({
+        "name": "g", "retina": list(marks.shape),
+        "populations": {
+            "src": {"kind": "retinotopic", "fields": ["marks", "z"]},
+            "segment": {"kind": "retinotopic", "fields": ["output"],
+                        "unit": {"function": "grow_marks", "reach": 8, "tolerance": 0.1,
+                                 **unit},
+                        "sites": {"marks": {}, "depth": {}}}},
+        "links": {
+            "m": {"kind": "one_to_one", "from": "src", "fields": ["marks"], "to": "segment.marks"},
+            "d": {"kind": "one_to_one", "from": "src", "fields": ["z"], "to": "segment.depth"}}}))
+    src = model.populations["src"]
+    src.state[src.index["marks"]] = marks
+    src.state[src.index["z"]] = z
+    sim = Simulator(model)
+    sim.step()
+    return sim["segment"].field("output") > 0.5
+
+
+def test_min_share_keeps_a_clump_of_stray_marks_off_another_bodys_surface():
+    # body A: a disc of radius 7, 70 % marked; body B: a far disc of radius 9 (254 px)
+    # with a 5 x 5 clump of stray marks (25: a patch min_seed 20 would let grow)
+    rows, cols = np.indices((30, 60), dtype=float)
+    a = np.hypot(rows - 15, cols - 12) <= 7.0
+    b = np.hypot(rows - 15, cols - 42) <= 9.0
+    z = np.where(a, -3.0 + 0.02 * cols, np.where(b, -5.0 + 0.01 * rows, -8.0))
+    marks = (np.hypot(rows - 15, cols - 12) <= 5.8) | ((abs(rows - 15) <= 2) & (abs(cols - 42) <= 2))
+    assert 0.6 < (marks & a).sum() / a.sum() < 0.8 and (marks & b).sum() == 25
+    loose = _grown(marks, z, min_seed=20)
+    assert (loose & b).sum() == b.sum()            # the clump claims B's whole surface
+    kept = _grown(marks, z, min_seed=20, min_share=0.2)
+    np.testing.assert_array_equal(kept & a, a)       # A is still grown to its outline
+    np.testing.assert_array_equal(kept & b, marks & b)  # B: the clump only, not grown
+    assert not (kept & ~a & ~b).any()
+    # share 0 is the default, bit for bit
+    np.testing.assert_array_equal(_grown(marks, z, min_share=0.0), _grown(marks, z))

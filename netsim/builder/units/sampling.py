@@ -14,6 +14,8 @@
 
 from __future__ import annotations
 
+import hashlib
+
 import numpy as np
 from scipy import ndimage
 
@@ -472,6 +474,12 @@ def grow_within_surfaces(marks: np.ndarray, depth: np.ndarray, reach: int,
                                "least this many marked units: a few records that satisfy "
                                "(4.6) by chance on another body's surface stay marked but do "
                                "not claim that surface.  0: every mark grows."),
+        "min_share": Scalar("float", default=0.0, minimum=0.0, maximum=1.0,
+                            doc="Marks grow only within depth regions (depth_region_labels "
+                                "at tolerance) of which at least this share of the units "
+                                "are marked: a few records that satisfy (4.6) by chance on "
+                                "another body's surface are a small share of it, however "
+                                "they clump.  0: every region."),
     },
     stateless=True,
     pure=True,
@@ -519,6 +527,14 @@ def grow_marks(ctx):
 
     >>> grown(min_seed=2)
     [1.0, 0.0, 0.0, 0.0, 0.0]
+
+    With ``min_share: 0.5`` it does not grow either: it is one of the surface's three
+    records, a share of 1/3.
+
+    >>> grown(min_share=0.5)
+    [1.0, 0.0, 0.0, 0.0, 0.0]
+    >>> grown(min_share=0.3)
+    [1.0, 1.0, 1.0, 0.0, 0.0]
     """
     p = ctx.params
     marks = ctx.site("marks")[0] >= p["threshold"]
@@ -529,8 +545,31 @@ def grow_marks(ctx):
         big = np.bincount(patches.ravel()) >= int(p["min_seed"])
         big[0] = False   # label 0: the unmarked units
         seeds = big[patches]
+    if float(p["min_share"]) > 0.0:
+        regions = _regions_of(depth, float(p["tolerance"]))
+        marked = np.bincount(regions.ravel(), weights=marks.ravel())
+        share = marked / np.maximum(np.bincount(regions.ravel()), 1)
+        seeds = seeds & (share[regions] >= float(p["min_share"]))
     ctx.out[ctx.index("output")] = grow_within_surfaces(seeds, depth, int(p["reach"]),
                                                         float(p["tolerance"])) | marks
+
+
+_REGIONS_CACHE: dict[tuple, np.ndarray] = {}
+
+
+def _regions_of(depth: np.ndarray, tolerance: float) -> np.ndarray:
+    """:func:`depth_region_labels` as integers, remembered for the last few depth images:
+    the depth is given and the same on every step, and the labelling is the costly part
+    of ``grow_marks``' ``min_share`` (3.7 ms at 128 x 128, per body, per step)."""
+    depth = np.ascontiguousarray(depth, float)
+    key = (depth.shape, tolerance, hashlib.blake2b(depth.tobytes(), digest_size=16).digest())
+    labels = _REGIONS_CACHE.get(key)
+    if labels is None:
+        if len(_REGIONS_CACHE) >= 8:
+            _REGIONS_CACHE.pop(next(iter(_REGIONS_CACHE)))
+        labels = depth_region_labels(depth, tolerance).astype(np.intp)
+        _REGIONS_CACHE[key] = labels
+    return labels
 
 
 def depth_region_labels(depth: np.ndarray, tolerance: float) -> np.ndarray:
