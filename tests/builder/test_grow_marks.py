@@ -97,7 +97,8 @@ def test_min_share_keeps_a_clump_of_stray_marks_off_another_bodys_surface():
     a = np.hypot(rows - 15, cols - 12) <= 7.0
     b = np.hypot(rows - 15, cols - 42) <= 9.0
     z = np.where(a, -3.0 + 0.02 * cols, np.where(b, -5.0 + 0.01 * rows, -8.0))
-    marks = (np.hypot(rows - 15, cols - 12) <= 5.8) | ((abs(rows - 15) <= 2) & (abs(cols - 42) <= 2))
+    clump = (abs(rows - 15) <= 2) & (abs(cols - 42) <= 2)
+    marks = (np.hypot(rows - 15, cols - 12) <= 5.8) | clump
     assert 0.6 < (marks & a).sum() / a.sum() < 0.8 and (marks & b).sum() == 25
     loose = _grown(marks, z, min_seed=20)
     assert (loose & b).sum() == b.sum()            # the clump claims B's whole surface

@@ -8,10 +8,12 @@ on the magnitude votes, the bodies one after another; 18 min) and
 ``combined_count_separate.yaml`` (the same network on scenes of solids that do not
 intersect; 40 min) and ``combined_count_continuous.yaml`` (those scenes,
 ``combined_bodies_continuous.yaml``: depth continuity along the flow, axis pairs over each
-depth region; 40 min) whole, so it is slow.
-docs/combined.md, "Random scenes", has the numbers: every error is a missed body, most of
-them small; none is a duplicate or a phantom.  (``combined_count_axis.yaml`` is not
-here: its network finds one body twice, as measured.)"""
+depth region; 47 min) and ``combined_count_shared.yaml`` (``combined_bodies_shared.yaml``:
+members grow only over depth regions they are 20 % of; 33 min) whole, so it is slow.
+docs/combined.md, "Random scenes" and after, has the numbers (``MEASURED`` below): most
+errors are missed bodies, most of them small; the continuous and shared networks have one
+phantom each.  (``combined_count_axis.yaml`` is not here: its network finds one body
+twice, as measured.)"""
 
 from __future__ import annotations
 
@@ -20,15 +22,24 @@ from conftest import ROOT
 
 from netsim.sweep.runner import run_sweep
 
+#: What each sweep measured (2026-12-18; docs/combined.md): per count of bodies (1, 2, 3),
+#: the scenes counted right of 20 and the phantoms.  Where a number misses the
+#: acceptance, that case is a strict xfail with these numbers: it fails the day it is met.
+MEASURED = {
+    "combined_count": {"right": (17, 13, 5), "phantoms": (0, 0, 0)},
+    "combined_count_sequential": {"right": (18, 12, 6), "phantoms": (0, 0, 0)},
+    "combined_count_separate": {"right": (18, 16, 7), "phantoms": (0, 0, 0)},
+    "combined_count_continuous": {"right": (20, 17, 14), "phantoms": (0, 1, 0)},
+    "combined_count_shared": {"right": (20, 18, 14), "phantoms": (0, 1, 0)},
+}
 
-@pytest.fixture(scope="module", params=["combined_count", "combined_count_sequential",
-                                        "combined_count_separate",
-                                        "combined_count_continuous"])
-def rows(request, tmp_path_factory):
+
+@pytest.fixture(scope="module", params=list(MEASURED))
+def sweep(request, tmp_path_factory):
     res = run_sweep(ROOT / "configs" / "sweeps" / f"{request.param}.yaml",
                     tmp_path_factory.mktemp("count") / "out", workers=2, progress=False)
     assert not res["failed"] and len(res["rows"]) == 60
-    return res["rows"]
+    return request.param, res["rows"]
 
 
 def _mine(rows, n):
@@ -39,23 +50,29 @@ def _mine(rows, n):
     return mine
 
 
+def _expect_failure_where_measured(request, name, n, key, met):
+    measured = MEASURED[name][key][n - 1]
+    if not met(measured):
+        request.applymarker(pytest.mark.xfail(
+            strict=True, reason=f"measured (2026-12-18): {name}, {n} bodies: {key} "
+                                f"{measured} (docs/combined.md)"))
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("n", [1, 2, 3])
-def test_no_body_is_found_twice_and_none_is_a_phantom(rows, n):
-    # backward masking: a body's records, once claimed, vote for no later body (measured:
-    # 0 duplicates and 0 phantoms in the 60 scenes)
+def test_no_body_is_found_twice_and_none_is_a_phantom(request, sweep, n):
+    # backward masking: a body's records, once claimed, vote for no later body
+    name, rows = sweep
+    _expect_failure_where_measured(request, name, n, "phantoms", lambda k: k == 0)
     mine = _mine(rows, n)
+    assert all(r["n_found"] + r["missed"] == n + r["phantoms"] + r["duplicates"] for r in mine)
     assert sum(r["duplicates"] for r in mine) == 0 and sum(r["phantoms"] for r in mine) == 0
-    assert all(r["n_found"] + r["missed"] == n for r in mine)
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="measured (2026-12-18, 60 scenes): the count right in "
-                   "17 of 20 one-body, 13 of 20 two-body and 5 of 20 three-body scenes "
-                   "(combined_count; sequential: 18, 12 and 6; sequential on solids: 18, 16 "
-                   "and 7); every error a missed body (3, 7 and 23 bodies; sequential 2, 8 "
-                   "and 19; on solids 2, 5 and 17); most of them under 1,100 px")
 @pytest.mark.parametrize("n", [1, 2, 3])
-def test_the_body_count_is_right_in_19_of_20_random_scenes(rows, n):
+def test_the_body_count_is_right_in_19_of_20_random_scenes(request, sweep, n):
+    name, rows = sweep
+    _expect_failure_where_measured(request, name, n, "right", lambda k: k >= 19)
     mine = _mine(rows, n)
     assert sum(bool(r["count_ok"]) for r in mine) >= 19

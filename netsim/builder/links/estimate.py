@@ -90,6 +90,14 @@ PARAMS = {
                           "the voted point, each v_Tk slid along its ridge) or slope_spread "
                           "(weights var(s_k) about origin0, v_T as read: "
                           "netsim.relations.rigid.estimate_from_readouts)."),
+    "sign": Scalar("str", default="peak", choices=("peak", "fit"),
+                   doc="The sense of rotation: peak, the sign of the (|Omega|, v_Tk) "
+                       "maxima (against the axis read now); fit, of Omega and -Omega the one "
+                       "whose (4.6) residual over the enabled records is smaller at the "
+                       "median (needs origin: centroid, where v_T does not depend on it).  "
+                       "The spaces were voted with the axis of the step before: when the "
+                       "readout turns it end for end between the two (an axis near the "
+                       "chart's fold), peak gives -Omega for a step or two."),
 }
 _RECORD = ("x", "y", "z", "t")
 
@@ -193,6 +201,11 @@ class RigidEstimateLinks(LinkFamily):
         self.magnitude = tuple(p.get("magnitude") or ())
         self.origin = str(p.get("origin", "fixed"))
         self.combine = str(p.get("combine", "ridge"))
+        self.sign_fit = p.get("sign", "peak") == "fit"
+        if self.sign_fit:  # the records' velocities, for the residual of each sense
+            self.fields += tuple(f for f in ("vx", "vy", "vz") if f in source.index)
+            self.field_index = [source.index[f] for f in self.fields]
+            self._rows = self.field_index
 
     @property
     def upstream(self) -> set[str]:
@@ -217,11 +230,13 @@ class RigidEstimateLinks(LinkFamily):
             return out
         out[0] = 1.0
         out[1:4] = w
-        times = rec[3][np.isfinite(rec[3])] if len(rec) > 3 else np.zeros(0)
+        times = rec[3][np.isfinite(rec[3])] if "t" in self.fields else np.zeros(0)
         t = float(np.max(times)) if times.size else self.t0
         out[16] = t
         if self.magnitude or self.combine == "slope_spread" or self.origin != "fixed":
-            return self._estimate(values, rec[:3].T, w, t, out)
+            v = rec[[self.fields.index(f) for f in ("vx", "vy", "vz")]].T \
+                if self.sign_fit else None
+            return self._estimate(values, rec[:3].T, w, t, out, v)
         tr = translation_from_readouts(values, self.translation, self.translation_fine)
         if tr is None or not rec.shape[1]:
             return out
@@ -249,7 +264,7 @@ class RigidEstimateLinks(LinkFamily):
         return out
 
     def _estimate(self, values: dict, x: np.ndarray, w: np.ndarray, t: float,
-                  out: np.ndarray) -> np.ndarray:
+                  out: np.ndarray, v: np.ndarray | None = None) -> np.ndarray:
         """The one-body answer, as :func:`netsim.analysis.rigid._estimate` computed it after
         the run: :func:`~netsim.relations.rigid.estimate_from_readouts` (|Omega| the spin
         stage's M* with ``magnitude``, else the spaces' agreed by ``combine``), the spaces'
@@ -290,6 +305,8 @@ class RigidEstimateLinks(LinkFamily):
                                          origin0=self.origin0)
         if est.Omega is None:
             return out
+        if v is not None and est.origin is not None:
+            est = _fitted_sense(est, x, v, self.origin0)
         Omega = est.Omega
         out[0] = 2.0
         out[1:4] = est.omega
@@ -377,6 +394,30 @@ def _check_voters(spec, p, error) -> None:
                     raise error((key,), f"{_show(mine)} but link '{vname}', which votes the "
                                 f"space '{space}' that readout '{name}' reads, has {their_key} "
                                 f"{_show(other)}; give both the same")
+
+
+def _fitted_sense(est, x: np.ndarray, v: np.ndarray, origin0: np.ndarray):
+    """``est`` or the same motion turning the other way, whichever fits (4.6) better at
+    the median over the records ``(x, v)`` with finite values: about the point the
+    spaces voted around (``est.origin``) the velocity there does not depend on the sense,
+    so only Omega and v_T at origin0 (carried by (2.5)) change with it."""
+    import dataclasses
+
+    ok = np.all(np.isfinite(x), axis=1) & np.all(np.isfinite(v), axis=1)
+    if not ok.any():
+        return est
+    rho, vel = x[ok] - est.origin, v[ok]
+
+    def residual(Omega):
+        return float(np.median(np.linalg.norm(vel - est.v_origin - np.cross(Omega, rho),
+                                              axis=1)))
+
+    if residual(-est.Omega) >= residual(est.Omega):
+        return est
+    omega = -est.omega
+    return dataclasses.replace(
+        est, omega=omega,
+        v_T=est.v_origin + np.cross(est.magnitude * omega, origin0 - est.origin))
 
 
 def _show(value) -> str:
