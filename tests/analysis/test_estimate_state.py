@@ -286,3 +286,49 @@ def test_rigid_estimate_advanced_and_screw_origins():
     np.testing.assert_allclose(_vec(m, "vorigin"), [0.2, 0.2, 0.2])
     np.testing.assert_allclose(_vec(m, "Omega"), W)
     assert np.isnan(_vec(m, "xb")).all() and np.isnan(_vec(m, "vT")).all()
+
+
+def _sensed(turn: float, sign: str):
+    """_small's spaces (Omega (0.3, 0, 0) about the centroid, v_c = (0.2, 0.2, 0.2)) with
+    records that move with v_c + turn * Omega x (x - c)."""
+    from netsim.builder.builder import build
+    from netsim.simulate.simulator import Simulator
+
+    model = build(estimate_network(["x", "y", "z", "t", "vx", "vy", "vz"], (0.5, 0.0, -1.0),
+                                   origin="centroid", combine="slope_spread", sign=sign))
+    P = model.populations
+    P["w"].state[P["w"].index["output"], 10, 10] = 1.0
+    for k in "xyz":
+        P[f"T{k}"].state[P[f"T{k}"].index["output"], 13, 12] = 1.0
+    x = np.array([[1.0, 0.0, -3.0], [0.0, 1.0, -3.0], [0.0, 0.0, -2.0], [1.0, 1.0, -4.0]])
+    c = x.mean(axis=0)
+    v = 0.2 + turn * np.cross([0.3, 0.0, 0.0], x - c)
+    rec = P["records"]
+    rec.state[:3, 0, :] = x.T
+    rec.state[3] = 2.0
+    rec.state[4:7, 0, :] = v.T
+    Simulator(model).step(2)
+    return {f: float(P["motion"].state[P["motion"].index[f]].reshape(-1)[0])
+            for f in ESTIMATE_FIELDS}, c
+
+
+def test_sign_fit_takes_the_sense_of_rotation_the_records_turn_with():
+    origin0 = np.array([0.5, 0.0, -1.0])
+    # records turning as the spaces say: fit changes nothing, bit for bit
+    peak, _ = _sensed(1.0, "peak")
+    fit, _ = _sensed(1.0, "fit")
+    assert {k: (peak[k], fit[k]) for k in peak if peak[k] != fit[k]} == {}
+    np.testing.assert_allclose(_vec(fit, "Omega"), [0.3, 0.0, 0.0])
+    # records turning the other way (the spaces voted with the axis end for end): peak
+    # keeps the spaces' sense, fit the records'; the velocity at the centroid is the same
+    peak, _ = _sensed(-1.0, "peak")
+    fit, c = _sensed(-1.0, "fit")
+    np.testing.assert_allclose(_vec(peak, "Omega"), [0.3, 0.0, 0.0])
+    np.testing.assert_allclose(_vec(fit, "Omega"), [-0.3, 0.0, 0.0])
+    np.testing.assert_allclose(_vec(fit, "omega"), [-1.0, 0.0, 0.0])
+    np.testing.assert_allclose(_vec(fit, "vorigin"), [0.2, 0.2, 0.2])
+    np.testing.assert_allclose(_vec(fit, "vT"), 0.2 + np.cross([-0.3, 0.0, 0.0], origin0 - c))
+    # (4.2) from the fitted sense: v_b with x_b(2) gives that v_T at origin0
+    x_b, v_b = _vec(fit, "xb"), _vec(fit, "vb")
+    np.testing.assert_allclose(v_b + np.cross([-0.3, 0.0, 0.0], origin0 - x_b), _vec(fit, "vT"),
+                               atol=1e-12)
