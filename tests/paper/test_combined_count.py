@@ -9,11 +9,14 @@ on the magnitude votes, the bodies one after another; 18 min) and
 intersect; 40 min) and ``combined_count_continuous.yaml`` (those scenes,
 ``combined_bodies_continuous.yaml``: depth continuity along the flow, axis pairs over each
 depth region; 47 min) and ``combined_count_shared.yaml`` (``combined_bodies_shared.yaml``:
-members grow only over depth regions they are 20 % of; 33 min) whole, so it is slow.
+members grow only over depth regions they are 20 % of; 33 min) and
+``combined_count_signed.yaml`` (``combined_bodies_signed.yaml``: the sense of rotation
+that fits the records; 35 min) whole, so it is slow.
 docs/combined.md, "Random scenes" and after, has the numbers (``MEASURED`` below): most
 errors are missed bodies, most of them small; the continuous and shared networks have one
-phantom each.  (``combined_count_axis.yaml`` is not here: its network finds one body
-twice, as measured.)"""
+phantom each; the signed network meets the line for one and two bodies.
+(``combined_count_axis.yaml`` is not here: its network finds one body twice, as
+measured.)"""
 
 from __future__ import annotations
 
@@ -31,6 +34,7 @@ MEASURED = {
     "combined_count_separate": {"right": (18, 16, 7), "phantoms": (0, 0, 0)},
     "combined_count_continuous": {"right": (20, 17, 14), "phantoms": (0, 1, 0)},
     "combined_count_shared": {"right": (20, 18, 14), "phantoms": (0, 1, 0)},
+    "combined_count_signed": {"right": (20, 19, 16), "phantoms": (0, 0, 0)},
 }
 
 
