@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import hashlib
+import threading
 
 import numpy as np
 from scipy import ndimage
@@ -555,6 +556,7 @@ def grow_marks(ctx):
 
 
 _REGIONS_CACHE: dict[tuple, np.ndarray] = {}
+_REGIONS_LOCK = threading.Lock()  # the engine evaluates populations on several threads
 
 
 def _regions_of(depth: np.ndarray, tolerance: float) -> np.ndarray:
@@ -563,12 +565,13 @@ def _regions_of(depth: np.ndarray, tolerance: float) -> np.ndarray:
     of ``grow_marks``' ``min_share`` (3.7 ms at 128 x 128, per body, per step)."""
     depth = np.ascontiguousarray(depth, float)
     key = (depth.shape, tolerance, hashlib.blake2b(depth.tobytes(), digest_size=16).digest())
-    labels = _REGIONS_CACHE.get(key)
-    if labels is None:
-        if len(_REGIONS_CACHE) >= 8:
-            _REGIONS_CACHE.pop(next(iter(_REGIONS_CACHE)))
-        labels = depth_region_labels(depth, tolerance).astype(np.intp)
-        _REGIONS_CACHE[key] = labels
+    with _REGIONS_LOCK:
+        labels = _REGIONS_CACHE.get(key)
+        if labels is None:
+            if len(_REGIONS_CACHE) >= 8:
+                _REGIONS_CACHE.pop(next(iter(_REGIONS_CACHE)))
+            labels = depth_region_labels(depth, tolerance).astype(np.intp)
+            _REGIONS_CACHE[key] = labels
     return labels
 
 
