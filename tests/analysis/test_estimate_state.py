@@ -202,7 +202,13 @@ def _estimate_net(tmp_path, extra: str):
     ("origin: screw", "links.est.origin: origin 'screw' moves with the body, so the ridge "
                       "has no fixed point"),
     ("origin: nowhere", "links.est.origin: "),
-    ("combine: median", "links.est.combine: ")])
+    ("combine: median", "links.est.combine: "),
+    ("sign: fit", "links.est.sign: sign 'fit' compares the two senses about the point the "
+                  "spaces voted around, where v_T does not depend on them; expected origin: "
+                  "centroid, found 'fixed'"),
+    ("sign: fit, origin: centroid", "links.est.sign: sign 'fit' reads the records' "
+                                    "velocities, but population 'records' has no field "
+                                    "'vx', 'vy', 'vz'")])
 def test_rigid_estimate_options_are_checked_in_one_line(tmp_path, extra, message):
     from netsim.spec.config import load_network
 

@@ -183,6 +183,16 @@ class RigidEstimateLinks(LinkFamily):
             raise error(("origin",), f"origin '{p['origin']}' moves with the body, so the "
                         f"ridge has no fixed point to weigh slopes about; give magnitude "
                         f"(the spin readout) or combine: slope_spread")
+        if p.get("sign", "peak") == "fit":
+            if p.get("origin", "fixed") != "centroid":
+                raise error(("sign",), f"sign 'fit' compares the two senses about the point "
+                            f"the spaces voted around, where v_T does not depend on them; "
+                            f"expected origin: centroid, found {p.get('origin', 'fixed')!r}")
+            missing = [f for f in ("vx", "vy", "vz") if f not in src.fields]
+            if missing:
+                raise error(("sign",), f"sign 'fit' reads the records' velocities, but "
+                            f"population '{src.name}' has no field "
+                            f"{', '.join(repr(f) for f in missing)}")
 
     def __init__(self, spec, source, target, readouts=None):
         super().__init__(spec, source, target)
@@ -203,7 +213,7 @@ class RigidEstimateLinks(LinkFamily):
         self.combine = str(p.get("combine", "ridge"))
         self.sign_fit = p.get("sign", "peak") == "fit"
         if self.sign_fit:  # the records' velocities, for the residual of each sense
-            self.fields += tuple(f for f in ("vx", "vy", "vz") if f in source.index)
+            self.fields += ("vx", "vy", "vz")  # check_spec: the source has them
             self.field_index = [source.index[f] for f in self.fields]
             self._rows = self.field_index
 
