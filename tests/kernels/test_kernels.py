@@ -549,13 +549,18 @@ CONFIGS = {  # id: (config, overrides); every networks/*.yaml with a constraint 
     "combined_bodies_signed": ("configs/combined_two_bodies.yaml", [
         *COMBINED_SMALL_FINE, "run.steps=20",
         "network=../networks/combined_bodies_signed.yaml"]),
+    # ... with the bodies found at 1.2 % of the records.
+    "combined_bodies_small": ("configs/combined_two_bodies.yaml", [
+        *COMBINED_SMALL_FINE, "run.steps=20",
+        "network=../networks/combined_bodies_small.yaml"]),
 }
 #: Families a case's run leaves without a vote by design (a regular expression).
 SILENT = {"combined_bodies_sequential": r"(T[xyz]|T[xyz]_fine|omega_fine)_votes_[234]",
           "combined_bodies_continuous": r"(T[xyz]|T[xyz]_fine|omega_fine)_votes_[234]",
           "combined_bodies_continuous_seeded": r"(T[xyz]|T[xyz]_fine|omega_fine)_votes_[234]",
           "combined_bodies_shared": r"(T[xyz]|T[xyz]_fine|omega_fine)_votes_[234]",
-          "combined_bodies_signed": r"(T[xyz]|T[xyz]_fine|omega_fine)_votes_[234]"}
+          "combined_bodies_signed": r"(T[xyz]|T[xyz]_fine|omega_fine)_votes_[234]",
+          "combined_bodies_small": r"(T[xyz]|T[xyz]_fine|omega_fine)_votes_[234]"}
 
 
 def run_both(config: str, overrides: list[str], silent: str | None = None) -> None:

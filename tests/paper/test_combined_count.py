@@ -11,10 +11,13 @@ intersect; 40 min) and ``combined_count_continuous.yaml`` (those scenes,
 depth region; 47 min) and ``combined_count_shared.yaml`` (``combined_bodies_shared.yaml``:
 members grow only over depth regions they are 20 % of; 33 min) and
 ``combined_count_signed.yaml`` (``combined_bodies_signed.yaml``: the sense of rotation
-that fits the records; 35 min) whole, so it is slow.
+that fits the records; 35 min) and ``combined_count_small.yaml``
+(``combined_bodies_small.yaml``: bodies found at 1.2 % of the records, not 2 %; 35 min)
+whole, so it is slow.
 docs/combined.md, "Random scenes" and after, has the numbers (``MEASURED`` below): most
 errors are missed bodies, most of them small; the continuous and shared networks have one
-phantom each; the signed network meets the line for one and two bodies.
+phantom each; the signed network meets the line for one and two bodies, the small
+network for one, two and three.
 (``combined_count_axis.yaml`` is not here: its network finds one body twice, as
 measured.)"""
 
@@ -35,6 +38,7 @@ MEASURED = {
     "combined_count_continuous": {"right": (20, 17, 14), "phantoms": (0, 1, 0)},
     "combined_count_shared": {"right": (20, 18, 14), "phantoms": (0, 1, 0)},
     "combined_count_signed": {"right": (20, 19, 16), "phantoms": (0, 0, 0)},
+    "combined_count_small": {"right": (20, 20, 20), "phantoms": (0, 0, 0)},
 }
 
 

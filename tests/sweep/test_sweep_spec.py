@@ -108,6 +108,7 @@ SHIPPED = {"noise_ratio": 125, "velocity_noise": 125, "noise_ratio_images": 45,
            "combined_count_sequential": 60, "combined_count_separate": 60,
            "combined_count_continuous": 60, "combined_count_continuous_seeded": 60,
            "combined_count_shared": 60, "combined_count_signed": 60,
+           "combined_count_small": 60,
            "combined_count_degraded": 32,
            "combined_count_noise_threshold": 16}
 
