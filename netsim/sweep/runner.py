@@ -8,8 +8,12 @@ The layout of the output folder ``OUT``::
     OUT/results.json           the same with full metrics, and the sweep's description
     OUT/plot.png, summary.md   the sweep file's plot and tables (if it has a plot)
 
-A point is finished exactly when its folder exists.  On the local pool and in a serial
-sweep a worker runs its point straight into a hidden temp folder ``OUT/points/.tmp-NAME-*``
+A point is finished exactly when its folder exists.  Its ``point.json`` keeps the point's
+:func:`fingerprint` (its resolved config, network included, and point function); a
+finished point whose fingerprint is not the sweep's now is refused, not skipped, so an
+edited sweep run into the same ``OUT`` never mixes its results with the old ones.
+On the local pool and in a serial sweep a worker runs its point straight into a hidden
+temp folder ``OUT/points/.tmp-NAME-*``
 (:func:`netsim.sweep.points.execute` with ``into``); a Dask worker, which may be on another
 machine, runs in a private temp folder and hands the files back as bytes, which the driver
 writes into such a temp folder.  Either way the driver adds ``point.json`` and renames the
@@ -28,7 +32,7 @@ import shutil
 import sys
 import tempfile
 import uuid
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -125,11 +129,51 @@ steps, ... (did you mean 'steps'?)
         params = check({"function": point["function"], **params},
                        _tagged(info), ("point",), Context(spec.lines, spec.file))
         params.pop("function")
+        text = dump_yaml(resolved_config(exp))
         tasks.append({"name": pt.name, "index": pt.index, "values": dict(pt.values),
-                      "config": dump_yaml(resolved_config(exp)), "config_name": exp.name,
+                      "config": text, "config_name": exp.name,
                       "function": point["function"], "params": params, "seed": pt.seed,
-                      "imports": list(cfg["imports"]), "base_dir": str(spec.base_dir)})
+                      "imports": list(cfg["imports"]), "base_dir": str(spec.base_dir),
+                      "fingerprint": fingerprint(text, point["function"], params,
+                                                 cfg["imports"])})
     return tasks
+
+
+def fingerprint(config: str, function: str, params: Mapping[str, Any],
+                imports: Sequence[str] = ()) -> str:
+    """What a point's result depends on besides netsim itself: its resolved config (the
+    network with every ``extends`` and override applied, as YAML text), its point
+    function and parameters, the modules imported.  A point's folder name hashes only its
+    grid values, so this is what tells a finished point of an edited sweep (another
+    network in ``set``, an edited config or network file) from this sweep's.
+
+    Examples
+    --------
+    >>> a = fingerprint("run: {steps: 2}\n", "run", {"figures": False})
+    >>> a == fingerprint("run: {steps: 2}\n", "run", {"figures": False}), len(a)
+    (True, 16)
+    >>> a == fingerprint("run: {steps: 3}\n", "run", {"figures": False})
+    False
+    """
+    import hashlib
+
+    text = json.dumps({"config": config, "function": function, "params": dict(params),
+                       "imports": list(imports)}, sort_keys=True, default=str)
+    return hashlib.sha1(text.encode()).hexdigest()[:16]
+
+
+def _check_fingerprints(out: Path, tasks: Sequence[dict], done: Mapping[str, dict]) -> None:
+    """Refuse to mix results: a finished point in ``out`` whose fingerprint is not its
+    task's was run by another sweep (folders written before fingerprints existed carry
+    none and are trusted)."""
+    stale = [t["name"] for t in tasks if t["name"] in done
+             and done[t["name"]].get("fingerprint") not in (None, t.get("fingerprint"))]
+    if stale:
+        raise NetsimError(
+            f"{len(stale)} finished point(s) there ({stale[0]}"
+            f"{', ...' if len(stale) > 1 else ''}) were run with another config, network "
+            "or point function than this sweep's; expected a new --out folder, or remove "
+            "those point folders to run them again", key="--out", file=str(out))
 
 
 def _tagged(info):
@@ -204,6 +248,8 @@ def materialise(out: Path, task: dict, result: dict, run_id: str) -> bool:
             p.write_bytes(data)
         point = {"name": task["name"], "index": task["index"], "values": task["values"],
                  **rec, "run_id": run_id}
+        if task.get("fingerprint"):
+            point["fingerprint"] = task["fingerprint"]
         (tmp / "point.json").write_text(json.dumps(point, indent=1) + "\n", encoding="utf-8")
         if final.exists():  # an earlier error: move it aside, then replace it
             aside = folder / f".old-{task['name']}-{uuid.uuid4().hex[:8]}"
@@ -453,6 +499,7 @@ def run_sweep(sweep: str | Path | SweepSpec, out: str | Path | None = None, *,
     (out / POINTS).mkdir(parents=True, exist_ok=True)
     _clean_temps(out)
     done = finished(out)
+    _check_fingerprints(out, tasks, done)
     todo = [t for t in tasks if t["name"] not in done]
     run_id = uuid.uuid4().hex[:12]
     bar = _bar(len(tasks), len(tasks) - len(todo), spec.name, progress)

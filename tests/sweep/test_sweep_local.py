@@ -89,6 +89,36 @@ def test_rerun_skips_finished_points_and_reruns_failed_ones(tmp_path):
     assert len(_folders(tmp_path / "out")) == 12
 
 
+def test_an_edited_sweep_into_the_same_out_is_refused_not_mixed(tmp_path, cli):
+    # The folder names hash only the grid values: the fingerprint (the resolved config,
+    # network included, and the point function) is what tells the old results apart.
+    path = sweep_file(tmp_path, scales=(0.5, 1.0), seeds=(0, 1))
+    out = tmp_path / "out"
+    assert run_sweep(path, out, workers=1, progress=False)["ran"] == 4
+    stamps = {p: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()}
+    text = path.read_text()
+    # the plot is not what a point computes: the same points, skipped
+    path.write_text(text.replace("worst: true", "worst: false"))
+    assert run_sweep(path, out, workers=1, progress=False)["skipped"] == 4
+    edited = text.replace("run.steps: 3", "run.steps: 4")
+    assert edited != text
+    path.write_text(edited)
+    stamps = {p: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()}
+    rc, stdout, err = cli("sweep", path, "--out", out, "--workers", "1", "--no-progress")
+    assert rc == 2 and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert "--out" in err and "4 finished point(s)" in err and "another config" in err
+    assert {p: p.stat().st_mtime_ns for p in out.rglob("*") if p.is_file()} == stamps
+    # a new folder runs the edited sweep; its results are 4-step runs
+    res = run_sweep(path, tmp_path / "out4", workers=1, progress=False)
+    assert res["ran"] == 4 and {r["steps"] for r in res["rows"]} == {4}
+    # folders from before fingerprints carry none: trusted, as before
+    for f in (out / "points").glob("*/point.json"):
+        rec = json.loads(f.read_text())
+        rec.pop("fingerprint")
+        f.write_text(json.dumps(rec))
+    assert run_sweep(path, out, workers=1, progress=False)["skipped"] == 4
+
+
 def test_interrupted_sweep_runs_only_the_unfinished_points(tmp_path):
     path = sweep_file(tmp_path, sleep=0.3)
     out = tmp_path / "out"
