@@ -149,10 +149,10 @@ def fingerprint(config: str, function: str, params: Mapping[str, Any],
 
     Examples
     --------
-    >>> a = fingerprint("run: {steps: 2}\n", "run", {"figures": False})
-    >>> a == fingerprint("run: {steps: 2}\n", "run", {"figures": False}), len(a)
+    >>> a = fingerprint("run: {steps: 2}\\n", "run", {"figures": False})
+    >>> a == fingerprint("run: {steps: 2}\\n", "run", {"figures": False}), len(a)
     (True, 16)
-    >>> a == fingerprint("run: {steps: 3}\n", "run", {"figures": False})
+    >>> a == fingerprint("run: {steps: 3}\\n", "run", {"figures": False})
     False
     """
     import hashlib
