@@ -369,5 +369,20 @@ def main(argv: Sequence[str] | None = None) -> None:
                   f"{b['v_T_rel']:.3f}, IoU {b['iou']:.3f} ({b['n_members']} members)")
 
 
+def _main() -> int:
+    """``main`` as a command: a user's mistake (a bad ``--set`` key or value, a scene with
+    no shipped config) is one line on stderr and exit code 2, as ``netsim``'s own."""
+    import sys
+
+    from netsim.errors import NetsimError
+
+    try:
+        main()
+    except NetsimError as exc:
+        sys.stderr.write(f"python -m netsim.paper.combined: error: {exc.one_line()}\n")
+        return 2
+    return 0
+
+
 if __name__ == "__main__":
-    main()
+    raise SystemExit(_main())

@@ -200,3 +200,19 @@ def test_motion_from_image_derived_flow_is_within_the_issue_tolerances(feedback_
     assert m["axis_deg"] <= 2.0
     assert m["magnitude_rel"] <= 0.03
     assert m["v_T_rel"] <= 0.03
+
+
+@pytest.mark.parametrize("argv, named", [
+    (["one_body", "--set", "stimulus.textures=[gravel]"], "stimulus.textures"),
+    (["no_such_scene"], "combined_no_such_scene.yaml"),
+])
+def test_a_mistake_on_its_command_line_is_one_line_and_exit_2(argv, named):
+    import subprocess
+    import sys
+
+    proc = subprocess.run([sys.executable, "-m", "netsim.paper.combined", *argv, "--small",
+                           "--steps", "1", "--runs", "feedback"],
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert len(proc.stderr.strip().splitlines()) == 1 and "Traceback" not in proc.stderr
+    assert named in proc.stderr
